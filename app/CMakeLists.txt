@@ -1,0 +1,22 @@
+# The command-line program: case parsing and output at the edge, a thin main over the libraries.
+set(build_info_cpp "${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp")
+add_custom_target(pararom_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/src/build_info.cpp.in -DOUTPUT=${build_info_cpp}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${build_info_cpp}
+  COMMENT "Recording the git revision")
+
+add_library(pararom_app
+  src/case_file.cpp
+  src/commands.cpp
+  src/trajectory_output.cpp
+  ${build_info_cpp})
+add_dependencies(pararom_app pararom_build_info)
+target_include_directories(pararom_app PUBLIC include PRIVATE src)
+target_link_libraries(pararom_app PUBLIC dynamics datasets PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
+pararom_target_settings(pararom_app)
+
+add_executable(pararom src/main.cpp)
+target_link_libraries(pararom PRIVATE pararom_app CLI11::CLI11 fmt::fmt)
+pararom_target_settings(pararom)

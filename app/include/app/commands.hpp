@@ -1,0 +1,27 @@
+#pragma once
+// The subcommands of `pararom`, callable from main and from tests. Each returns the process exit
+// code: 0 success, 1 a numerical failure (reported, files written), and throws CaseError or
+// datasets::FormatError for bad input (main turns those into a one-line message and exit 2).
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+
+namespace app {
+
+/// `pararom simulate CASE.toml`: one trajectory into OUTPUT_DIR/trajectory.h5 and .csv.
+int run_simulate(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
+                 const std::string& command_line, std::ostream& out);
+
+/// `pararom demo`: the built-in case end to end (for now: a Mars descent trajectory).
+int run_demo(const std::filesystem::path& output_dir, const std::string& command_line,
+             std::ostream& out);
+
+/// The case text flown by `pararom demo` (cases/demo/case.toml is a copy kept in sync by a test).
+const char* demo_case_text();
+
+/// `pararom bench trajectories`: `count` 60 s descents with the analytic model on one core,
+/// `repeats` times, at the given relative tolerance; prints the median cost per trajectory.
+int run_bench_trajectories(int count, int repeats, double relative_tolerance, std::ostream& out);
+
+}  // namespace app

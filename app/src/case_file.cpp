@@ -1,0 +1,399 @@
+#include "app/case_file.hpp"
+
+#include <fmt/format.h>
+
+#include <toml++/toml.h>
+#include <cassert>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace app {
+namespace {
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+/// What a numeric value must satisfy, and how to say it.
+struct Range {
+  double low = -INFINITY;
+  double high = INFINITY;
+  bool low_open = false;
+  bool high_open = false;
+  bool contains(double v) const {
+    if (!std::isfinite(v)) return false;
+    if (low_open ? !(v > low) : !(v >= low)) return false;
+    if (high_open ? !(v < high) : !(v <= high)) return false;
+    return true;
+  }
+  std::string describe() const {
+    std::string s;
+    if (std::isfinite(low)) s += fmt::format("{} {}", low_open ? ">" : ">=", low);
+    if (std::isfinite(high)) {
+      if (!s.empty()) s += " and ";
+      s += fmt::format("{} {}", high_open ? "<" : "<=", high);
+    }
+    return s.empty() ? "a finite number" : "a number " + s;
+  }
+};
+
+constexpr Range kPositive{0.0, INFINITY, true, false};
+constexpr Range kNonNegative{0.0, INFINITY, false, false};
+constexpr Range kAny{};
+
+std::string render(const toml::node& node) {
+  std::ostringstream out;
+  if (const auto* s = node.as_string()) {
+    out << '"' << s->get() << '"';
+  } else if (const auto* f = node.as_floating_point()) {
+    out << fmt::format("{}", f->get());  // shortest form that reads back: -0.43, not -0.4299...
+  } else if (node.is_table()) {
+    out << "{...}";
+  } else if (node.is_array()) {
+    out << "[...]";
+  } else {
+    node.visit([&](const auto& v) { out << v; });
+  }
+  return out.str();
+}
+
+/// Reads one [table] of a case file, tracking which keys were used so that unknown keys, which
+/// are most often misspelt known ones, are errors.
+class TableReader {
+ public:
+  /// Checks at once that the table holds no key outside `known`.
+  TableReader(const toml::table* table, std::string name, const std::string& source,
+              std::initializer_list<std::string_view> known)
+      : table_(table), name_(std::move(name)), source_(source) {
+    for (auto k : known) known_.insert(std::string(k));
+    if (table_ == nullptr) return;
+    for (const auto& [key, node] : *table_) {
+      if (known_.count(std::string(key.str())) == 0) {
+        std::string list;
+        for (const auto& u : known_) list += (list.empty() ? "" : ", ") + u;
+        throw CaseError(fmt::format("{}:{}: [{}] unknown key '{}' (known keys: {})", source_,
+                                    node.source().begin.line, name_, key.str(), list));
+      }
+    }
+  }
+
+  bool present() const { return table_ != nullptr; }
+
+  bool has(std::string_view key) const { return table_ != nullptr && table_->contains(key); }
+
+  std::optional<double> number(std::string_view key, const Range& range, std::string_view unit) {
+    const toml::node* node = find(key);
+    if (node == nullptr) return std::nullopt;
+    std::optional<double> value;
+    if (const auto* f = node->as_floating_point()) value = f->get();
+    if (const auto* i = node->as_integer()) value = static_cast<double>(i->get());
+    if (!value) fail(*node, key, fmt::format("expected {}{}", range.describe(), units(unit)));
+    if (!range.contains(*value)) {
+      fail(*node, key, fmt::format("must be {}{}", range.describe(), units(unit)));
+    }
+    return value;
+  }
+
+  double required_number(std::string_view key, const Range& range, std::string_view unit) {
+    if (auto v = number(key, range, unit)) return *v;
+    missing(key, fmt::format("{}{}", range.describe(), units(unit)));
+  }
+
+  double number_or(std::string_view key, double fallback, const Range& range,
+                   std::string_view unit) {
+    return number(key, range, unit).value_or(fallback);
+  }
+
+  std::optional<bool> boolean(std::string_view key) {
+    const toml::node* node = find(key);
+    if (node == nullptr) return std::nullopt;
+    if (const auto* b = node->as_boolean()) return b->get();
+    fail(*node, key, "expected true or false");
+  }
+
+  std::optional<std::string> choice(std::string_view key,
+                                    std::initializer_list<std::string_view> allowed) {
+    const toml::node* node = find(key);
+    if (node == nullptr) return std::nullopt;
+    std::string list;
+    for (auto a : allowed) list += (list.empty() ? "\"" : ", \"") + std::string(a) + "\"";
+    const auto* s = node->as_string();
+    if (s == nullptr) fail(*node, key, "expected one of " + list);
+    for (auto a : allowed) {
+      if (s->get() == a) return s->get();
+    }
+    fail(*node, key, "expected one of " + list);
+  }
+
+  std::optional<std::string> text(std::string_view key) {
+    const toml::node* node = find(key);
+    if (node == nullptr) return std::nullopt;
+    if (const auto* s = node->as_string()) return s->get();
+    fail(*node, key, "expected a string");
+  }
+
+  std::optional<std::vector<double>> numbers(std::string_view key, const Range& range) {
+    const toml::node* node = find(key);
+    if (node == nullptr) return std::nullopt;
+    const auto* array = node->as_array();
+    if (array == nullptr || array->empty())
+      fail(*node, key, "expected a non-empty array of numbers");
+    std::vector<double> values;
+    for (const auto& element : *array) {
+      std::optional<double> v;
+      if (const auto* f = element.as_floating_point()) v = f->get();
+      if (const auto* i = element.as_integer()) v = static_cast<double>(i->get());
+      if (!v || !range.contains(*v)) {
+        fail(element, key, fmt::format("every element must be {}", range.describe()));
+      }
+      values.push_back(*v);
+    }
+    return values;
+  }
+
+  [[noreturn]] void fail(const toml::node& node, std::string_view key,
+                         const std::string& expected) const {
+    throw CaseError(fmt::format("{}:{}: [{}] {} = {}: {}", source_, node.source().begin.line, name_,
+                                key, render(node), expected));
+  }
+
+  [[noreturn]] void missing(std::string_view key, const std::string& expected) const {
+    throw CaseError(fmt::format("{}: [{}] {} is required ({})", source_, name_, key, expected));
+  }
+
+  [[noreturn]] void problem(std::string_view key, const std::string& what) const {
+    const toml::node* node = table_ != nullptr ? table_->get(key) : nullptr;
+    if (node != nullptr) fail(*node, key, what);
+    throw CaseError(fmt::format("{}: [{}] {}", source_, name_, what));
+  }
+
+ private:
+  static std::string units(std::string_view unit) {
+    return unit.empty() ? std::string() : fmt::format(" ({})", unit);
+  }
+
+  const toml::node* find(std::string_view key) const {
+    assert(known_.count(std::string(key)) == 1 && "a key read must be declared as known");
+    return table_ != nullptr ? table_->get(key) : nullptr;
+  }
+
+  const toml::table* table_;
+  std::string name_;
+  const std::string& source_;
+  std::set<std::string> known_;
+};
+
+TableReader table(const toml::table& root, std::string_view name, const std::string& source,
+                  bool required, std::initializer_list<std::string_view> known) {
+  const toml::node* node = root.get(name);
+  if (node == nullptr) {
+    if (required) throw CaseError(fmt::format("{}: table [{}] is required", source, name));
+    return TableReader(nullptr, std::string(name), source, known);
+  }
+  const auto* t = node->as_table();
+  if (t == nullptr) {
+    throw CaseError(fmt::format("{}:{}: '{}' must be a table [{}]", source,
+                                node->source().begin.line, name, name));
+  }
+  return TableReader(t, std::string(name), source, known);
+}
+
+void check_top_level(const toml::table& root, const std::string& source,
+                     std::initializer_list<std::string_view> allowed) {
+  for (const auto& [key, node] : root) {
+    bool known = false;
+    for (auto a : allowed) known = known || key.str() == a;
+    if (!known) {
+      std::string list;
+      for (auto a : allowed) list += (list.empty() ? "[" : ", [") + std::string(a) + "]";
+      throw CaseError(fmt::format("{}:{}: unknown table or key '{}' (known tables: {})", source,
+                                  node.source().begin.line, key.str(), list));
+    }
+  }
+}
+
+void read_system(TableReader& t, SimulateCase& c) {
+  auto& s = c.model.system;
+  s.canopy_diameter_m = t.required_number("canopy_diameter_m", kPositive, "m");
+  s.riser_length_m = t.required_number("riser_length_m", kPositive, "m");
+  s.canopy_mass_kg = t.required_number("canopy_mass_kg", kPositive, "kg");
+  s.payload_mass_kg = t.required_number("payload_mass_kg", kPositive, "kg");
+  s.added_mass_kg = t.number("added_mass_kg", kPositive, "kg");
+  const auto coefficient = t.number("added_mass_coefficient", kPositive, "");
+  if (s.added_mass_kg && coefficient) {
+    t.problem("added_mass_coefficient",
+              "give either added_mass_kg (fixed) or added_mass_coefficient (m_a from density)");
+  }
+  if (!s.added_mass_kg && !coefficient) {
+    t.missing("added_mass_kg",
+              "a number > 0 (kg), or added_mass_coefficient for m_a = k rho pi D^3 / 12");
+  }
+  if (coefficient) s.added_mass_coefficient = *coefficient;
+  s.fabric_modulus_pa = t.number_or("fabric_modulus_pa", s.fabric_modulus_pa, kPositive, "Pa");
+  s.poisson_ratio = t.number_or("poisson_ratio", s.poisson_ratio, {0.0, 0.5, false, true}, "");
+  s.fabric_thickness_m = t.number_or("fabric_thickness_m", s.fabric_thickness_m, kPositive, "m");
+  s.canopy_height_ratio =
+      t.number_or("canopy_height_ratio", s.canopy_height_ratio, kPositive, "height / D");
+  c.model.flexible = t.boolean("flexible").value_or(false);
+}
+
+void read_damping(TableReader& t, SimulateCase& c) {
+  auto& d = c.model.damping;
+  d.a1_per_s = t.number_or("a1_per_s", 0.0, kAny, "1/s");
+  d.rayleigh_beta_s = t.number_or("rayleigh_beta_s", 0.0, kNonNegative, "s");
+  d.damping_ratio = t.number_or("damping_ratio", 0.0, kNonNegative, "");
+}
+
+void read_atmosphere(TableReader& t, SimulateCase& c) {
+  auto& a = c.model.atmosphere;
+  const auto model = t.choice("model", {"us76", "mars", "constant"});
+  if (!model) t.missing("model", "one of \"us76\", \"mars\", \"constant\"");
+  a.model = *model == "us76"   ? dynamics::AtmosphereModel::us76
+            : *model == "mars" ? dynamics::AtmosphereModel::mars
+                               : dynamics::AtmosphereModel::constant;
+  a.density_scale = t.number_or("density_scale", 1.0, kPositive, "");
+  if (a.model == dynamics::AtmosphereModel::constant) {
+    a.density_kg_m3 = t.required_number("density_kg_m3", kPositive, "kg/m^3");
+    a.temperature_k = t.required_number("temperature_k", kPositive, "K");
+    a.gravity_m_s2 = t.required_number("gravity_m_s2", kNonNegative, "m/s^2");
+    a.gamma = t.number_or("gamma", 1.4, {1.0, 5.0 / 3.0, true, false}, "");
+    a.gas_constant_j_kg_k = t.number_or("gas_constant_j_kg_k", 287.053, kPositive, "J/(kg K)");
+  } else {
+    for (auto key :
+         {"density_kg_m3", "temperature_k", "gravity_m_s2", "gamma", "gas_constant_j_kg_k"}) {
+      if (t.has(key)) {
+        t.problem(key, "only for model = \"constant\" (" + *model + " defines its own)");
+      }
+    }
+  }
+}
+
+void read_aero(TableReader& t, SimulateCase& c) {
+  const auto model = t.choice("model", {"analytic"});
+  if (!model) t.missing("model", "\"analytic\" (ROM models come from `pararom fit`)");
+  auto& a = c.aero;
+  const auto mach = t.numbers("mach", kNonNegative);
+  const auto c_a = t.numbers("c_a", kAny);
+  if (!c_a) t.missing("c_a", "a number, or an array of numbers matching 'mach'");
+  a.c_a = *c_a;
+  a.mach = mach.value_or(std::vector<double>{0.0});
+  if (a.mach.size() != a.c_a.size()) {
+    t.problem("c_a", fmt::format("has {} values but 'mach' has {}", a.c_a.size(), a.mach.size()));
+  }
+  for (size_t i = 1; i < a.mach.size(); ++i) {
+    if (!(a.mach[i] > a.mach[i - 1])) t.problem("mach", "breakpoints must increase");
+  }
+  a.c_n_alpha_per_rad = t.required_number("c_n_alpha_per_rad", kAny, "1/rad");
+  a.c_m_alpha_per_rad = t.number_or("c_m_alpha_per_rad", 0.0, kAny, "1/rad");
+  a.rotation_incidence = t.boolean("rotation_incidence").value_or(true);
+}
+
+void read_initial(TableReader& t, SimulateCase& c) {
+  auto& i = c.initial;
+  i.altitude_m = t.required_number("altitude_m", {-5000.0, 200000.0}, "m");
+  const auto speed = t.number("speed_m_s", kPositive, "m/s");
+  const auto mach = t.number("mach", kPositive, "");
+  if (speed && mach) t.problem("mach", "give either speed_m_s or mach, not both");
+  if (!speed && !mach) t.missing("speed_m_s", "a number > 0 (m/s), or mach");
+  const dynamics::Atmosphere atmosphere(c.model.atmosphere);
+  if (i.altitude_m > atmosphere.ceiling_m()) {
+    t.problem("altitude_m",
+              fmt::format("must be <= {} m, the ceiling of the {} atmosphere",
+                          atmosphere.ceiling_m(), dynamics::to_string(c.model.atmosphere.model)));
+  }
+  i.speed_m_s = speed ? *speed : *mach * atmosphere.at(i.altitude_m).speed_of_sound_m_s;
+  i.theta_rad = t.number_or("theta_deg", 0.0, {-90.0, 90.0, true, true}, "deg") * kDegree;
+  i.theta_rate_rad_s = t.number_or("theta_rate_deg_s", 0.0, kAny, "deg/s") * kDegree;
+  i.flight_path_angle_rad =
+      t.number_or("flight_path_angle_deg", 0.0, {-90.0, 90.0}, "deg from the vertical") * kDegree;
+}
+
+void read_simulate(TableReader& t, SimulateCase& c) {
+  auto& o = c.trajectory;
+  o.end_time_s = t.number_or("end_time_s", o.end_time_s, kPositive, "s");
+  o.end_altitude_m = t.number_or("end_altitude_m", 0.0, {-5000.0, 200000.0}, "m");
+  if (*o.end_altitude_m >= c.initial.altitude_m) {
+    t.problem("end_altitude_m", "must be below [initial] altitude_m");
+  }
+  o.theta_limit_rad =
+      t.number_or("theta_limit_deg", 90.0, {0.0, 180.0, true, false}, "deg") * kDegree;
+  o.output_interval_s = t.number_or("output_interval_s", o.output_interval_s, kPositive, "s");
+  o.relative_tolerance =
+      t.number_or("relative_tolerance", o.relative_tolerance, {0.0, 0.1, true, true}, "");
+  const auto method = t.choice("method", {"adams", "bdf"});
+  o.method = method.value_or("adams") == "bdf" ? dynamics::IntegrationMethod::bdf
+                                               : dynamics::IntegrationMethod::adams;
+  o.max_steps = static_cast<long>(t.number_or("max_steps", 200000, {1.0, 1e9}, ""));
+}
+
+}  // namespace
+
+SimulateCase parse_simulate_case(std::string_view text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name,
+                                e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  check_top_level(root, source_name,
+                  {"case", "system", "damping", "atmosphere", "aero", "initial", "simulate"});
+  SimulateCase c;
+  c.source_name = source_name;
+  c.text = std::string(text);
+
+  TableReader meta = table(root, "case", source_name, true, {"name", "description", "formulation"});
+  const auto name = meta.text("name");
+  if (!name || name->empty()) meta.missing("name", "a non-empty string");
+  c.name = *name;
+  c.description = meta.text("description").value_or("");
+  const auto formulation = meta.choice("formulation", {"paper", "consistent"});
+  if (!formulation) meta.missing("formulation", "\"paper\" or \"consistent\"");
+  c.model.formulation =
+      *formulation == "paper" ? dynamics::Formulation::paper : dynamics::Formulation::consistent;
+
+  TableReader system =
+      table(root, "system", source_name, true,
+            {"canopy_diameter_m", "riser_length_m", "canopy_mass_kg", "payload_mass_kg",
+             "added_mass_kg", "added_mass_coefficient", "fabric_modulus_pa", "poisson_ratio",
+             "fabric_thickness_m", "canopy_height_ratio", "flexible"});
+  read_system(system, c);
+  TableReader damping =
+      table(root, "damping", source_name, false, {"a1_per_s", "rayleigh_beta_s", "damping_ratio"});
+  read_damping(damping, c);
+  TableReader atmosphere = table(root, "atmosphere", source_name, true,
+                                 {"model", "density_scale", "density_kg_m3", "temperature_k",
+                                  "gravity_m_s2", "gamma", "gas_constant_j_kg_k"});
+  read_atmosphere(atmosphere, c);
+  TableReader aero = table(
+      root, "aero", source_name, true,
+      {"model", "mach", "c_a", "c_n_alpha_per_rad", "c_m_alpha_per_rad", "rotation_incidence"});
+  read_aero(aero, c);
+  TableReader initial = table(root, "initial", source_name, true,
+                              {"altitude_m", "speed_m_s", "mach", "theta_deg", "theta_rate_deg_s",
+                               "flight_path_angle_deg"});
+  read_initial(initial, c);
+  TableReader simulate = table(root, "simulate", source_name, false,
+                               {"end_time_s", "end_altitude_m", "theta_limit_deg",
+                                "output_interval_s", "relative_tolerance", "method", "max_steps"});
+  read_simulate(simulate, c);
+
+  // Backstop: the libraries' own validation (already implied by the checks above).
+  if (auto p = c.model.validate()) throw CaseError(source_name + ": " + *p);
+  if (auto p = c.aero.validate()) throw CaseError(source_name + ": [aero] " + *p);
+  if (auto p = c.initial.validate()) throw CaseError(source_name + ": [initial] " + *p);
+  if (auto p = c.trajectory.validate()) throw CaseError(source_name + ": [simulate] " + *p);
+  return c;
+}
+
+SimulateCase load_simulate_case(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw CaseError(fmt::format("{}: cannot open the case file", file.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_simulate_case(text.str(), file.string());
+}
+
+}  // namespace app

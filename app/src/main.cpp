@@ -1,0 +1,78 @@
+// pararom: the command-line program, a thin main over the libraries.
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "app/build_info.hpp"
+#include "app/case_file.hpp"
+#include "app/commands.hpp"
+#include "datasets/dataset_file.hpp"
+
+int main(int argc, char** argv) {
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+
+  CLI::App cli{"pararom: reduced-order aerodynamic models of parachute-payload systems"};
+  cli.set_version_flag("--version",
+                       fmt::format("pararom {} ({})", app::program_version(), app::git_revision()));
+  cli.require_subcommand(1);
+
+  std::string case_file;
+  std::string output_dir;
+  auto* simulate = cli.add_subcommand(
+      "simulate", "Fly one descent trajectory of a case (CVODE); writes HDF5 and CSV");
+  simulate->add_option("case", case_file, "case file (TOML)")->required();
+  simulate->add_option("-o,--output", output_dir, "output folder (default: out/<case name>)");
+
+  std::string demo_dir = "demo-output";
+  auto* demo = cli.add_subcommand("demo", "Run the built-in demonstration case end to end");
+  demo->add_option("-o,--output", demo_dir, "output folder")->capture_default_str();
+
+  auto* bench = cli.add_subcommand("bench", "Benchmarks (not tests): timings on this machine");
+  bench->require_subcommand(1);
+  int count = 10000;
+  int repeats = 5;
+  double bench_rtol = 1e-8;
+  auto* bench_trajectories =
+      bench->add_subcommand("trajectories", "Cost of 60 s CVODE descents with the analytic model");
+  bench_trajectories->add_option("-n,--count", count, "trajectories per repeat")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bench_trajectories->add_option("-r,--repeats", repeats, "repeats (the median is reported)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bench_trajectories->add_option("--rtol", bench_rtol, "CVODE relative tolerance")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-14, 1e-2));
+
+  auto* dump_demo = cli.add_subcommand("demo-case", "Print the built-in demo case file");
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
+  }
+
+  try {
+    if (*simulate) return app::run_simulate(case_file, output_dir, command_line, std::cout);
+    if (*demo) return app::run_demo(demo_dir, command_line, std::cout);
+    if (*bench_trajectories)
+      return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);
+    if (*dump_demo) {
+      std::cout << app::demo_case_text();
+      return 0;
+    }
+  } catch (const app::CaseError& e) {
+    std::cerr << "pararom: error: " << e.what() << '\n';
+    return 2;
+  } catch (const datasets::FormatError& e) {
+    std::cerr << "pararom: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "pararom: error: " << e.what() << '\n';
+    return 3;
+  }
+  return 0;
+}

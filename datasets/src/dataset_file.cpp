@@ -1,0 +1,232 @@
+#include "datasets/dataset_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <system_error>
+
+#include "hdf5_handles.hpp"
+
+namespace datasets {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kFormatName = "pararom-dataset";
+
+void write_provenance(hid_t file, const Provenance& p) {
+  const h5::Handle group = h5::create_group(file, "provenance");
+  h5::write_text_attribute(group.get(), "program_version", p.program_version);
+  h5::write_text_attribute(group.get(), "git_revision", p.git_revision);
+  h5::write_text_attribute(group.get(), "case_text", p.case_text);
+  h5::write_text_attribute(group.get(), "case_path", p.case_path);
+  h5::write_text_attribute(group.get(), "command", p.command);
+  h5::write_text_attribute(group.get(), "created_utc", p.created_utc);
+  h5::write_text_attribute(group.get(), "host", p.host);
+}
+
+Provenance read_provenance(hid_t file) {
+  const h5::Handle group = h5::open_group(file, "provenance");
+  const h5::Attributes a = h5::read_attributes(group.get());
+  auto text = [&](const char* key) {
+    const auto it = a.texts.find(key);
+    if (it == a.texts.end()) throw h5::Error{std::string("missing provenance attribute ") + key};
+    return it->second;
+  };
+  Provenance p;
+  p.program_version = text("program_version");
+  p.git_revision = text("git_revision");
+  p.case_text = text("case_text");
+  p.case_path = text("case_path");
+  p.command = text("command");
+  p.created_utc = text("created_utc");
+  p.host = text("host");
+  return p;
+}
+
+void write_run_group(hid_t runs, const RunRecord& run, const BeforeCommitHook& before_commit,
+                     hid_t file) {
+  const h5::Handle group = h5::create_group(runs, run.id);
+  h5::write_text_attribute(group.get(), "kind", run.kind);
+  h5::write_text_attribute(group.get(), "role", run.role);
+  // Written first as "running": the status only says complete once the data is in the file.
+  h5::write_text_attribute(group.get(), "status", "running");
+  h5::write_text_attribute(group.get(), "failure_message", run.failure_message);
+  for (const auto& [key, value] : run.numbers) h5::write_number_attribute(group.get(), key, value);
+  for (const auto& [key, value] : run.texts) h5::write_text_attribute(group.get(), key, value);
+  for (const auto& series : run.series) {
+    h5::write_series(group.get(), series.name, series.values, series.units);
+  }
+  h5::flush(file);
+  if (before_commit) before_commit();
+  h5::write_text_attribute(group.get(), "status", std::string(to_string(run.status)));
+  h5::flush(file);
+}
+
+RunRecord read_run(hid_t runs, const std::string& id) {
+  const h5::Handle group = h5::open_group(runs, id);
+  h5::Attributes attributes = h5::read_attributes(group.get());
+  RunRecord run;
+  run.id = id;
+  auto take = [&](const char* key) {
+    const auto it = attributes.texts.find(key);
+    if (it == attributes.texts.end()) throw h5::Error{"run " + id + " has no attribute " + key};
+    std::string value = it->second;
+    attributes.texts.erase(it);
+    return value;
+  };
+  run.kind = take("kind");
+  run.role = take("role");
+  const std::string status = take("status");
+  const auto parsed = run_status_from_string(status);
+  if (!parsed) throw h5::Error{"run " + id + " has unknown status '" + status + "'"};
+  run.status = *parsed;
+  run.failure_message = take("failure_message");
+  run.numbers = std::move(attributes.numbers);
+  run.texts = std::move(attributes.texts);
+  for (const auto& name : h5::child_names(group.get())) {
+    Series series;
+    series.name = name;
+    series.values = h5::read_series(group.get(), name);
+    const h5::Handle dataset(H5Dopen2(group.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+    series.units = h5::has_attribute(dataset.get(), "units")
+                       ? h5::read_text_attribute(dataset.get(), "units")
+                       : std::string();
+    run.series.push_back(std::move(series));
+  }
+  return run;
+}
+
+void fsync_path(const fs::path& path, bool directory) {
+  const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd < 0) return;  // best effort: a directory fsync is not possible on every filesystem
+  ::fsync(fd);
+  ::close(fd);
+}
+
+fs::path temporary_path(const fs::path& file) {
+  return fs::path(file.string() + ".tmp-" + std::to_string(::getpid()));
+}
+
+// Runs `edit` on a private copy of `file` (or a new file when `start_empty`), then replaces
+// `file` by an atomic rename. A crash at any point leaves `file` as it was.
+template <typename Edit>
+void transaction(const fs::path& file, bool start_empty, Edit&& edit) {
+  const fs::path tmp = temporary_path(file);
+  const h5::QuietErrors quiet;
+  try {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    if (start_empty) {
+      h5::Handle handle = h5::create_file(tmp.string());
+      edit(handle.get());
+    } else {
+      if (!fs::exists(file)) throw h5::Error{"file does not exist"};
+      fs::copy_file(file, tmp, fs::copy_options::overwrite_existing);
+      h5::Handle handle = h5::open_file(tmp.string(), true);
+      edit(handle.get());
+    }
+    fsync_path(tmp, false);
+    fs::rename(tmp, file);
+    fsync_path(file.has_parent_path() ? file.parent_path() : fs::path("."), true);
+  } catch (const h5::Error& e) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw FormatError(file, e.what);
+  } catch (const fs::filesystem_error& e) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw FormatError(file, e.code().message());
+  }
+}
+
+}  // namespace
+
+FormatError::FormatError(const fs::path& file, const std::string& what)
+    : std::runtime_error(file.string() + ": " + what), file_(file) {}
+
+const RunRecord* Dataset::find(const std::string& id) const {
+  for (const auto& run : runs) {
+    if (run.id == id) return &run;
+  }
+  return nullptr;
+}
+
+Provenance make_provenance(Provenance given) {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  given.created_utc = stamp;
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) == 0) given.host = host;
+  return given;
+}
+
+void create_file(const fs::path& file, const Provenance& provenance,
+                 const CaseAttributes& case_attributes, bool overwrite) {
+  if (!overwrite && fs::exists(file)) throw FormatError(file, "file exists already");
+  transaction(file, true, [&](hid_t handle) {
+    h5::write_text_attribute(handle, "format", kFormatName);
+    h5::write_int_attribute(handle, "schema_version", kSchemaVersion);
+    write_provenance(handle, provenance);
+    const h5::Handle case_group = h5::create_group(handle, "case");
+    for (const auto& [key, value] : case_attributes.numbers) {
+      h5::write_number_attribute(case_group.get(), key, value);
+    }
+    for (const auto& [key, value] : case_attributes.texts) {
+      h5::write_text_attribute(case_group.get(), key, value);
+    }
+    h5::create_group(handle, "runs");
+  });
+}
+
+void write_run(const fs::path& file, const RunRecord& run, const BeforeCommitHook& before_commit) {
+  if (const auto problem = run.validate()) throw FormatError(file, *problem);
+  transaction(file, false, [&](hid_t handle) {
+    const h5::Handle runs = h5::open_group(handle, "runs");
+    if (h5::has_link(runs.get(), run.id)) {
+      const h5::Handle existing = h5::open_group(runs.get(), run.id);
+      if (h5::read_text_attribute(existing.get(), "status") == "complete") {
+        throw h5::Error{"run " + run.id + " is complete already and is never overwritten"};
+      }
+      h5::delete_link(runs.get(), run.id);
+    }
+    write_run_group(runs.get(), run, before_commit, handle);
+  });
+}
+
+Dataset read_file(const fs::path& file) {
+  if (!fs::exists(file)) throw FormatError(file, "no such file");
+  const h5::QuietErrors quiet;
+  try {
+    const h5::Handle handle = h5::open_file(file.string(), false);
+    if (!h5::has_attribute(handle.get(), "format") ||
+        h5::read_text_attribute(handle.get(), "format") != kFormatName) {
+      throw h5::Error{"not a pararom dataset (no format attribute 'pararom-dataset')"};
+    }
+    Dataset dataset;
+    dataset.schema_version =
+        static_cast<int>(h5::read_number_attribute(handle.get(), "schema_version"));
+    if (dataset.schema_version > kSchemaVersion) {
+      throw h5::Error{"schema version " + std::to_string(dataset.schema_version) +
+                      " is newer than this program's " + std::to_string(kSchemaVersion)};
+    }
+    dataset.provenance = read_provenance(handle.get());
+    const h5::Handle case_group = h5::open_group(handle.get(), "case");
+    h5::Attributes case_attributes = h5::read_attributes(case_group.get());
+    dataset.case_attributes.numbers = std::move(case_attributes.numbers);
+    dataset.case_attributes.texts = std::move(case_attributes.texts);
+    const h5::Handle runs = h5::open_group(handle.get(), "runs");
+    for (const auto& id : h5::child_names(runs.get()))
+      dataset.runs.push_back(read_run(runs.get(), id));
+    return dataset;
+  } catch (const h5::Error& e) {
+    throw FormatError(file, e.what);
+  }
+}
+
+}  // namespace datasets

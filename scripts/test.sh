@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Sets up (scripts/setup.sh), then builds and runs the whole test suite twice: the Release build,
+# and a Debug build with the address and undefined-behaviour sanitizers. Usage: bash scripts/test.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DPARAROM_SANITIZE=ON
+cmake --build build/sanitize
+
+echo "== tests: Release build"
+(cd build/release && ctest --output-on-failure -j2)
+echo "== tests: address + undefined sanitizer build"
+(cd build/sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j2)

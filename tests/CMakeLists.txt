@@ -1,0 +1,34 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(test_main OBJECT support/catch_main.cpp)
+target_link_libraries(test_main PUBLIC Catch2::Catch2)
+
+add_executable(pararom_tests
+  app/test_case_file.cpp
+  datasets/test_dataset_file.cpp
+  dynamics/test_atmosphere.cpp
+  dynamics/test_flexibility.cpp
+  dynamics/test_newmark.cpp
+  dynamics/test_pendulum_period.cpp
+  dynamics/test_trajectory.cpp)
+target_include_directories(pararom_tests PRIVATE .)
+target_link_libraries(pararom_tests PRIVATE test_main pararom_app dynamics datasets hdf5::hdf5)
+target_compile_definitions(pararom_tests PRIVATE
+  PARAROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pararom_target_settings(pararom_tests)
+catch_discover_tests(pararom_tests)
+
+# The program itself: exit codes and one-line messages (tests/app/cli_checks.cmake).
+add_test(NAME cli.simulate_writes_a_trajectory_that_reads_back
+  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=simulate
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+add_test(NAME cli.bad_case_gives_one_line_error_and_exit_2
+  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=bad_case
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+add_test(NAME cli.demo_runs_to_the_end
+  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=demo
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)

@@ -1,0 +1,147 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/case_file.hpp"
+#include "app/commands.hpp"
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::string demo() { return app::demo_case_text(); }
+
+/// The demo case with one line replaced (the line must exist).
+std::string with(const std::string& old_line, const std::string& new_line) {
+  std::string text = demo();
+  const auto at = text.find(old_line);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, old_line.size(), new_line);
+  return text;
+}
+
+/// The one-line message a case text gets; fails the test if it parses.
+std::string error_of(const std::string& text) {
+  try {
+    app::parse_simulate_case(text, "bad.toml");
+  } catch (const app::CaseError& e) {
+    const std::string message = e.what();
+    CHECK(message.find('\n') == std::string::npos);
+    CHECK_THAT(message, Contains("bad.toml"));
+    return message;
+  }
+  FAIL("the case parsed but should not have");
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("The built-in demo case parses into the paper's system") {
+  const auto c = app::parse_simulate_case(demo(), "demo.toml");
+  CHECK(c.name == "demo-mars-subsonic");
+  CHECK(c.model.formulation == dynamics::Formulation::consistent);
+  CHECK(c.model.system.canopy_diameter_m == 4.4);
+  CHECK(c.model.system.added_mass_kg.value() == 124.0);
+  CHECK(c.model.atmosphere.model == dynamics::AtmosphereModel::mars);
+  CHECK(c.aero.c_a.size() == 5);
+  CHECK(c.initial.speed_m_s == 103.6);
+  CHECK(c.model.flexible);
+}
+
+TEST_CASE("Every case file under cases/ parses") {
+  int parsed = 0;
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(std::string(PARAROM_SOURCE_DIR) + "/cases")) {
+    if (entry.path().extension() != ".toml") continue;
+    INFO(entry.path().string());
+    CHECK_NOTHROW(app::load_simulate_case(entry.path()));
+    ++parsed;
+  }
+  CHECK(parsed >= 2);
+}
+
+TEST_CASE("cases/demo/case.toml is the built-in demo case") {
+  std::ifstream in(std::string(PARAROM_SOURCE_DIR) + "/cases/demo/case.toml");
+  std::ostringstream text;
+  text << in.rdbuf();
+  CHECK(text.str() == demo());
+}
+
+TEST_CASE("An unknown key is an error naming the table, the key and the known keys") {
+  const auto message = error_of(with("canopy_mass_kg = 7.0", "canopy_mas_kg = 7.0"));
+  CHECK_THAT(message, Contains("[system]"));
+  CHECK_THAT(message, Contains("canopy_mas_kg"));
+  CHECK_THAT(message, Contains("canopy_mass_kg"));
+}
+
+TEST_CASE("An unknown table is an error") {
+  CHECK_THAT(error_of(demo() + "\n[systen]\nx = 1\n"), Contains("systen"));
+}
+
+TEST_CASE("A wrong type is an error naming the key, the value and the type expected") {
+  const auto message = error_of(with("riser_length_m = 8.4", "riser_length_m = \"8.4\""));
+  CHECK_THAT(message, Contains("riser_length_m = \"8.4\""));
+  CHECK_THAT(message, Contains("expected a number"));
+  CHECK_THAT(error_of(with("flexible = true", "flexible = 1")), Contains("true or false"));
+  CHECK_THAT(error_of(with("model = \"mars\"", "model = \"venus\"")), Contains("\"mars\""));
+}
+
+TEST_CASE("A missing required value is an error naming it") {
+  CHECK_THAT(error_of(with("riser_length_m = 8.4", "")), Contains("riser_length_m is required"));
+  CHECK_THAT(error_of(with("speed_m_s = 103.6", "")), Contains("speed_m_s is required"));
+  CHECK_THAT(error_of(with("[atmosphere]\nmodel = \"mars\"", "")), Contains("[atmosphere]"));
+}
+
+TEST_CASE("Non-physical values are errors naming the value and what is allowed") {
+  struct Bad {
+    std::string old_line, new_line, expected;
+  };
+  const Bad cases[] = {
+      {"canopy_mass_kg = 7.0", "canopy_mass_kg = 0", "canopy_mass_kg = 0: must be a number > 0"},
+      {"payload_mass_kg = 91.0", "payload_mass_kg = -91.0", "payload_mass_kg = -91"},
+      {"riser_length_m = 8.4", "riser_length_m = -1", "riser_length_m = -1: must be"},
+      {"canopy_diameter_m = 4.4", "canopy_diameter_m = 0.0", "canopy_diameter_m = 0"},
+      {"added_mass_kg = 124.0", "added_mass_kg = 0", "added_mass_kg = 0"},
+      {"poisson_ratio = 0.20", "poisson_ratio = 0.5",
+       "poisson_ratio = 0.5: must be a number >= 0 and < 0.5"},
+      {"poisson_ratio = 0.20", "poisson_ratio = -0.1", "poisson_ratio = -0.1"},
+      {"fabric_modulus_pa = 90e6", "fabric_modulus_pa = 0", "fabric_modulus_pa = 0"},
+      {"fabric_thickness_m = 1.0e-4", "fabric_thickness_m = -1e-4", "fabric_thickness_m"},
+      {"speed_m_s = 103.6", "mach = 0.0", "mach = 0"},
+      {"speed_m_s = 103.6", "mach = -0.43", "mach = -0.43: must be a number > 0"},
+      {"speed_m_s = 103.6", "speed_m_s = nan", "speed_m_s = nan"},
+      {"theta_deg = 0.0", "theta_deg = 95.0", "theta_deg = 95"},
+      {"end_time_s = 60.0", "end_time_s = 0", "end_time_s = 0"},
+      {"relative_tolerance = 1e-8", "relative_tolerance = 2.0", "relative_tolerance = 2"},
+      {"altitude_m = 1000.0", "altitude_m = 90000.0", "ceiling of the mars atmosphere"},
+      {"end_altitude_m = 0.0", "end_altitude_m = 5000.0", "must be below [initial] altitude_m"},
+      {"c_a  = [0.62, 0.65, 0.60, 0.50, 0.45]", "c_a = [0.62, 0.65]",
+       "has 2 values but 'mach' has 5"},
+      {"mach = [0.0, 0.5, 1.0, 1.5, 2.0]", "mach = [0.0, 0.5, 0.4, 1.5, 2.0]", "must increase"},
+  };
+  for (const auto& bad : cases) {
+    INFO(bad.new_line);
+    CHECK_THAT(error_of(with(bad.old_line, bad.new_line)), Contains(bad.expected));
+  }
+}
+
+TEST_CASE("Contradictory inputs are errors") {
+  CHECK_THAT(error_of(with("speed_m_s = 103.6", "speed_m_s = 103.6\nmach = 0.43")),
+             Contains("either speed_m_s or mach"));
+  CHECK_THAT(error_of(with("added_mass_kg = 124.0",
+                           "added_mass_kg = 124.0\nadded_mass_coefficient = 1.0")),
+             Contains("either added_mass_kg"));
+  CHECK_THAT(error_of(with("model = \"mars\"", "model = \"mars\"\ndensity_kg_m3 = 1.0")),
+             Contains("only for model = \"constant\""));
+}
+
+TEST_CASE("A TOML syntax error names the file, line and column") {
+  const auto message = error_of(with("riser_length_m = 8.4", "riser_length_m = = 8.4"));
+  CHECK_THAT(message, Contains("TOML syntax error"));
+  CHECK_THAT(message, Contains("bad.toml:"));
+}
+
+TEST_CASE("A missing case file is a CaseError") {
+  CHECK_THROWS_AS(app::load_simulate_case("/nonexistent/case.toml"), app::CaseError);
+}

@@ -1,0 +1,172 @@
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "datasets/dataset_file.hpp"
+
+namespace fs = std::filesystem;
+using datasets::RunRecord;
+using datasets::RunStatus;
+
+namespace {
+
+/// A fresh, empty folder for one test.
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("pararom-test-" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+datasets::Provenance provenance() {
+  datasets::Provenance p;
+  p.program_version = "0.1.0";
+  p.git_revision = "abc123";
+  p.case_text = "[case]\nname = \"x\"\n";
+  p.case_path = "cases/x.toml";
+  p.command = "pararom test";
+  return datasets::make_provenance(p);
+}
+
+RunRecord sample_run(const std::string& id, RunStatus status) {
+  RunRecord run;
+  run.id = id;
+  run.kind = "forced";
+  run.role = "heldout";
+  run.status = status;
+  run.numbers["reduced_frequency"] = 0.125;
+  run.texts["motion"] = "sine";
+  std::vector<double> t(5000), theta(5000);
+  for (size_t i = 0; i < t.size(); ++i) {
+    t[i] = 0.001 * static_cast<double>(i);
+    theta[i] = std::sin(t[i]);
+  }
+  run.series = {{"t", "s", t}, {"theta", "rad", theta}, {"c_n", "1", {0.1, -0.2, 0.3}}};
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("A dataset round-trips runs, metadata, units and provenance exactly") {
+  const fs::path file = scratch("roundtrip") / "campaign.h5";
+  datasets::CaseAttributes attributes;
+  attributes.numbers["canopy_diameter_m"] = 4.4;
+  attributes.texts["formulation"] = "paper";
+  datasets::create_file(file, provenance(), attributes);
+  datasets::write_run(file, sample_run("sine-1", RunStatus::complete));
+  datasets::write_run(file, sample_run("sine-2", RunStatus::failed));
+
+  const datasets::Dataset d = datasets::read_file(file);
+  CHECK(d.schema_version == datasets::kSchemaVersion);
+  CHECK(d.provenance.git_revision == "abc123");
+  CHECK(d.provenance.case_text == "[case]\nname = \"x\"\n");
+  CHECK(!d.provenance.created_utc.empty());
+  CHECK(d.case_attributes.numbers.at("canopy_diameter_m") == 4.4);
+  CHECK(d.case_attributes.texts.at("formulation") == "paper");
+  REQUIRE(d.runs.size() == 2);
+  const RunRecord expected = sample_run("sine-1", RunStatus::complete);
+  const RunRecord* run = d.find("sine-1");
+  REQUIRE(run != nullptr);
+  CHECK(run->status == RunStatus::complete);
+  CHECK(run->kind == "forced");
+  CHECK(run->role == "heldout");
+  CHECK(run->numbers.at("reduced_frequency") == 0.125);
+  CHECK(run->texts.at("motion") == "sine");
+  for (const auto& s : expected.series) {
+    const auto* read = run->find(s.name);
+    REQUIRE(read != nullptr);
+    CHECK(read->units == s.units);
+    CHECK(read->values == s.values);  // bit-exact, including the compressed chunked one
+  }
+  CHECK(d.find("sine-2")->status == RunStatus::failed);
+}
+
+TEST_CASE("A complete run is never overwritten; an incomplete one is replaced") {
+  const fs::path file = scratch("overwrite") / "campaign.h5";
+  datasets::create_file(file, provenance(), {});
+  datasets::write_run(file, sample_run("a", RunStatus::running));
+  datasets::write_run(file, sample_run("a", RunStatus::complete));
+  CHECK(datasets::read_file(file).find("a")->status == RunStatus::complete);
+  CHECK_THROWS_AS(datasets::write_run(file, sample_run("a", RunStatus::complete)),
+                  datasets::FormatError);
+  CHECK_THROWS_AS(datasets::create_file(file, provenance(), {}), datasets::FormatError);
+  CHECK(datasets::read_file(file).runs.size() == 1);
+}
+
+TEST_CASE("A writer killed in the middle of a run leaves the file as it was") {
+  const fs::path file = scratch("killed") / "campaign.h5";
+  datasets::create_file(file, provenance(), {});
+  datasets::write_run(file, sample_run("done", RunStatus::complete));
+
+  // The child is killed (no destructors, no HDF5 close) after its run's data is written and
+  // before its status is set: the worst moment.
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    datasets::write_run(file, sample_run("interrupted", RunStatus::complete), [] { _exit(42); });
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 42);
+
+  const datasets::Dataset d = datasets::read_file(file);
+  CHECK(d.find("interrupted") == nullptr);
+  REQUIRE(d.find("done") != nullptr);
+  CHECK(d.find("done")->status == RunStatus::complete);
+  CHECK(d.find("done")->find("theta")->values.size() == 5000);
+  // The next write works and cleans up after itself.
+  datasets::write_run(file, sample_run("interrupted", RunStatus::complete));
+  CHECK(datasets::read_file(file).find("interrupted")->status == RunStatus::complete);
+}
+
+TEST_CASE("A run that is still running does not read as complete") {
+  const fs::path file = scratch("running") / "campaign.h5";
+  datasets::create_file(file, provenance(), {});
+  datasets::write_run(file, sample_run("r", RunStatus::running));
+  CHECK(datasets::read_file(file).find("r")->status == RunStatus::running);
+}
+
+TEST_CASE("A truncated or foreign file gets a one-line FormatError naming the file") {
+  const fs::path dir = scratch("truncated");
+  const fs::path file = dir / "campaign.h5";
+  datasets::create_file(file, provenance(), {});
+  datasets::write_run(file, sample_run("a", RunStatus::complete));
+  const auto size = fs::file_size(file);
+  fs::resize_file(file, size / 2);
+  try {
+    datasets::read_file(file);
+    FAIL("a truncated file must not read");
+  } catch (const datasets::FormatError& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("campaign.h5"));
+    CHECK(std::string(e.what()).find('\n') == std::string::npos);
+  }
+  const fs::path text = dir / "notes.h5";
+  std::ofstream(text) << "not hdf5";
+  CHECK_THROWS_AS(datasets::read_file(text), datasets::FormatError);
+  CHECK_THROWS_AS(datasets::read_file(dir / "missing.h5"), datasets::FormatError);
+  CHECK_THROWS_AS(datasets::write_run(dir / "missing.h5", sample_run("a", RunStatus::complete)),
+                  datasets::FormatError);
+}
+
+TEST_CASE("Run records with bad names, kinds or roles are refused before writing") {
+  const fs::path file = scratch("badrun") / "campaign.h5";
+  datasets::create_file(file, provenance(), {});
+  auto run = sample_run("a/b", RunStatus::complete);
+  CHECK_THROWS_AS(datasets::write_run(file, run), datasets::FormatError);
+  run = sample_run("ok", RunStatus::complete);
+  run.kind = "sideways";
+  CHECK_THROWS_AS(datasets::write_run(file, run), datasets::FormatError);
+  run = sample_run("ok", RunStatus::complete);
+  run.role = "maybe";
+  CHECK_THROWS_AS(datasets::write_run(file, run), datasets::FormatError);
+  run = sample_run("ok", RunStatus::complete);
+  run.texts["status"] = "complete";  // reserved name
+  CHECK_THROWS_AS(datasets::write_run(file, run), datasets::FormatError);
+  CHECK(datasets::read_file(file).runs.empty());
+}
