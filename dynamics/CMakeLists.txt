@@ -6,6 +6,7 @@ add_library(dynamics
   src/flexibility.cpp
   src/newmark.cpp
   src/parachute_system.cpp
+  src/pendulum_equation.cpp
   src/trajectory.cpp)
 target_include_directories(dynamics PUBLIC include PRIVATE src)
 target_link_libraries(dynamics

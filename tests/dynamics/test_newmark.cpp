@@ -4,6 +4,7 @@
 
 #include "dynamics/equations_of_motion.hpp"
 #include "dynamics/newmark.hpp"
+#include "dynamics/pendulum_equation.hpp"
 #include "support/analysis.hpp"
 
 using Catch::Matchers::WithinAbs;
@@ -138,4 +139,48 @@ TEST_CASE("Newmark options reject an unstable gamma") {
   options.gamma = 0.4;
   CHECK(options.validate().has_value());
   CHECK_THROWS_AS(Newmark(scalar(1.0), scalar(0.0), scalar(1.0), options), std::invalid_argument);
+}
+
+TEST_CASE("Structural damping inputs add up to the damping coefficient of Eq. (5)") {
+  dynamics::StructuralDamping d;
+  d.a1_per_s = 0.1;
+  d.rayleigh_beta_s = 0.9;
+  d.damping_ratio = 0.05;
+  const double k = 1.25;
+  CHECK_THAT(d.coefficient_per_s(k), WithinRel(0.1 + 0.9 * k + 2.0 * 0.05 * std::sqrt(k), 1e-15));
+}
+
+TEST_CASE("Eq. (1) by Newmark with a damping ratio decays as the closed-form damped pendulum") {
+  // theta'' + 2 zeta w theta' + w^2 theta = 0, theta(0) = 0, theta'(0) = r:
+  // theta = r / wd e^(-zeta w t) sin(wd t).
+  const dynamics::MassProperties m{7.0, 91.0, 124.0};
+  dynamics::StructuralDamping damping;
+  damping.damping_ratio = 0.05;
+  const auto eq = dynamics::pendulum_equation(dynamics::Formulation::paper, m, 8.4, 9.81, damping);
+  auto newmark = dynamics::make_pendulum_newmark(eq);
+  const double w = std::sqrt(eq.stiffness_per_s2), zeta = 0.05, r = 0.01;
+  const double wd = w * std::sqrt(1.0 - zeta * zeta);
+  auto force = [&](double, const Eigen::VectorXd& q, const Eigen::VectorXd&) {
+    return vec(eq.generalized_force(q(0), 0.0));
+  };
+  newmark.initialize(0.0, vec(0.0), vec(r), vec(0.0));
+  const double dt = 1e-3;
+  double worst = 0.0;
+  for (int i = 0; i < 30000; ++i) {  // 30 s, five periods
+    newmark.step(dt, force);
+    const double t = newmark.state().time_s;
+    const double exact = r / wd * std::exp(-zeta * w * t) * std::sin(wd * t);
+    worst = std::max(worst, std::abs(newmark.state().q(0) - exact));
+  }
+  // Global error O((w dt)^2) of the amplitude r / w ~ 0.01: below 1e-7 rad at dt = 1 ms.
+  CHECK(worst < 1e-7);
+}
+
+TEST_CASE("The consistent Eq. (1) by Newmark keeps the sin(theta) gravity term") {
+  const dynamics::MassProperties m{7.0, 91.0, 124.0};
+  const auto eq = dynamics::pendulum_equation(dynamics::Formulation::consistent, m, 8.4, 9.81, {});
+  // f = k (theta - sin theta): the linear K theta and f together give k sin(theta).
+  CHECK_THAT(eq.generalized_force(0.5, 0.0) - eq.stiffness_per_s2 * 0.5,
+             WithinRel(-eq.stiffness_per_s2 * std::sin(0.5), 1e-14));
+  CHECK_THAT(eq.generalized_force(0.0, 100.0), WithinRel(100.0 / (8.4 * 131.0), 1e-14));
 }
