@@ -28,11 +28,14 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 
 # One folder = one library. Dependencies point one way (DESIGN.md):
-#   datasets <- app;  dynamics <- app
+#   datasets <- app;  dynamics <- app;  rans <- app
 add_subdirectory(datasets)
 add_subdirectory(dynamics)
+add_subdirectory(rans)
 add_subdirectory(app)
 
 if(PARAROM_BUILD_TESTS)

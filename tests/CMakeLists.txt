@@ -11,9 +11,12 @@ add_executable(pararom_tests
   dynamics/test_flexibility.cpp
   dynamics/test_newmark.cpp
   dynamics/test_pendulum_period.cpp
-  dynamics/test_trajectory.cpp)
+  dynamics/test_trajectory.cpp
+  rans/test_mesh.cpp)
 target_include_directories(pararom_tests PRIVATE .)
-target_link_libraries(pararom_tests PRIVATE test_main pararom_app dynamics datasets hdf5::hdf5)
+target_link_libraries(pararom_tests PRIVATE test_main pararom_app dynamics datasets rans hdf5::hdf5
+                                            ${GMSH_LIBRARY})
+target_include_directories(pararom_tests SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})
 target_compile_definitions(pararom_tests PRIVATE
   PARAROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pararom_target_settings(pararom_tests)

@@ -1,0 +1,223 @@
+#include "rans/mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+namespace rans {
+namespace {
+
+std::uint64_t edge_key(int a, int b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (hi << 32) | lo;
+}
+
+int corner_count(const std::array<int, 4>& cell) { return cell[3] < 0 ? 3 : 4; }
+
+std::string where(const MeshDescription& d) { return d.source.empty() ? "mesh" : d.source; }
+
+std::string cell_name(const MeshDescription& d, size_t c) {
+  return c < d.cell_tags.size() ? "element " + std::to_string(d.cell_tags[c])
+                                : "cell " + std::to_string(c);
+}
+
+}  // namespace
+
+std::string to_string(PatchKind kind) {
+  switch (kind) {
+    case PatchKind::wall:
+      return "wall";
+    case PatchKind::farfield:
+      return "farfield";
+    case PatchKind::symmetry:
+      return "symmetry";
+  }
+  return "wall";
+}
+
+std::optional<PatchKind> patch_kind_from_name(const std::string& name) {
+  const std::string stem = name.substr(0, name.find('_'));
+  if (stem == "wall") return PatchKind::wall;
+  if (stem == "farfield") return PatchKind::farfield;
+  if (stem == "symmetry") return PatchKind::symmetry;
+  return std::nullopt;
+}
+
+std::optional<int> Mesh::find_patch(PatchKind kind) const {
+  for (size_t i = 0; i < patches_.size(); ++i) {
+    if (patches_[i].kind == kind) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
+Mesh Mesh::build(const MeshDescription& d) {
+  const int n_nodes = static_cast<int>(d.node_x.size());
+  if (d.node_y.size() != d.node_x.size()) throw MeshError(where(d) + ": node arrays differ");
+  if (d.cells.empty()) throw MeshError(where(d) + ": the mesh has no 2D cells");
+  Mesh m;
+  m.node_x_ = d.node_x;
+  m.node_y_ = d.node_y;
+  m.patches_ = d.patches;
+
+  // Orientation: every cell must turn the same way; a cell that turns the other way is inverted.
+  const size_t n_cells = d.cells.size();
+  std::vector<double> signed_area(n_cells);
+  double extent = 0.0;
+  for (int i = 0; i < n_nodes; ++i) {
+    extent = std::max({extent, std::abs(d.node_x[i]), std::abs(d.node_y[i])});
+  }
+  size_t positive = 0;
+  for (size_t c = 0; c < n_cells; ++c) {
+    const auto& cell = d.cells[c];
+    const int n = corner_count(cell);
+    double area = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const int a = cell[k], b = cell[(k + 1) % n];
+      if (a < 0 || a >= n_nodes || b < 0 || b >= n_nodes) {
+        throw MeshError(where(d) + ": " + cell_name(d, c) + " refers to a missing node");
+      }
+      area += d.node_x[a] * d.node_y[b] - d.node_x[b] * d.node_y[a];
+    }
+    signed_area[c] = 0.5 * area;
+    // Degenerate: zero area at round-off relative to the mesh extent.
+    if (!(std::abs(signed_area[c]) > 1e-14 * std::max(extent * extent, 1e-300))) {
+      throw MeshError(where(d) + ": " + cell_name(d, c) + " has zero area (degenerate cell)");
+    }
+    if (signed_area[c] > 0.0) ++positive;
+  }
+  const bool counter_clockwise = 2 * positive >= n_cells;
+  for (size_t c = 0; c < n_cells; ++c) {
+    if ((signed_area[c] > 0.0) != counter_clockwise) {
+      throw MeshError(where(d) + ": " + cell_name(d, c) +
+                      " is inverted (it turns the other way from the rest of the mesh)");
+    }
+  }
+
+  // Cells, counter-clockwise.
+  m.cell_node_offsets_.push_back(0);
+  for (size_t c = 0; c < n_cells; ++c) {
+    auto cell = d.cells[c];
+    const int n = corner_count(cell);
+    if (!counter_clockwise) std::reverse(cell.begin(), cell.begin() + n);
+    double area = 0.0, cx = 0.0, cy = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const int a = cell[k], b = cell[(k + 1) % n];
+      const double cross = d.node_x[a] * d.node_y[b] - d.node_x[b] * d.node_y[a];
+      area += cross;
+      cx += (d.node_x[a] + d.node_x[b]) * cross;
+      cy += (d.node_y[a] + d.node_y[b]) * cross;
+      m.cell_nodes_.push_back(a);
+    }
+    area *= 0.5;
+    m.cell_area_.push_back(area);
+    m.cell_x_.push_back(cx / (6.0 * area));
+    m.cell_y_.push_back(cy / (6.0 * area));
+    m.cell_node_offsets_.push_back(static_cast<int>(m.cell_nodes_.size()));
+  }
+
+  // Faces from cell edges: the first cell met is on the left (its edge a -> b runs
+  // counter-clockwise around it, so its outward normal is (dy, -dx)).
+  struct RawFace {
+    int a, b, left, right;
+  };
+  std::vector<RawFace> raw;
+  std::unordered_map<std::uint64_t, int> by_edge;
+  by_edge.reserve(n_cells * 3);
+  for (int c = 0; c < static_cast<int>(n_cells); ++c) {
+    const int begin = m.cell_node_offsets_[c], end = m.cell_node_offsets_[c + 1];
+    for (int k = begin; k < end; ++k) {
+      const int a = m.cell_nodes_[k], b = m.cell_nodes_[k + 1 < end ? k + 1 : begin];
+      const auto [it, inserted] = by_edge.emplace(edge_key(a, b), static_cast<int>(raw.size()));
+      if (inserted) {
+        raw.push_back({a, b, c, -1});
+      } else if (raw[it->second].right < 0 && raw[it->second].a == b) {
+        raw[it->second].right = c;
+      } else {
+        throw MeshError(where(d) + ": the edge between nodes " + std::to_string(a) + " and " +
+                        std::to_string(b) +
+                        " is shared by more than two cells or by cells that overlap");
+      }
+    }
+  }
+
+  // Boundary edges carry their patch.
+  std::unordered_map<std::uint64_t, int> patch_of_edge;
+  for (size_t e = 0; e < d.boundary_edges.size(); ++e) {
+    patch_of_edge[edge_key(d.boundary_edges[e][0], d.boundary_edges[e][1])] = d.boundary_patch[e];
+  }
+  std::vector<int> interior, boundary;
+  std::vector<int> raw_patch(raw.size(), -1);
+  for (int f = 0; f < static_cast<int>(raw.size()); ++f) {
+    if (raw[f].right >= 0) {
+      interior.push_back(f);
+      continue;
+    }
+    const auto it = patch_of_edge.find(edge_key(raw[f].a, raw[f].b));
+    if (it == patch_of_edge.end()) {
+      throw MeshError(where(d) + ": the boundary edge from (" + std::to_string(d.node_x[raw[f].a]) +
+                      ", " + std::to_string(d.node_y[raw[f].a]) + ") to (" +
+                      std::to_string(d.node_x[raw[f].b]) + ", " +
+                      std::to_string(d.node_y[raw[f].b]) +
+                      ") belongs to no physical curve (name every boundary curve wall, farfield "
+                      "or symmetry)");
+    }
+    raw_patch[f] = it->second;
+    boundary.push_back(f);
+  }
+  std::stable_sort(boundary.begin(), boundary.end(),
+                   [&](int x, int y) { return raw_patch[x] < raw_patch[y]; });
+  m.interior_faces_ = static_cast<int>(interior.size());
+  interior.insert(interior.end(), boundary.begin(), boundary.end());
+  for (int f : interior) {
+    const RawFace& r = raw[f];
+    const double dx = d.node_x[r.b] - d.node_x[r.a], dy = d.node_y[r.b] - d.node_y[r.a];
+    const double length = std::hypot(dx, dy);
+    m.face_left_.push_back(r.left);
+    m.face_right_.push_back(r.right);
+    m.face_patch_.push_back(raw_patch[f]);
+    m.face_nodes_.push_back({r.a, r.b});
+    m.face_length_.push_back(length);
+    m.face_nx_.push_back(dy / length);
+    m.face_ny_.push_back(-dx / length);
+    m.face_x_.push_back(0.5 * (d.node_x[r.a] + d.node_x[r.b]));
+    m.face_y_.push_back(0.5 * (d.node_y[r.a] + d.node_y[r.b]));
+  }
+  return m;
+}
+
+MeshStatistics Mesh::statistics() const {
+  MeshStatistics s;
+  s.cells = cell_count();
+  s.faces = face_count();
+  s.boundary_faces = face_count() - interior_face_count();
+  s.nodes = node_count();
+  s.min_area = INFINITY;
+  s.min_angle_deg = 180.0;
+  for (int c = 0; c < cell_count(); ++c) {
+    const int begin = cell_node_offsets_[c], end = cell_node_offsets_[c + 1];
+    const int n = end - begin;
+    (n == 3 ? s.triangles : s.quadrilaterals)++;
+    s.total_area += cell_area_[c];
+    s.min_area = std::min(s.min_area, cell_area_[c]);
+    s.max_area = std::max(s.max_area, cell_area_[c]);
+    double shortest = INFINITY, longest = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const int prev = cell_nodes_[begin + (k + n - 1) % n];
+      const int here = cell_nodes_[begin + k];
+      const int next = cell_nodes_[begin + (k + 1) % n];
+      const double ax = node_x_[prev] - node_x_[here], ay = node_y_[prev] - node_y_[here];
+      const double bx = node_x_[next] - node_x_[here], by = node_y_[next] - node_y_[here];
+      const double edge = std::hypot(bx, by);
+      shortest = std::min(shortest, edge);
+      longest = std::max(longest, edge);
+      const double angle = std::atan2(std::abs(ax * by - ay * bx), ax * bx + ay * by);
+      s.min_angle_deg = std::min(s.min_angle_deg, angle * 180.0 / std::numbers::pi);
+    }
+    s.max_aspect_ratio = std::max(s.max_aspect_ratio, longest / shortest);
+  }
+  return s;
+}
+
+}  // namespace rans
