@@ -9,6 +9,8 @@ function(pararom_target_settings target)
 endfunction()
 
 if(PARAROM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1: Eigen and the flow kernels are far too slow unoptimised; assertions stay on (Debug).
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -1,7 +1,11 @@
 add_library(rans
+  src/block_sparse.cpp
+  src/discretisation.cpp
+  src/flux.cpp
   src/gmsh_io.cpp
-  src/mesh.cpp)
+  src/mesh.cpp
+  src/steady_solver.cpp)
 target_include_directories(rans PUBLIC include PRIVATE src)
-target_link_libraries(rans PRIVATE ${GMSH_LIBRARY})
+target_link_libraries(rans PUBLIC Eigen3::Eigen PRIVATE ${GMSH_LIBRARY})
 target_include_directories(rans SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})
 pararom_target_settings(rans)

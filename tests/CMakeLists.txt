@@ -12,6 +12,9 @@ add_executable(pararom_tests
   dynamics/test_newmark.cpp
   dynamics/test_pendulum_period.cpp
   dynamics/test_trajectory.cpp
+  rans/test_euler.cpp
+  rans/test_flux.cpp
+  rans/test_linear_solver.cpp
   rans/test_mesh.cpp)
 target_include_directories(pararom_tests PRIVATE .)
 target_link_libraries(pararom_tests PRIVATE test_main pararom_app dynamics datasets rans hdf5::hdf5

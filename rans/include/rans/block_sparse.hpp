@@ -1,0 +1,70 @@
+#pragma once
+// Linear algebra of the implicit solver, separate from any physics: a sparse matrix of 4x4
+// blocks with the sparsity of the mesh's face graph, its block ILU(0) factorisation, and
+// restarted GMRES with right preconditioning.
+
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+namespace rans {
+
+using Block = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+using BlockVector = Eigen::VectorXd;  ///< 4 entries per row, row-major
+
+/// Block CSR matrix; every row holds its diagonal block.
+class BlockMatrix {
+ public:
+  BlockMatrix() = default;
+  /// Rows 0..n-1; `neighbours[i]` lists the off-diagonal columns of row i.
+  explicit BlockMatrix(const std::vector<std::vector<int>>& neighbours);
+
+  int rows() const { return static_cast<int>(row_start_.size()) - 1; }
+  void set_zero();
+  /// Position of block (i, j) in blocks(); -1 when it is not in the pattern.
+  int find(int i, int j) const;
+  int diagonal(int i) const { return diagonal_[i]; }
+  Block& block(int position) { return blocks_[position]; }
+  const Block& block(int position) const { return blocks_[position]; }
+  /// y = A x.
+  void multiply(const BlockVector& x, BlockVector& y) const;
+
+  const std::vector<int>& row_start() const { return row_start_; }
+  const std::vector<int>& columns() const { return columns_; }
+
+ private:
+  std::vector<int> row_start_, columns_, diagonal_;
+  std::vector<Block> blocks_;
+};
+
+/// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3).
+class BlockIlu0 {
+ public:
+  /// Factorises a copy of A; returns false when a pivot block is singular.
+  bool factorise(const BlockMatrix& a);
+  /// x = (L U)^-1 b.
+  void solve(const BlockVector& b, BlockVector& x) const;
+
+ private:
+  BlockMatrix lu_;
+  std::vector<Block> inverse_diagonal_;
+};
+
+struct GmresOptions {
+  int restart = 30;
+  int max_iterations = 60;
+  double relative_tolerance = 1e-4;
+};
+
+struct GmresSummary {
+  int iterations = 0;
+  double relative_residual = 1.0;
+  bool converged = false;
+};
+
+/// Solves A x = b from x = 0 with right preconditioning M^-1; A and M^-1 given as operators.
+GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
+                   const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,
+                   const BlockVector& b, BlockVector& x, const GmresOptions& options);
+
+}  // namespace rans

@@ -1,0 +1,84 @@
+#pragma once
+// Cell-centred finite-volume discretisation of the Euler equations on a 2D mesh: Roe fluxes on
+// reconstructed face states (least-squares gradients of the primitive variables, Venkatakrishnan
+// limiter, optionally frozen), weak characteristic far field and slip walls by ghost states. It
+// provides the residual R(Q) = sum of outward face fluxes and the first-order Jacobian dR/dQ;
+// time integration lives elsewhere (steady_solver.hpp).
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rans/block_sparse.hpp"
+#include "rans/flux.hpp"
+#include "rans/mesh.hpp"
+
+namespace rans {
+
+/// The conserved variables, one array per variable (structure of arrays).
+struct FlowState {
+  std::array<std::vector<double>, kFlowVariables> q;
+  int cell_count() const { return static_cast<int>(q[0].size()); }
+  Conserved at(int c) const { return {q[0][c], q[1][c], q[2][c], q[3][c]}; }
+  void set(int c, const Conserved& value) {
+    for (int k = 0; k < kFlowVariables; ++k) q[k][c] = value[k];
+  }
+};
+
+struct FreestreamConditions {
+  double mach = 0.3;
+  double alpha_rad = 0.0;
+  PerfectGas gas;
+  std::optional<std::string> validate() const;
+};
+
+struct SpatialOptions {
+  bool second_order = true;
+  /// K of Venkatakrishnan's limiter: larger limits less (smooth regions), smaller is more robust.
+  double limiter_k = 5.0;
+  double entropy_fix = 0.1;
+  std::optional<std::string> validate() const;
+};
+
+class Discretisation {
+ public:
+  Discretisation(const Mesh& mesh, FreestreamConditions freestream, SpatialOptions options);
+
+  const Mesh& mesh() const { return mesh_; }
+  const PerfectGas& gas() const { return freestream_.gas; }
+  const Primitive& freestream() const { return freestream_state_; }
+  FlowState uniform_state() const;
+
+  /// R(Q), 4 entries per cell (cell-major); dQ/dt = -R / area.
+  void residual(const FlowState& state, BlockVector& r);
+  /// Sum over a cell's faces of spectral radius times length, for local time steps.
+  void wave_speed_sums(const FlowState& state, std::vector<double>& sums) const;
+  /// First-order Jacobian dR/dQ (Rusanov-type splitting of the Roe flux), in `matrix`, whose
+  /// pattern must come from make_matrix().
+  void jacobian(const FlowState& state, BlockMatrix& matrix) const;
+  BlockMatrix make_matrix() const;
+
+  /// Keeps the limiter values of the last residual evaluation (limiter freezing).
+  void freeze_limiter(bool frozen) { limiter_frozen_ = frozen; }
+  bool limiter_frozen() const { return limiter_frozen_; }
+
+ private:
+  /// Ghost state behind a boundary face for interior state w.
+  Primitive ghost(int face, const Primitive& w) const;
+  void compute_gradients(const std::vector<Primitive>& w);
+  void compute_limiter(const std::vector<Primitive>& w);
+
+  const Mesh& mesh_;
+  FreestreamConditions freestream_;
+  SpatialOptions options_;
+  Primitive freestream_state_;
+  // Least-squares geometry per cell: inverse of the 2x2 normal matrix (xx, xy, yy).
+  std::vector<std::array<double, 3>> lsq_inverse_;
+  std::array<std::vector<double>, 4> grad_x_, grad_y_, limiter_;
+  bool limiter_frozen_ = false;
+  bool limiter_valid_ = false;
+  std::vector<Primitive> primitive_;
+};
+
+}  // namespace rans

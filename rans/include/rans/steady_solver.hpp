@@ -1,0 +1,53 @@
+#pragma once
+// Implicit pseudo-time marching to a steady state: backward Euler with local time steps and a
+// CFL ramp, each nonlinear iteration solving (area / dtau + dR/dQ) dQ = -R by block-ILU(0)
+// preconditioned GMRES. Sees only the discretisation's residual and Jacobian.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rans/block_sparse.hpp"
+#include "rans/discretisation.hpp"
+
+namespace rans {
+
+struct SteadyOptions {
+  double cfl_start = 5.0;
+  double cfl_max = 1000.0;
+  double cfl_growth = 1.25;     ///< per iteration while the update is admissible
+  int max_iterations = 2000;
+  double residual_drop_orders = 6.0;  ///< converged when the residual fell this many decades
+  /// Freeze the limiter once the residual fell this many decades (0: never).
+  double freeze_limiter_after_orders = 0.0;
+  GmresOptions linear;
+  std::optional<std::string> validate() const;
+};
+
+enum class SolveStatus { converged, max_iterations, diverged };
+
+std::string to_string(SolveStatus status);
+
+struct IterationReport {
+  int iteration = 0;
+  double residual_rms = 0.0;  ///< RMS over cells of the density residual / area
+  double cfl = 0.0;
+  int linear_iterations = 0;
+  double linear_residual = 0.0;
+};
+
+struct SteadySummary {
+  SolveStatus status = SolveStatus::max_iterations;
+  int iterations = 0;
+  double orders_dropped = 0.0;
+  std::vector<IterationReport> history;
+  std::string message;  ///< why it diverged (cell, iteration), empty otherwise
+};
+
+/// Marches `state` to steady state; on divergence `state` is the last admissible one.
+SteadySummary solve_steady(Discretisation& discretisation, FlowState& state,
+                           const SteadyOptions& options,
+                           const std::function<void(const IterationReport&)>& progress = {});
+
+}  // namespace rans

@@ -1,0 +1,162 @@
+#include "rans/block_sparse.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+namespace rans {
+
+BlockMatrix::BlockMatrix(const std::vector<std::vector<int>>& neighbours) {
+  const int n = static_cast<int>(neighbours.size());
+  row_start_.assign(1, 0);
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> cols = neighbours[i];
+    cols.push_back(i);
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+    for (int c : cols) {
+      if (c == i) diagonal_.push_back(static_cast<int>(columns_.size()));
+      columns_.push_back(c);
+    }
+    row_start_.push_back(static_cast<int>(columns_.size()));
+  }
+  blocks_.assign(columns_.size(), Block::Zero());
+}
+
+void BlockMatrix::set_zero() {
+  for (auto& b : blocks_) b.setZero();
+}
+
+int BlockMatrix::find(int i, int j) const {
+  const auto begin = columns_.begin() + row_start_[i], end = columns_.begin() + row_start_[i + 1];
+  const auto it = std::lower_bound(begin, end, j);
+  return it != end && *it == j ? static_cast<int>(it - columns_.begin()) : -1;
+}
+
+void BlockMatrix::multiply(const BlockVector& x, BlockVector& y) const {
+  y.resize(x.size());
+  for (int i = 0; i < rows(); ++i) {
+    Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+    for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+      sum.noalias() += blocks_[k] * x.segment<4>(4 * columns_[k]);
+    }
+    y.segment<4>(4 * i) = sum;
+  }
+}
+
+bool BlockIlu0::factorise(const BlockMatrix& a) {
+  lu_ = a;
+  const int n = lu_.rows();
+  const auto& start = lu_.row_start();
+  const auto& cols = lu_.columns();
+  inverse_diagonal_.resize(n);
+  // IKJ variant restricted to the pattern of A.
+  for (int i = 0; i < n; ++i) {
+    for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
+      const int k = cols[p];
+      lu_.block(p) = lu_.block(p) * inverse_diagonal_[k];  // L_ik
+      for (int q = start[k]; q < start[k + 1]; ++q) {
+        const int j = cols[q];
+        if (j <= k) continue;
+        const int ij = lu_.find(i, j);
+        if (ij >= 0) lu_.block(ij).noalias() -= lu_.block(p) * lu_.block(q);
+      }
+    }
+    const Eigen::FullPivLU<Block> pivot(lu_.block(lu_.diagonal(i)));
+    if (!pivot.isInvertible()) return false;
+    inverse_diagonal_[i] = pivot.inverse();
+  }
+  return true;
+}
+
+void BlockIlu0::solve(const BlockVector& b, BlockVector& x) const {
+  const int n = lu_.rows();
+  const auto& start = lu_.row_start();
+  const auto& cols = lu_.columns();
+  x = b;
+  for (int i = 0; i < n; ++i) {  // forward: unit lower triangle
+    Eigen::Vector4d s = x.segment<4>(4 * i);
+    for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
+      s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+    }
+    x.segment<4>(4 * i) = s;
+  }
+  for (int i = n - 1; i >= 0; --i) {  // backward: upper triangle
+    Eigen::Vector4d s = x.segment<4>(4 * i);
+    for (int p = lu_.diagonal(i) + 1; p < start[i + 1]; ++p) {
+      s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+    }
+    x.segment<4>(4 * i) = inverse_diagonal_[i] * s;
+  }
+}
+
+GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
+                   const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,
+                   const BlockVector& b, BlockVector& x, const GmresOptions& options) {
+  GmresSummary summary;
+  const Eigen::Index n = b.size();
+  x = BlockVector::Zero(n);
+  const double b_norm = b.norm();
+  if (b_norm == 0.0) {
+    summary.converged = true;
+    summary.relative_residual = 0.0;
+    return summary;
+  }
+  const int m = options.restart;
+  Eigen::MatrixXd v(n, m + 1), z(n, m);
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(m + 1, m);
+  Eigen::VectorXd cs(m), sn(m), g(m + 1);
+  BlockVector r(n), w(n), tmp(n);
+  while (summary.iterations < options.max_iterations) {
+    apply_a(x, tmp);
+    r = b - tmp;
+    double beta = r.norm();
+    summary.relative_residual = beta / b_norm;
+    if (summary.relative_residual <= options.relative_tolerance) break;
+    v.col(0) = r / beta;
+    g.setZero();
+    g(0) = beta;
+    int j = 0;
+    for (; j < m && summary.iterations < options.max_iterations; ++j) {
+      ++summary.iterations;
+      apply_m_inverse(v.col(j), tmp);
+      z.col(j) = tmp;
+      apply_a(tmp, w);
+      for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
+        h(i, j) = w.dot(v.col(i));
+        w.noalias() -= h(i, j) * v.col(i);
+      }
+      h(j + 1, j) = w.norm();
+      if (h(j + 1, j) > 0.0) v.col(j + 1) = w / h(j + 1, j);
+      for (int i = 0; i < j; ++i) {  // apply the previous Givens rotations
+        const double t = cs(i) * h(i, j) + sn(i) * h(i + 1, j);
+        h(i + 1, j) = -sn(i) * h(i, j) + cs(i) * h(i + 1, j);
+        h(i, j) = t;
+      }
+      const double d = std::hypot(h(j, j), h(j + 1, j));
+      cs(j) = h(j, j) / d;
+      sn(j) = h(j + 1, j) / d;
+      h(j, j) = d;
+      h(j + 1, j) = 0.0;
+      g(j + 1) = -sn(j) * g(j);
+      g(j) = cs(j) * g(j);
+      summary.relative_residual = std::abs(g(j + 1)) / b_norm;
+      if (summary.relative_residual <= options.relative_tolerance) {
+        ++j;
+        break;
+      }
+    }
+    // x += Z y with H y = g (upper triangular).
+    Eigen::VectorXd y = g.head(j);
+    for (int i = j - 1; i >= 0; --i) {
+      for (int k = i + 1; k < j; ++k) y(i) -= h(i, k) * y(k);
+      y(i) /= h(i, i);
+    }
+    x.noalias() += z.leftCols(j) * y;
+    if (summary.relative_residual <= options.relative_tolerance) break;
+  }
+  summary.converged = summary.relative_residual <= options.relative_tolerance;
+  return summary;
+}
+
+}  // namespace rans

@@ -1,0 +1,282 @@
+#include "rans/discretisation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rans {
+namespace {
+
+double component(const Primitive& w, int k) {
+  switch (k) {
+    case 0:
+      return w.rho;
+    case 1:
+      return w.u;
+    case 2:
+      return w.v;
+    default:
+      return w.p;
+  }
+}
+
+// Venkatakrishnan's limiter function for an extrapolated change `d2` against the allowed
+// change `d1` (Venkatakrishnan, AIAA 93-0880, Eq. 5), smooth with parameter eps2.
+double venkatakrishnan(double d1, double d2, double eps2) {
+  const double num = (d1 * d1 + eps2) + 2.0 * d2 * d1;
+  const double den = d1 * d1 + 2.0 * d2 * d2 + d1 * d2 + eps2;
+  return num / den;
+}
+
+}  // namespace
+
+std::optional<std::string> FreestreamConditions::validate() const {
+  if (!(mach > 0.0) || !std::isfinite(mach)) return "mach must be > 0";
+  if (!std::isfinite(alpha_rad)) return "angle of attack must be finite";
+  if (!(gas.gamma > 1.0)) return "gamma must be > 1";
+  return std::nullopt;
+}
+
+std::optional<std::string> SpatialOptions::validate() const {
+  if (!(limiter_k > 0.0)) return "limiter_k must be > 0";
+  if (!(entropy_fix >= 0.0 && entropy_fix < 1.0)) return "entropy_fix must be in [0, 1)";
+  return std::nullopt;
+}
+
+Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream,
+                               SpatialOptions options)
+    : mesh_(mesh), freestream_(freestream), options_(options) {
+  if (auto p = freestream_.validate()) throw std::invalid_argument(*p);
+  if (auto p = options_.validate()) throw std::invalid_argument(*p);
+  freestream_state_ = freestream_.gas.freestream(freestream_.mach, freestream_.alpha_rad);
+  const int n = mesh.cell_count();
+  for (int k = 0; k < 4; ++k) {
+    grad_x_[k].assign(n, 0.0);
+    grad_y_[k].assign(n, 0.0);
+    limiter_[k].assign(n, 1.0);
+  }
+  // Least-squares normal matrices from face neighbours and, on the boundary, the ghost point
+  // mirrored across the face.
+  std::vector<std::array<double, 3>> normal(n, {0.0, 0.0, 0.0});
+  auto add = [&](int c, double dx, double dy) {
+    const double w = 1.0 / (dx * dx + dy * dy);  // inverse-distance-squared weights
+    normal[c][0] += w * dx * dx;
+    normal[c][1] += w * dx * dy;
+    normal[c][2] += w * dy * dy;
+  };
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const int l = mesh.face_left()[f], r = mesh.face_right()[f];
+    if (r >= 0) {
+      const double dx = mesh.cell_x()[r] - mesh.cell_x()[l];
+      const double dy = mesh.cell_y()[r] - mesh.cell_y()[l];
+      add(l, dx, dy);
+      add(r, -dx, -dy);
+    } else {
+      const double d = 2.0 * ((mesh.face_x()[f] - mesh.cell_x()[l]) * mesh.face_nx()[f] +
+                              (mesh.face_y()[f] - mesh.cell_y()[l]) * mesh.face_ny()[f]);
+      add(l, d * mesh.face_nx()[f], d * mesh.face_ny()[f]);
+    }
+  }
+  lsq_inverse_.resize(n);
+  for (int c = 0; c < n; ++c) {
+    const double det = normal[c][0] * normal[c][2] - normal[c][1] * normal[c][1];
+    lsq_inverse_[c] = {normal[c][2] / det, -normal[c][1] / det, normal[c][0] / det};
+  }
+}
+
+FlowState Discretisation::uniform_state() const {
+  FlowState s;
+  const Conserved q = freestream_.gas.conserved(freestream_state_);
+  for (int k = 0; k < 4; ++k) s.q[k].assign(mesh_.cell_count(), q[k]);
+  return s;
+}
+
+BlockMatrix Discretisation::make_matrix() const {
+  std::vector<std::vector<int>> neighbours(mesh_.cell_count());
+  for (int f = 0; f < mesh_.interior_face_count(); ++f) {
+    neighbours[mesh_.face_left()[f]].push_back(mesh_.face_right()[f]);
+    neighbours[mesh_.face_right()[f]].push_back(mesh_.face_left()[f]);
+  }
+  return BlockMatrix(neighbours);
+}
+
+Primitive Discretisation::ghost(int face, const Primitive& w) const {
+  const int patch = mesh_.face_patch()[face];
+  if (mesh_.patches()[patch].kind == PatchKind::farfield) return freestream_state_;
+  // Slip wall and symmetry: mirror the normal velocity.
+  const double nx = mesh_.face_nx()[face], ny = mesh_.face_ny()[face];
+  const double un = w.u * nx + w.v * ny;
+  return {w.rho, w.u - 2.0 * un * nx, w.v - 2.0 * un * ny, w.p};
+}
+
+void Discretisation::compute_gradients(const std::vector<Primitive>& w) {
+  const int n = mesh_.cell_count();
+  std::array<std::vector<double>, 4> bx, by;
+  for (int k = 0; k < 4; ++k) {
+    bx[k].assign(n, 0.0);
+    by[k].assign(n, 0.0);
+  }
+  auto add = [&](int c, double dx, double dy, const Primitive& wc, const Primitive& wn) {
+    const double weight = 1.0 / (dx * dx + dy * dy);
+    for (int k = 0; k < 4; ++k) {
+      const double dq = component(wn, k) - component(wc, k);
+      bx[k][c] += weight * dx * dq;
+      by[k][c] += weight * dy * dq;
+    }
+  };
+  for (int f = 0; f < mesh_.face_count(); ++f) {
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    if (r >= 0) {
+      const double dx = mesh_.cell_x()[r] - mesh_.cell_x()[l];
+      const double dy = mesh_.cell_y()[r] - mesh_.cell_y()[l];
+      add(l, dx, dy, w[l], w[r]);
+      add(r, -dx, -dy, w[r], w[l]);
+    } else {
+      const double d = 2.0 * ((mesh_.face_x()[f] - mesh_.cell_x()[l]) * mesh_.face_nx()[f] +
+                              (mesh_.face_y()[f] - mesh_.cell_y()[l]) * mesh_.face_ny()[f]);
+      add(l, d * mesh_.face_nx()[f], d * mesh_.face_ny()[f], w[l], ghost(f, w[l]));
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    const auto& m = lsq_inverse_[c];
+    for (int k = 0; k < 4; ++k) {
+      grad_x_[k][c] = m[0] * bx[k][c] + m[1] * by[k][c];
+      grad_y_[k][c] = m[1] * bx[k][c] + m[2] * by[k][c];
+    }
+  }
+}
+
+void Discretisation::compute_limiter(const std::vector<Primitive>& w) {
+  const int n = mesh_.cell_count();
+  std::array<std::vector<double>, 4> lo, hi;
+  for (int k = 0; k < 4; ++k) {
+    lo[k].resize(n);
+    hi[k].resize(n);
+    for (int c = 0; c < n; ++c) lo[k][c] = hi[k][c] = component(w[c], k);
+  }
+  for (int f = 0; f < mesh_.face_count(); ++f) {
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    const Primitive other = r >= 0 ? w[r] : ghost(f, w[l]);
+    for (int k = 0; k < 4; ++k) {
+      const double v = component(other, k);
+      lo[k][l] = std::min(lo[k][l], v);
+      hi[k][l] = std::max(hi[k][l], v);
+      if (r >= 0) {
+        const double vl = component(w[l], k);
+        lo[k][r] = std::min(lo[k][r], vl);
+        hi[k][r] = std::max(hi[k][r], vl);
+      }
+    }
+  }
+  const double k3 = options_.limiter_k * options_.limiter_k * options_.limiter_k;
+  for (int k = 0; k < 4; ++k) std::fill(limiter_[k].begin(), limiter_[k].end(), 1.0);
+  auto limit_at = [&](int c, int f) {
+    const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
+    const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
+    const double eps2 = k3 * mesh_.cell_area()[c] * std::sqrt(mesh_.cell_area()[c]);
+    for (int k = 0; k < 4; ++k) {
+      const double d2 = grad_x_[k][c] * dx + grad_y_[k][c] * dy;
+      const double wc = component(w[c], k);
+      double phi = 1.0;
+      if (d2 > 1e-300) {
+        phi = venkatakrishnan(hi[k][c] - wc, d2, eps2);
+      } else if (d2 < -1e-300) {
+        phi = venkatakrishnan(lo[k][c] - wc, d2, eps2);
+      }
+      limiter_[k][c] = std::min(limiter_[k][c], std::min(phi, 1.0));
+    }
+  };
+  for (int f = 0; f < mesh_.face_count(); ++f) {
+    limit_at(mesh_.face_left()[f], f);
+    if (mesh_.face_right()[f] >= 0) limit_at(mesh_.face_right()[f], f);
+  }
+}
+
+void Discretisation::residual(const FlowState& state, BlockVector& r) {
+  const int n = mesh_.cell_count();
+  const PerfectGas& gas = freestream_.gas;
+  primitive_.resize(n);
+  for (int c = 0; c < n; ++c) primitive_[c] = gas.primitive(state.at(c));
+  if (options_.second_order) {
+    compute_gradients(primitive_);
+    if (!(limiter_frozen_ && limiter_valid_)) {
+      compute_limiter(primitive_);
+      limiter_valid_ = true;
+    }
+  }
+  auto reconstruct = [&](int c, int f) {
+    Primitive w = primitive_[c];
+    if (!options_.second_order) return w;
+    const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
+    const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
+    double* parts[4] = {&w.rho, &w.u, &w.v, &w.p};
+    for (int k = 0; k < 4; ++k) {
+      *parts[k] += limiter_[k][c] * (grad_x_[k][c] * dx + grad_y_[k][c] * dy);
+    }
+    return w;
+  };
+  r = BlockVector::Zero(4 * n);
+  for (int f = 0; f < mesh_.face_count(); ++f) {
+    const int l = mesh_.face_left()[f], rc = mesh_.face_right()[f];
+    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
+    const Primitive wl = reconstruct(l, f);
+    const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
+    const Conserved flux = roe_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+    for (int k = 0; k < 4; ++k) {
+      r(4 * l + k) += flux[k] * len;
+      if (rc >= 0) r(4 * rc + k) -= flux[k] * len;
+    }
+  }
+}
+
+void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>& sums) const {
+  const PerfectGas& gas = freestream_.gas;
+  sums.assign(mesh_.cell_count(), 0.0);
+  for (int f = 0; f < mesh_.face_count(); ++f) {
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    const Primitive wl = gas.primitive(state.at(l));
+    const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
+    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f];
+    const double lambda = std::max(spectral_radius(gas, wl, nx, ny),
+                                   spectral_radius(gas, wr, nx, ny)) * mesh_.face_length()[f];
+    sums[l] += lambda;
+    if (r >= 0) sums[r] += lambda;
+  }
+}
+
+void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const {
+  const PerfectGas& gas = freestream_.gas;
+  matrix.set_zero();
+  for (int f = 0; f < mesh_.face_count(); ++f) {
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
+    const Primitive wl = gas.primitive(state.at(l));
+    const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
+    // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
+    // dF/dQ_R = (A_R - lambda)/2.
+    const double lambda =
+        std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
+    Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
+    dl.diagonal().array() += 0.5 * lambda;
+    Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
+    dr.diagonal().array() -= 0.5 * lambda;
+    if (r >= 0) {
+      matrix.block(matrix.diagonal(l)) += len * dl;
+      matrix.block(matrix.find(l, r)) += len * dr;
+      matrix.block(matrix.diagonal(r)) -= len * dr;
+      matrix.block(matrix.find(r, l)) -= len * dl;
+    } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
+      matrix.block(matrix.diagonal(l)) += len * dl;  // the ghost is fixed
+    } else {
+      // Mirror ghost: Q_g = M Q_L with M reflecting the momentum.
+      Block mirror = Block::Identity();
+      mirror(1, 1) = 1.0 - 2.0 * nx * nx;
+      mirror(1, 2) = -2.0 * nx * ny;
+      mirror(2, 1) = -2.0 * nx * ny;
+      mirror(2, 2) = 1.0 - 2.0 * ny * ny;
+      matrix.block(matrix.diagonal(l)) += len * (dl + dr * mirror);
+    }
+  }
+}
+
+}  // namespace rans

@@ -1,0 +1,84 @@
+#include "rans/flux.hpp"
+
+#include <cmath>
+
+namespace rans {
+
+Conserved euler_flux(const PerfectGas& gas, const Primitive& w, double nx, double ny,
+                     double grid_speed) {
+  const double un = w.u * nx + w.v * ny;
+  const double rel = un - grid_speed;
+  const double rho_e = w.p / (gas.gamma - 1.0) + 0.5 * w.rho * (w.u * w.u + w.v * w.v);
+  return {w.rho * rel, w.rho * w.u * rel + w.p * nx, w.rho * w.v * rel + w.p * ny,
+          rho_e * rel + w.p * un};
+}
+
+Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
+                   double ny, double grid_speed, double entropy_fix) {
+  // Roe averages.
+  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
+  const double wl = sl / (sl + sr), wr = 1.0 - wl;
+  const double rho = sl * sr;
+  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
+  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
+  const double q2 = u * u + v * v;
+  const double a = std::sqrt(std::max((gas.gamma - 1.0) * (h - 0.5 * q2), 1e-300));
+  const double un = u * nx + v * ny, ut = -u * ny + v * nx;
+
+  // Wave strengths (acoustic -, entropy, shear, acoustic +).
+  const double dp = r.p - l.p, drho = r.rho - l.rho;
+  const double dun = (r.u - l.u) * nx + (r.v - l.v) * ny;
+  const double dut = -(r.u - l.u) * ny + (r.v - l.v) * nx;
+  const double a1 = (dp - rho * a * dun) / (2.0 * a * a);
+  const double a2 = drho - dp / (a * a);
+  const double a3 = rho * dut;
+  const double a4 = (dp + rho * a * dun) / (2.0 * a * a);
+
+  // Eigenvalues relative to the moving face; Harten's fix keeps the acoustic ones away from 0
+  // (no expansion shocks at sonic points).
+  const double rel = un - grid_speed;
+  const double delta = entropy_fix * a;
+  auto fix = [delta](double lambda) {
+    const double m = std::abs(lambda);
+    return m >= delta ? m : 0.5 * (lambda * lambda + delta * delta) / delta;
+  };
+  const double l1 = fix(rel - a), l2 = std::abs(rel), l4 = fix(rel + a);
+
+  const Conserved fl = euler_flux(gas, l, nx, ny, grid_speed);
+  const Conserved fr = euler_flux(gas, r, nx, ny, grid_speed);
+  Conserved f;
+  const double k1 = l1 * a1, k2 = l2 * a2, k3 = l2 * a3, k4 = l4 * a4;
+  f[0] = 0.5 * (fl[0] + fr[0]) - 0.5 * (k1 + k2 + k4);
+  f[1] = 0.5 * (fl[1] + fr[1]) -
+         0.5 * (k1 * (u - a * nx) + k2 * u - k3 * ny + k4 * (u + a * nx));
+  f[2] = 0.5 * (fl[2] + fr[2]) -
+         0.5 * (k1 * (v - a * ny) + k2 * v + k3 * nx + k4 * (v + a * ny));
+  f[3] = 0.5 * (fl[3] + fr[3]) -
+         0.5 * (k1 * (h - a * un) + k2 * 0.5 * q2 + k3 * ut + k4 * (h + a * un));
+  return f;
+}
+
+Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, double ny,
+                      double grid_speed) {
+  const double g = gas.gamma, u = w.u, v = w.v;
+  const double theta = u * nx + v * ny;
+  const double phi2 = 0.5 * (g - 1.0) * (u * u + v * v);
+  const double h = gas.total_enthalpy(w);
+  Matrix4 a;
+  a << 0.0, nx, ny, 0.0,  //
+      phi2 * nx - u * theta, theta - (g - 2.0) * u * nx, u * ny - (g - 1.0) * v * nx,
+      (g - 1.0) * nx,  //
+      phi2 * ny - v * theta, v * nx - (g - 1.0) * u * ny, theta - (g - 2.0) * v * ny,
+      (g - 1.0) * ny,  //
+      theta * (phi2 - h), h * nx - (g - 1.0) * u * theta, h * ny - (g - 1.0) * v * theta,
+      g * theta;
+  a.diagonal().array() -= grid_speed;
+  return a;
+}
+
+double spectral_radius(const PerfectGas& gas, const Primitive& w, double nx, double ny,
+                       double grid_speed) {
+  return std::abs(w.u * nx + w.v * ny - grid_speed) + gas.sound_speed(w);
+}
+
+}  // namespace rans

@@ -1,0 +1,133 @@
+#include "rans/steady_solver.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rans {
+namespace {
+
+double density_residual_rms(const BlockVector& r, const Mesh& mesh) {
+  double sum = 0.0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    const double v = r(4 * c) / mesh.cell_area()[c];
+    sum += v * v;
+  }
+  return std::sqrt(sum / mesh.cell_count());
+}
+
+/// The first cell whose state is not admissible (non-finite, rho <= 0 or p <= 0), or -1.
+int first_inadmissible(const FlowState& s, const PerfectGas& gas) {
+  for (int c = 0; c < s.cell_count(); ++c) {
+    const Conserved q = s.at(c);
+    bool finite = true;
+    for (double v : q) finite = finite && std::isfinite(v);
+    if (!finite || !(q[0] > 0.0) || !(gas.primitive(q).p > 0.0)) return c;
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::optional<std::string> SteadyOptions::validate() const {
+  if (!(cfl_start > 0.0)) return "cfl_start must be > 0";
+  if (!(cfl_max >= cfl_start)) return "cfl_max must be >= cfl_start";
+  if (!(cfl_growth >= 1.0)) return "cfl_growth must be >= 1";
+  if (max_iterations < 1) return "max_iterations must be >= 1";
+  if (!(residual_drop_orders > 0.0)) return "residual_drop_orders must be > 0";
+  if (linear.restart < 1 || linear.max_iterations < 1) return "linear iterations must be >= 1";
+  return std::nullopt;
+}
+
+std::string to_string(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::converged:
+      return "converged";
+    case SolveStatus::max_iterations:
+      return "max_iterations";
+    case SolveStatus::diverged:
+      return "diverged";
+  }
+  return "diverged";
+}
+
+SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyOptions& options,
+                           const std::function<void(const IterationReport&)>& progress) {
+  if (auto p = options.validate()) throw std::invalid_argument(*p);
+  SteadySummary summary;
+  const Mesh& mesh = disc.mesh();
+  const int n = mesh.cell_count();
+  BlockMatrix matrix = disc.make_matrix();
+  BlockIlu0 ilu;
+  BlockVector r, dq;
+  std::vector<double> wave_sums;
+  double cfl = options.cfl_start;
+  double initial_rms = 0.0;
+  disc.freeze_limiter(false);
+
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    disc.residual(state, r);
+    const double rms = density_residual_rms(r, mesh);
+    if (!std::isfinite(rms)) {
+      summary.status = SolveStatus::diverged;
+      summary.message = "non-finite residual at iteration " + std::to_string(it);
+      break;
+    }
+    if (it == 1) initial_rms = rms > 0.0 ? rms : 1.0;
+    summary.iterations = it;
+    summary.orders_dropped = rms > 0.0 ? std::log10(initial_rms / rms) : 16.0;
+    if (rms == 0.0 || summary.orders_dropped >= options.residual_drop_orders) {
+      summary.status = SolveStatus::converged;
+      summary.history.push_back({it, rms, cfl, 0, 0.0});
+      if (progress) progress(summary.history.back());
+      break;
+    }
+    if (options.freeze_limiter_after_orders > 0.0 &&
+        summary.orders_dropped >= options.freeze_limiter_after_orders) {
+      disc.freeze_limiter(true);
+    }
+
+    disc.jacobian(state, matrix);
+    disc.wave_speed_sums(state, wave_sums);
+    // Update with the largest CFL (up to the ramp) that keeps every cell admissible.
+    FlowState trial;
+    GmresSummary linear;
+    for (int attempt = 0;; ++attempt) {
+      BlockMatrix lhs = matrix;
+      for (int c = 0; c < n; ++c) {
+        // area / dtau with dtau = CFL area / sum(lambda length).
+        lhs.block(lhs.diagonal(c)).diagonal().array() += wave_sums[c] / cfl;
+      }
+      if (!ilu.factorise(lhs)) {
+        summary.status = SolveStatus::diverged;
+        summary.message = "singular implicit operator at iteration " + std::to_string(it);
+        return summary;
+      }
+      const BlockVector rhs = -r;
+      linear = gmres([&](const BlockVector& x, BlockVector& y) { lhs.multiply(x, y); },
+                     [&](const BlockVector& x, BlockVector& y) { ilu.solve(x, y); }, rhs, dq,
+                     options.linear);
+      trial = state;
+      for (int c = 0; c < n; ++c) {
+        for (int k = 0; k < kFlowVariables; ++k) trial.q[k][c] += dq(4 * c + k);
+      }
+      const int bad = first_inadmissible(trial, disc.gas());
+      if (bad < 0) break;
+      cfl *= 0.1;
+      if (cfl < 1e-3 * options.cfl_start || attempt >= 6) {
+        summary.status = SolveStatus::diverged;
+        summary.message = "diverged at iteration " + std::to_string(it) + ": cell " +
+                          std::to_string(bad) + " (x = " + std::to_string(mesh.cell_x()[bad]) +
+                          ", y = " + std::to_string(mesh.cell_y()[bad]) +
+                          ") would get a non-positive density or pressure";
+        return summary;
+      }
+    }
+    state = std::move(trial);
+    summary.history.push_back({it, rms, cfl, linear.iterations, linear.relative_residual});
+    if (progress) progress(summary.history.back());
+    cfl = std::min(cfl * options.cfl_growth, options.cfl_max);
+  }
+  return summary;
+}
+
+}  // namespace rans

@@ -1,0 +1,106 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "rans/steady_solver.hpp"
+#include "support/box_mesh.hpp"
+#include "support/wedge_mesh.hpp"
+
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+double max_abs(const rans::BlockVector& v) { return v.cwiseAbs().maxCoeff(); }
+
+}  // namespace
+
+TEST_CASE("A uniform flow is preserved to round-off on a skewed mesh, first and second order") {
+  // Geometric conservation: the faces of every cell close, so a uniform state has zero residual
+  // (reference/verification.md, freestream preservation, <~ 1e-12 relative).
+  for (bool triangles : {false, true}) {
+    const auto mesh = support::box_mesh(20, 16, triangles, 0.35, -1.0, 1.0, -1.0, 1.0,
+                                        "symmetry", "farfield", "farfield", "farfield");
+    for (bool second_order : {false, true}) {
+      rans::SpatialOptions spatial;
+      spatial.second_order = second_order;
+      // Flow along x: the symmetry floor is parallel to it.
+      rans::Discretisation disc(mesh, {0.5, 0.0, {}}, spatial);
+      rans::FlowState state = disc.uniform_state();
+      rans::BlockVector r;
+      disc.residual(state, r);
+      CHECK(max_abs(r) < 1e-14);
+      rans::SteadyOptions options;
+      options.max_iterations = 200;
+      options.residual_drop_orders = 20.0;
+      rans::solve_steady(disc, state, options);
+      const auto expected = disc.uniform_state();
+      double worst = 0.0;
+      for (int k = 0; k < 4; ++k) {
+        for (int c = 0; c < mesh.cell_count(); ++c) {
+          worst = std::max(worst, std::abs(state.q[k][c] - expected.q[k][c]));
+        }
+      }
+      CHECK(worst < 1e-12);
+    }
+  }
+}
+
+TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and pressure ratio") {
+  // theta-beta-M relation, gamma = 1.4 (reference/verification.md): beta = 39.314 deg,
+  // p2/p1 = 1.7066, each within 1 %.
+  support::WedgeGeometry g;
+  const auto mesh = support::wedge_mesh(g);
+  rans::Discretisation disc(mesh, {2.0, 0.0, {}}, {});
+  rans::FlowState state = disc.uniform_state();
+  rans::SteadyOptions options;
+  options.max_iterations = 300;
+  options.residual_drop_orders = 6.0;
+  options.freeze_limiter_after_orders = 3.0;
+  const auto summary = rans::solve_steady(disc, state, options);
+  INFO("status " << rans::to_string(summary.status) << " after " << summary.iterations
+                 << " iterations, " << summary.orders_dropped << " orders");
+  CHECK(summary.orders_dropped >= 4.0);
+
+  const double p1 = 1.0 / 1.4;
+  auto pressure = [&](int c) { return disc.gas().primitive(state.at(c)).p; };
+  // Pressure on the ramp, away from the corner and the outflow.
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = mesh.cell_x()[i];
+    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
+      sum += pressure(i);
+      ++count;
+    }
+  }
+  const double ratio = sum / count / p1;
+  CHECK_THAT(ratio, WithinRel(1.7066, 0.01));
+
+  // Shock position: in each column, where p crosses the mean of p1 and p2; a line through those
+  // points has slope tan(beta).
+  const double p_mid = 0.5 * (p1 + ratio * p1);
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = mesh.cell_x()[i];
+    if (x < g.x_corner + 0.3 || x > g.length - 0.1) continue;
+    for (int j = 1; j < g.ny; ++j) {
+      const int below = (j - 1) * g.nx + i, above = j * g.nx + i;
+      if (pressure(below) >= p_mid && pressure(above) < p_mid) {
+        const double t = (pressure(below) - p_mid) / (pressure(below) - pressure(above));
+        const double xs = mesh.cell_x()[below] + t * (mesh.cell_x()[above] - mesh.cell_x()[below]);
+        const double ys = mesh.cell_y()[below] + t * (mesh.cell_y()[above] - mesh.cell_y()[below]);
+        sx += xs;
+        sy += ys;
+        sxx += xs * xs;
+        sxy += xs * ys;
+        n += 1;
+        break;
+      }
+    }
+  }
+  REQUIRE(n > 10);
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double beta_deg = std::atan(slope) * 180.0 / std::numbers::pi;
+  CHECK_THAT(beta_deg, WithinRel(39.314, 0.01));
+}

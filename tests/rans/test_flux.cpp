@@ -1,0 +1,103 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "rans/flux.hpp"
+
+using Catch::Matchers::WithinAbs;
+using rans::Primitive;
+
+namespace {
+
+struct Sample {
+  Primitive w;
+  double nx, ny;
+};
+
+std::vector<Sample> samples(int count, double max_speed) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Sample> out;
+  for (int i = 0; i < count; ++i) {
+    const double angle = 2.0 * M_PI * unit(rng);
+    out.push_back({{0.2 + 2.0 * unit(rng), max_speed * (2.0 * unit(rng) - 1.0),
+                    max_speed * (2.0 * unit(rng) - 1.0), 0.1 + 2.0 * unit(rng)},
+                   std::cos(angle),
+                   std::sin(angle)});
+  }
+  return out;
+}
+
+double max_difference(const rans::Conserved& a, const rans::Conserved& b) {
+  double d = 0.0;
+  for (int k = 0; k < 4; ++k) d = std::max(d, std::abs(a[k] - b[k]));
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("Roe's flux is consistent: equal states give the physical flux") {
+  const rans::PerfectGas gas;
+  for (const auto& s : samples(200, 3.0)) {
+    const auto roe = rans::roe_flux(gas, s.w, s.w, s.nx, s.ny);
+    CHECK(max_difference(roe, rans::euler_flux(gas, s.w, s.nx, s.ny)) < 1e-13);
+  }
+}
+
+TEST_CASE("Roe's flux is conservative: swapping sides and normal reverses it") {
+  const rans::PerfectGas gas;
+  const auto left = samples(200, 3.0), right = samples(200, 3.0);
+  for (size_t i = 0; i < left.size(); ++i) {
+    const auto a = rans::roe_flux(gas, left[i].w, right[i].w, left[i].nx, left[i].ny);
+    auto b = rans::roe_flux(gas, right[i].w, left[i].w, -left[i].nx, -left[i].ny);
+    for (auto& v : b) v = -v;
+    CHECK(max_difference(a, b) < 1e-12);
+  }
+}
+
+TEST_CASE("Roe's flux is fully upwind when the flow is supersonic through the face") {
+  const rans::PerfectGas gas;
+  const Primitive left{1.0, 2.5, 0.3, 1.0 / 1.4}, right{1.3, 2.2, -0.1, 0.9};
+  const auto roe = rans::roe_flux(gas, left, right, 1.0, 0.0);
+  CHECK(max_difference(roe, rans::euler_flux(gas, left, 1.0, 0.0)) < 1e-13);
+}
+
+TEST_CASE("Roe's flux resolves a stationary contact exactly") {
+  // Density jump, equal pressure, zero normal velocity: no mass flux, pressure flux only.
+  const rans::PerfectGas gas;
+  const auto f = rans::roe_flux(gas, {1.0, 0.0, 0.4, 1.0}, {0.3, 0.0, 0.4, 1.0}, 1.0, 0.0);
+  CHECK_THAT(f[0], WithinAbs(0.0, 1e-14));
+  CHECK_THAT(f[1], WithinAbs(1.0, 1e-14));
+}
+
+TEST_CASE("The flux Jacobian matches finite differences and A Q = F (homogeneity)") {
+  const rans::PerfectGas gas;
+  for (const auto& s : samples(50, 2.0)) {
+    for (double grid_speed : {0.0, 0.37}) {
+      const rans::Matrix4 a = rans::flux_jacobian(gas, s.w, s.nx, s.ny, grid_speed);
+      const rans::Conserved q = gas.conserved(s.w);
+      for (int j = 0; j < 4; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::abs(q[j]));
+        rans::Conserved qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        const auto fp = rans::euler_flux(gas, gas.primitive(qp), s.nx, s.ny, grid_speed);
+        const auto fm = rans::euler_flux(gas, gas.primitive(qm), s.nx, s.ny, grid_speed);
+        for (int i = 0; i < 4; ++i) CHECK_THAT(a(i, j), WithinAbs((fp[i] - fm[i]) / (2 * h), 1e-6));
+      }
+      const Eigen::Vector4d aq = a * Eigen::Vector4d(q[0], q[1], q[2], q[3]);
+      const auto f = rans::euler_flux(gas, s.w, s.nx, s.ny, grid_speed);
+      for (int i = 0; i < 4; ++i) CHECK_THAT(aq(i), WithinAbs(f[i], 1e-12));
+    }
+  }
+}
+
+TEST_CASE("A face moving with the flow carries no mass (ALE grid speed)") {
+  const rans::PerfectGas gas;
+  const Primitive w{1.2, 0.5, 0.2, 0.8};
+  const double nx = 0.6, ny = 0.8, un = w.u * nx + w.v * ny;
+  const auto f = rans::roe_flux(gas, w, w, nx, ny, un);
+  CHECK_THAT(f[0], WithinAbs(0.0, 1e-15));
+  CHECK_THAT(f[1], WithinAbs(w.p * nx, 1e-14));
+  CHECK_THAT(f[3], WithinAbs(w.p * un, 1e-14));
+}
