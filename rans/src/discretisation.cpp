@@ -28,6 +28,16 @@ double venkatakrishnan(double d1, double d2, double eps2) {
   return num / den;
 }
 
+// Where the ghost value of a boundary face lives, from the centroid of its cell: a far-field
+// value is the state at the face itself; a wall or symmetry ghost mirrors the cell across it.
+std::array<double, 2> ghost_offset(const Mesh& m, int f) {
+  const int c = m.face_left()[f];
+  const double dx = m.face_x()[f] - m.cell_x()[c], dy = m.face_y()[f] - m.cell_y()[c];
+  if (m.patches()[m.face_patch()[f]].kind == PatchKind::farfield) return {dx, dy};
+  const double d = 2.0 * (dx * m.face_nx()[f] + dy * m.face_ny()[f]);
+  return {d * m.face_nx()[f], d * m.face_ny()[f]};
+}
+
 }  // namespace
 
 std::optional<std::string> FreestreamConditions::validate() const {
@@ -72,9 +82,8 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
       add(l, dx, dy);
       add(r, -dx, -dy);
     } else {
-      const double d = 2.0 * ((mesh.face_x()[f] - mesh.cell_x()[l]) * mesh.face_nx()[f] +
-                              (mesh.face_y()[f] - mesh.cell_y()[l]) * mesh.face_ny()[f]);
-      add(l, d * mesh.face_nx()[f], d * mesh.face_ny()[f]);
+      const auto [dx, dy] = ghost_offset(mesh, f);
+      add(l, dx, dy);
     }
   }
   lsq_inverse_.resize(n);
@@ -102,7 +111,10 @@ BlockMatrix Discretisation::make_matrix() const {
 
 Primitive Discretisation::ghost(int face, const Primitive& w) const {
   const int patch = mesh_.face_patch()[face];
-  if (mesh_.patches()[patch].kind == PatchKind::farfield) return freestream_state_;
+  if (mesh_.patches()[patch].kind == PatchKind::farfield) {
+    return farfield_state_ ? farfield_state_(mesh_.face_x()[face], mesh_.face_y()[face])
+                           : freestream_state_;
+  }
   // Slip wall and symmetry: mirror the normal velocity.
   const double nx = mesh_.face_nx()[face], ny = mesh_.face_ny()[face];
   const double un = w.u * nx + w.v * ny;
@@ -132,9 +144,8 @@ void Discretisation::compute_gradients(const std::vector<Primitive>& w) {
       add(l, dx, dy, w[l], w[r]);
       add(r, -dx, -dy, w[r], w[l]);
     } else {
-      const double d = 2.0 * ((mesh_.face_x()[f] - mesh_.cell_x()[l]) * mesh_.face_nx()[f] +
-                              (mesh_.face_y()[f] - mesh_.cell_y()[l]) * mesh_.face_ny()[f]);
-      add(l, d * mesh_.face_nx()[f], d * mesh_.face_ny()[f], w[l], ghost(f, w[l]));
+      const auto [dx, dy] = ghost_offset(mesh_, f);
+      add(l, dx, dy, w[l], ghost(f, w[l]));
     }
   }
   for (int c = 0; c < n; ++c) {
@@ -227,6 +238,7 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
       if (rc >= 0) r(4 * rc + k) -= flux[k] * len;
     }
   }
+  if (source_.size() == r.size()) r -= source_;
 }
 
 void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>& sums) const {
@@ -237,8 +249,9 @@ void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>
     const Primitive wl = gas.primitive(state.at(l));
     const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
     const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f];
-    const double lambda = std::max(spectral_radius(gas, wl, nx, ny),
-                                   spectral_radius(gas, wr, nx, ny)) * mesh_.face_length()[f];
+    const double lambda =
+        std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny)) *
+        mesh_.face_length()[f];
     sums[l] += lambda;
     if (r >= 0) sums[r] += lambda;
   }

@@ -6,6 +6,7 @@
 // time integration lives elsewhere (steady_solver.hpp).
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,13 @@ class Discretisation {
   void jacobian(const FlowState& state, BlockMatrix& matrix) const;
   BlockMatrix make_matrix() const;
 
+  /// A state imposed on the far field instead of the uniform freestream, as a function of the
+  /// face midpoint (inflow profiles; manufactured solutions).
+  using BoundaryState = std::function<Primitive(double x, double y)>;
+  void set_farfield_state(BoundaryState state) { farfield_state_ = std::move(state); }
+  /// A volume source subtracted from the residual, 4 per cell (manufactured solutions).
+  void set_source(BlockVector source) { source_ = std::move(source); }
+
   /// Keeps the limiter values of the last residual evaluation (limiter freezing).
   void freeze_limiter(bool frozen) { limiter_frozen_ = frozen; }
   bool limiter_frozen() const { return limiter_frozen_; }
@@ -76,6 +84,8 @@ class Discretisation {
   // Least-squares geometry per cell: inverse of the 2x2 normal matrix (xx, xy, yy).
   std::vector<std::array<double, 3>> lsq_inverse_;
   std::array<std::vector<double>, 4> grad_x_, grad_y_, limiter_;
+  BoundaryState farfield_state_;
+  BlockVector source_;
   bool limiter_frozen_ = false;
   bool limiter_valid_ = false;
   std::vector<Primitive> primitive_;

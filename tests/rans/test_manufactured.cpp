@@ -1,0 +1,96 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "rans/steady_solver.hpp"
+#include "support/analysis.hpp"
+#include "support/box_mesh.hpp"
+
+using Catch::Matchers::WithinAbs;
+
+namespace {
+
+// A smooth subsonic manufactured solution on [0, 1]^2 (method of manufactured solutions,
+// Roache; Salari & Knupp, SAND2000-1444).
+rans::Primitive exact(double x, double y) {
+  return {1.0 + 0.15 * std::sin(2.0 * x) * std::cos(1.5 * y),
+          0.5 + 0.1 * std::cos(1.7 * x + 0.5 * y), 0.2 + 0.1 * std::sin(1.3 * x - 0.9 * y),
+          1.0 / 1.4 + 0.1 * std::cos(1.1 * x) * std::sin(2.1 * y)};
+}
+
+// The cell average of div F(Q_exact), by the divergence theorem as the sum over the cell's faces
+// of the exact flux integrated with 5-point Gauss-Legendre quadrature (exact to round-off for
+// these smooth fields at the mesh sizes used).
+rans::BlockVector manufactured_source(const rans::Mesh& m, const rans::PerfectGas& gas) {
+  static const double xg[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                               0.9061798459386640};
+  static const double wg[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                               0.4786286704993665, 0.2369268850561891};
+  rans::BlockVector s = rans::BlockVector::Zero(4 * m.cell_count());
+  for (int f = 0; f < m.face_count(); ++f) {
+    const auto [a, b] = m.face_nodes()[f];
+    const double ax = m.node_x()[a], ay = m.node_y()[a], bx = m.node_x()[b], by = m.node_y()[b];
+    rans::Conserved integral{0, 0, 0, 0};
+    for (int k = 0; k < 5; ++k) {
+      const double t = 0.5 * (1.0 + xg[k]);
+      const auto flux = rans::euler_flux(gas, exact(ax + t * (bx - ax), ay + t * (by - ay)),
+                                         m.face_nx()[f], m.face_ny()[f]);
+      for (int v = 0; v < 4; ++v) integral[v] += 0.5 * wg[k] * flux[v] * m.face_length()[f];
+    }
+    for (int v = 0; v < 4; ++v) {
+      s(4 * m.face_left()[f] + v) += integral[v];
+      if (m.face_right()[f] >= 0) s(4 * m.face_right()[f] + v) -= integral[v];
+    }
+  }
+  return s;
+}
+
+// L2 error of density against the exact solution at the centroids, after converging.
+double density_error(int n, bool second_order) {
+  const auto mesh = support::box_mesh(n, n, false, 0.25);
+  rans::SpatialOptions spatial;
+  spatial.second_order = second_order;
+  spatial.limiter_k = 1e3;  // smooth solution: the limiter must not act
+  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, spatial);
+  disc.set_farfield_state(exact);
+  disc.set_source(manufactured_source(mesh, disc.gas()));
+  rans::FlowState state = disc.uniform_state();
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    state.set(c, disc.gas().conserved(exact(mesh.cell_x()[c], mesh.cell_y()[c])));
+  }
+  rans::SteadyOptions options;
+  options.max_iterations = 400;
+  options.residual_drop_orders = 8.0;
+  options.cfl_max = 1e4;
+  options.linear.relative_tolerance = 1e-6;
+  const auto summary = rans::solve_steady(disc, state, options);
+  REQUIRE(summary.status == rans::SolveStatus::converged);
+  double sum = 0.0, area = 0.0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    const double e = state.q[0][c] - exact(mesh.cell_x()[c], mesh.cell_y()[c]).rho;
+    sum += e * e * mesh.cell_area()[c];
+    area += mesh.cell_area()[c];
+  }
+  return std::sqrt(sum / area);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "The second-order Euler discretisation converges at second order (manufactured solution)") {
+  const std::vector<double> h = {1.0 / 16, 1.0 / 32, 1.0 / 64};
+  std::vector<double> errors;
+  for (double size : h)
+    errors.push_back(density_error(static_cast<int>(std::lround(1.0 / size)), true));
+  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2]);
+  // reference/verification.md: observed order >= 1.8 for a second-order scheme.
+  CHECK(support::observed_order(h, errors) >= 1.8);
+}
+
+TEST_CASE("The first-order Euler discretisation converges at first order (manufactured solution)") {
+  const std::vector<double> h = {1.0 / 16, 1.0 / 32, 1.0 / 64};
+  std::vector<double> errors;
+  for (double size : h)
+    errors.push_back(density_error(static_cast<int>(std::lround(1.0 / size)), false));
+  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2]);
+  CHECK_THAT(support::observed_order(h, errors), WithinAbs(1.0, 0.2));
+}
