@@ -10,11 +10,13 @@ add_custom_target(pararom_build_info
 add_library(pararom_app
   src/case_file.cpp
   src/commands.cpp
+  src/steady_case.cpp
+  src/steady_command.cpp
   src/trajectory_output.cpp
   ${build_info_cpp})
 add_dependencies(pararom_app pararom_build_info)
 target_include_directories(pararom_app PUBLIC include PRIVATE src)
-target_link_libraries(pararom_app PUBLIC dynamics datasets PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
+target_link_libraries(pararom_app PUBLIC dynamics datasets rans PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
 pararom_target_settings(pararom_app)
 
 add_executable(pararom src/main.cpp)

@@ -3,8 +3,10 @@ add_library(rans
   src/discretisation.cpp
   src/flux.cpp
   src/gmsh_io.cpp
+  src/loads.cpp
   src/mesh.cpp
-  src/steady_solver.cpp)
+  src/steady_solver.cpp
+  src/vtk_output.cpp)
 target_include_directories(rans PUBLIC include PRIVATE src)
 target_link_libraries(rans PUBLIC Eigen3::Eigen PRIVATE ${GMSH_LIBRARY})
 target_include_directories(rans SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})

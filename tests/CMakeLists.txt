@@ -35,6 +35,14 @@ add_test(NAME cli.bad_case_gives_one_line_error_and_exit_2
   COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=bad_case
           -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+add_test(NAME cli.steady_runs_a_user_cylinder_mesh
+  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=steady
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+add_test(NAME cli.diverging_steady_run_stops_with_the_reason
+  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=diverging
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
 add_test(NAME cli.demo_runs_to_the_end
   COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=demo

@@ -1,5 +1,7 @@
 #include "app/case_file.hpp"
 
+#include "toml_reader.hpp"
+
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
@@ -14,205 +16,7 @@
 namespace app {
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180.0;
-
-/// What a numeric value must satisfy, and how to say it.
-struct Range {
-  double low = -INFINITY;
-  double high = INFINITY;
-  bool low_open = false;
-  bool high_open = false;
-  bool contains(double v) const {
-    if (!std::isfinite(v)) return false;
-    if (low_open ? !(v > low) : !(v >= low)) return false;
-    if (high_open ? !(v < high) : !(v <= high)) return false;
-    return true;
-  }
-  std::string describe() const {
-    std::string s;
-    if (std::isfinite(low)) s += fmt::format("{} {}", low_open ? ">" : ">=", low);
-    if (std::isfinite(high)) {
-      if (!s.empty()) s += " and ";
-      s += fmt::format("{} {}", high_open ? "<" : "<=", high);
-    }
-    return s.empty() ? "a finite number" : "a number " + s;
-  }
-};
-
-constexpr Range kPositive{0.0, INFINITY, true, false};
-constexpr Range kNonNegative{0.0, INFINITY, false, false};
-constexpr Range kAny{};
-
-std::string render(const toml::node& node) {
-  std::ostringstream out;
-  if (const auto* s = node.as_string()) {
-    out << '"' << s->get() << '"';
-  } else if (const auto* f = node.as_floating_point()) {
-    out << fmt::format("{}", f->get());  // shortest form that reads back: -0.43, not -0.4299...
-  } else if (node.is_table()) {
-    out << "{...}";
-  } else if (node.is_array()) {
-    out << "[...]";
-  } else {
-    node.visit([&](const auto& v) { out << v; });
-  }
-  return out.str();
-}
-
-/// Reads one [table] of a case file, tracking which keys were used so that unknown keys, which
-/// are most often misspelt known ones, are errors.
-class TableReader {
- public:
-  /// Checks at once that the table holds no key outside `known`.
-  TableReader(const toml::table* table, std::string name, const std::string& source,
-              std::initializer_list<std::string_view> known)
-      : table_(table), name_(std::move(name)), source_(source) {
-    for (auto k : known) known_.insert(std::string(k));
-    if (table_ == nullptr) return;
-    for (const auto& [key, node] : *table_) {
-      if (known_.count(std::string(key.str())) == 0) {
-        std::string list;
-        for (const auto& u : known_) list += (list.empty() ? "" : ", ") + u;
-        throw CaseError(fmt::format("{}:{}: [{}] unknown key '{}' (known keys: {})", source_,
-                                    node.source().begin.line, name_, key.str(), list));
-      }
-    }
-  }
-
-  bool present() const { return table_ != nullptr; }
-
-  bool has(std::string_view key) const { return table_ != nullptr && table_->contains(key); }
-
-  std::optional<double> number(std::string_view key, const Range& range, std::string_view unit) {
-    const toml::node* node = find(key);
-    if (node == nullptr) return std::nullopt;
-    std::optional<double> value;
-    if (const auto* f = node->as_floating_point()) value = f->get();
-    if (const auto* i = node->as_integer()) value = static_cast<double>(i->get());
-    if (!value) fail(*node, key, fmt::format("expected {}{}", range.describe(), units(unit)));
-    if (!range.contains(*value)) {
-      fail(*node, key, fmt::format("must be {}{}", range.describe(), units(unit)));
-    }
-    return value;
-  }
-
-  double required_number(std::string_view key, const Range& range, std::string_view unit) {
-    if (auto v = number(key, range, unit)) return *v;
-    missing(key, fmt::format("{}{}", range.describe(), units(unit)));
-  }
-
-  double number_or(std::string_view key, double fallback, const Range& range,
-                   std::string_view unit) {
-    return number(key, range, unit).value_or(fallback);
-  }
-
-  std::optional<bool> boolean(std::string_view key) {
-    const toml::node* node = find(key);
-    if (node == nullptr) return std::nullopt;
-    if (const auto* b = node->as_boolean()) return b->get();
-    fail(*node, key, "expected true or false");
-  }
-
-  std::optional<std::string> choice(std::string_view key,
-                                    std::initializer_list<std::string_view> allowed) {
-    const toml::node* node = find(key);
-    if (node == nullptr) return std::nullopt;
-    std::string list;
-    for (auto a : allowed) list += (list.empty() ? "\"" : ", \"") + std::string(a) + "\"";
-    const auto* s = node->as_string();
-    if (s == nullptr) fail(*node, key, "expected one of " + list);
-    for (auto a : allowed) {
-      if (s->get() == a) return s->get();
-    }
-    fail(*node, key, "expected one of " + list);
-  }
-
-  std::optional<std::string> text(std::string_view key) {
-    const toml::node* node = find(key);
-    if (node == nullptr) return std::nullopt;
-    if (const auto* s = node->as_string()) return s->get();
-    fail(*node, key, "expected a string");
-  }
-
-  std::optional<std::vector<double>> numbers(std::string_view key, const Range& range) {
-    const toml::node* node = find(key);
-    if (node == nullptr) return std::nullopt;
-    const auto* array = node->as_array();
-    if (array == nullptr || array->empty())
-      fail(*node, key, "expected a non-empty array of numbers");
-    std::vector<double> values;
-    for (const auto& element : *array) {
-      std::optional<double> v;
-      if (const auto* f = element.as_floating_point()) v = f->get();
-      if (const auto* i = element.as_integer()) v = static_cast<double>(i->get());
-      if (!v || !range.contains(*v)) {
-        fail(element, key, fmt::format("every element must be {}", range.describe()));
-      }
-      values.push_back(*v);
-    }
-    return values;
-  }
-
-  [[noreturn]] void fail(const toml::node& node, std::string_view key,
-                         const std::string& expected) const {
-    throw CaseError(fmt::format("{}:{}: [{}] {} = {}: {}", source_, node.source().begin.line, name_,
-                                key, render(node), expected));
-  }
-
-  [[noreturn]] void missing(std::string_view key, const std::string& expected) const {
-    throw CaseError(fmt::format("{}: [{}] {} is required ({})", source_, name_, key, expected));
-  }
-
-  [[noreturn]] void problem(std::string_view key, const std::string& what) const {
-    const toml::node* node = table_ != nullptr ? table_->get(key) : nullptr;
-    if (node != nullptr) fail(*node, key, what);
-    throw CaseError(fmt::format("{}: [{}] {}", source_, name_, what));
-  }
-
- private:
-  static std::string units(std::string_view unit) {
-    return unit.empty() ? std::string() : fmt::format(" ({})", unit);
-  }
-
-  const toml::node* find(std::string_view key) const {
-    assert(known_.count(std::string(key)) == 1 && "a key read must be declared as known");
-    return table_ != nullptr ? table_->get(key) : nullptr;
-  }
-
-  const toml::table* table_;
-  std::string name_;
-  const std::string& source_;
-  std::set<std::string> known_;
-};
-
-TableReader table(const toml::table& root, std::string_view name, const std::string& source,
-                  bool required, std::initializer_list<std::string_view> known) {
-  const toml::node* node = root.get(name);
-  if (node == nullptr) {
-    if (required) throw CaseError(fmt::format("{}: table [{}] is required", source, name));
-    return TableReader(nullptr, std::string(name), source, known);
-  }
-  const auto* t = node->as_table();
-  if (t == nullptr) {
-    throw CaseError(fmt::format("{}:{}: '{}' must be a table [{}]", source,
-                                node->source().begin.line, name, name));
-  }
-  return TableReader(t, std::string(name), source, known);
-}
-
-void check_top_level(const toml::table& root, const std::string& source,
-                     std::initializer_list<std::string_view> allowed) {
-  for (const auto& [key, node] : root) {
-    bool known = false;
-    for (auto a : allowed) known = known || key.str() == a;
-    if (!known) {
-      std::string list;
-      for (auto a : allowed) list += (list.empty() ? "[" : ", [") + std::string(a) + "]";
-      throw CaseError(fmt::format("{}:{}: unknown table or key '{}' (known tables: {})", source,
-                                  node.source().begin.line, key.str(), list));
-    }
-  }
-}
+using namespace toml_reader;
 
 void read_system(TableReader& t, SimulateCase& c) {
   auto& s = c.model.system;
@@ -331,13 +135,7 @@ void read_simulate(TableReader& t, SimulateCase& c) {
 }  // namespace
 
 SimulateCase parse_simulate_case(std::string_view text, const std::string& source_name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    throw CaseError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name,
-                                e.source().begin.line, e.source().begin.column, e.description()));
-  }
+  const toml::table root = toml_reader::parse(text, source_name);
   check_top_level(root, source_name,
                   {"case", "system", "damping", "atmosphere", "aero", "initial", "simulate"});
   SimulateCase c;
@@ -388,12 +186,16 @@ SimulateCase parse_simulate_case(std::string_view text, const std::string& sourc
   return c;
 }
 
-SimulateCase load_simulate_case(const std::filesystem::path& file) {
+std::string toml_reader::read_text(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw CaseError(fmt::format("{}: cannot open the case file", file.string()));
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_simulate_case(text.str(), file.string());
+  return text.str();
+}
+
+SimulateCase load_simulate_case(const std::filesystem::path& file) {
+  return parse_simulate_case(toml_reader::read_text(file), file.string());
 }
 
 }  // namespace app

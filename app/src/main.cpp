@@ -9,6 +9,7 @@
 #include "app/case_file.hpp"
 #include "app/commands.hpp"
 #include "datasets/dataset_file.hpp"
+#include "rans/mesh.hpp"
 
 int main(int argc, char** argv) {
   std::string command_line;
@@ -25,6 +26,14 @@ int main(int argc, char** argv) {
       "simulate", "Fly one descent trajectory of a case (CVODE); writes HDF5 and CSV");
   simulate->add_option("case", case_file, "case file (TOML)")->required();
   simulate->add_option("-o,--output", output_dir, "output folder (default: out/<case name>)");
+
+  std::string steady_case;
+  std::string steady_output;
+  auto* steady = cli.add_subcommand(
+      "steady",
+      "Steady flow on a gmsh mesh (implicit finite volumes); writes HDF5, JSON, VTK, CSV");
+  steady->add_option("case", steady_case, "case file (TOML)")->required();
+  steady->add_option("-o,--output", steady_output, "output folder (default: out/<case name>)");
 
   std::string demo_dir = "demo-output";
   auto* demo = cli.add_subcommand("demo", "Run the built-in demonstration case end to end");
@@ -57,6 +66,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate) return app::run_simulate(case_file, output_dir, command_line, std::cout);
+    if (*steady) return app::run_steady(steady_case, steady_output, command_line, std::cout);
     if (*demo) return app::run_demo(demo_dir, command_line, std::cout);
     if (*bench_trajectories)
       return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);
@@ -65,6 +75,9 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const app::CaseError& e) {
+    std::cerr << "pararom: error: " << e.what() << '\n';
+    return 2;
+  } catch (const rans::MeshError& e) {
     std::cerr << "pararom: error: " << e.what() << '\n';
     return 2;
   } catch (const datasets::FormatError& e) {

@@ -227,10 +227,12 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     return w;
   };
   r = BlockVector::Zero(4 * n);
+  boundary_pressure_.resize(mesh_.face_count() - mesh_.interior_face_count());
   for (int f = 0; f < mesh_.face_count(); ++f) {
     const int l = mesh_.face_left()[f], rc = mesh_.face_right()[f];
     const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
     const Primitive wl = reconstruct(l, f);
+    if (rc < 0) boundary_pressure_[f - mesh_.interior_face_count()] = wl.p;
     const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
     const Conserved flux = roe_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
     for (int k = 0; k < 4; ++k) {

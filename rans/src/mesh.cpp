@@ -23,6 +23,40 @@ std::string cell_name(const MeshDescription& d, size_t c) {
                                 : "cell " + std::to_string(c);
 }
 
+// Reverse Cuthill-McKee order of the cells' face graph (Saad, Iterative Methods, section 3.3):
+// a small bandwidth makes ILU(0) a much better preconditioner than gmsh's element order.
+std::vector<int> reverse_cuthill_mckee(const std::vector<std::vector<int>>& adjacency) {
+  const int n = static_cast<int>(adjacency.size());
+  std::vector<int> order;
+  order.reserve(n);
+  std::vector<char> seen(n, 0);
+  auto degree = [&](int c) { return adjacency[c].size(); };
+  for (int seed_search = 0; static_cast<int>(order.size()) < n; ++seed_search) {
+    // Start each connected piece at an unseen cell of smallest degree.
+    int seed = -1;
+    for (int c = 0; c < n; ++c) {
+      if (!seen[c] && (seed < 0 || degree(c) < degree(seed))) seed = c;
+    }
+    size_t head = order.size();
+    order.push_back(seed);
+    seen[seed] = 1;
+    while (head < order.size()) {
+      const int c = order[head++];
+      std::vector<int> next;
+      for (int nb : adjacency[c]) {
+        if (!seen[nb]) {
+          seen[nb] = 1;
+          next.push_back(nb);
+        }
+      }
+      std::sort(next.begin(), next.end(), [&](int a, int b) { return degree(a) < degree(b); });
+      order.insert(order.end(), next.begin(), next.end());
+    }
+  }
+  std::reverse(order.begin(), order.end());
+  return order;
+}
+
 }  // namespace
 
 std::string to_string(PatchKind kind) {
@@ -140,6 +174,47 @@ Mesh Mesh::build(const MeshDescription& d) {
                         " is shared by more than two cells or by cells that overlap");
       }
     }
+  }
+
+  // Renumber the cells by reverse Cuthill-McKee.
+  {
+    std::vector<std::vector<int>> adjacency(n_cells);
+    for (const RawFace& f : raw) {
+      if (f.right >= 0) {
+        adjacency[f.left].push_back(f.right);
+        adjacency[f.right].push_back(f.left);
+      }
+    }
+    const std::vector<int> order = reverse_cuthill_mckee(adjacency);  // new -> old
+    std::vector<int> new_of_old(n_cells);
+    for (size_t k = 0; k < n_cells; ++k) new_of_old[order[k]] = static_cast<int>(k);
+    std::vector<double> area(n_cells), cx(n_cells), cy(n_cells);
+    std::vector<int> offsets{0}, nodes;
+    for (size_t k = 0; k < n_cells; ++k) {
+      const int old = order[k];
+      area[k] = m.cell_area_[old];
+      cx[k] = m.cell_x_[old];
+      cy[k] = m.cell_y_[old];
+      nodes.insert(nodes.end(), m.cell_nodes_.begin() + m.cell_node_offsets_[old],
+                   m.cell_nodes_.begin() + m.cell_node_offsets_[old + 1]);
+      offsets.push_back(static_cast<int>(nodes.size()));
+    }
+    m.cell_area_ = std::move(area);
+    m.cell_x_ = std::move(cx);
+    m.cell_y_ = std::move(cy);
+    m.cell_node_offsets_ = std::move(offsets);
+    m.cell_nodes_ = std::move(nodes);
+    m.cell_source_ = order;
+    for (RawFace& f : raw) {
+      f.left = new_of_old[f.left];
+      if (f.right >= 0) f.right = new_of_old[f.right];
+    }
+    // Faces in the order of their lower cell, for locality of the face loops.
+    std::stable_sort(raw.begin(), raw.end(), [](const RawFace& a, const RawFace& b) {
+      const int ka = a.right >= 0 ? std::min(a.left, a.right) : a.left;
+      const int kb = b.right >= 0 ? std::min(b.left, b.right) : b.left;
+      return ka < kb;
+    });
   }
 
   // Boundary edges carry their patch.

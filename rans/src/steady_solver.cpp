@@ -35,6 +35,7 @@ std::optional<std::string> SteadyOptions::validate() const {
   if (max_iterations < 1) return "max_iterations must be >= 1";
   if (!(residual_drop_orders > 0.0)) return "residual_drop_orders must be > 0";
   if (linear.restart < 1 || linear.max_iterations < 1) return "linear iterations must be >= 1";
+  if (max_cfl_reductions < 0) return "max_cfl_reductions must be >= 0";
   return std::nullopt;
 }
 
@@ -113,7 +114,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       const int bad = first_inadmissible(trial, disc.gas());
       if (bad < 0) break;
       cfl *= 0.1;
-      if (cfl < 1e-3 * options.cfl_start || attempt >= 6) {
+      if (attempt >= options.max_cfl_reductions) {
         summary.status = SolveStatus::diverged;
         summary.message = "diverged at iteration " + std::to_string(it) + ": cell " +
                           std::to_string(bad) + " (x = " + std::to_string(mesh.cell_x()[bad]) +

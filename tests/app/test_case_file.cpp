@@ -5,6 +5,7 @@
 
 #include "app/case_file.hpp"
 #include "app/commands.hpp"
+#include "app/steady_case.hpp"
 
 using Catch::Matchers::Contains;
 
@@ -55,7 +56,13 @@ TEST_CASE("Every case file under cases/ parses") {
        std::filesystem::recursive_directory_iterator(std::string(PARAROM_SOURCE_DIR) + "/cases")) {
     if (entry.path().extension() != ".toml") continue;
     INFO(entry.path().string());
-    CHECK_NOTHROW(app::load_simulate_case(entry.path()));
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.find("\n[flow]") != std::string::npos) {
+      CHECK_NOTHROW(app::load_steady_case(entry.path()));
+    } else {
+      CHECK_NOTHROW(app::load_simulate_case(entry.path()));
+    }
     ++parsed;
   }
   CHECK(parsed >= 2);

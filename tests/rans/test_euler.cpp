@@ -2,6 +2,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
 #include "support/box_mesh.hpp"
 #include "support/wedge_mesh.hpp"
@@ -19,8 +20,8 @@ TEST_CASE("A uniform flow is preserved to round-off on a skewed mesh, first and 
   // Geometric conservation: the faces of every cell close, so a uniform state has zero residual
   // (reference/verification.md, freestream preservation, <~ 1e-12 relative).
   for (bool triangles : {false, true}) {
-    const auto mesh = support::box_mesh(20, 16, triangles, 0.35, -1.0, 1.0, -1.0, 1.0,
-                                        "symmetry", "farfield", "farfield", "farfield");
+    const auto mesh = support::box_mesh(20, 16, triangles, 0.35, -1.0, 1.0, -1.0, 1.0, "symmetry",
+                                        "farfield", "farfield", "farfield");
     for (bool second_order : {false, true}) {
       rans::SpatialOptions spatial;
       spatial.second_order = second_order;
@@ -51,6 +52,7 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   // p2/p1 = 1.7066, each within 1 %.
   support::WedgeGeometry g;
   const auto mesh = support::wedge_mesh(g);
+  const auto cell = support::structured_to_mesh(mesh);
   rans::Discretisation disc(mesh, {2.0, 0.0, {}}, {});
   rans::FlowState state = disc.uniform_state();
   rans::SteadyOptions options;
@@ -58,6 +60,7 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   options.residual_drop_orders = 6.0;
   options.freeze_limiter_after_orders = 3.0;
   const auto summary = rans::solve_steady(disc, state, options);
+  rans::BlockVector r_unused;
   INFO("status " << rans::to_string(summary.status) << " after " << summary.iterations
                  << " iterations, " << summary.orders_dropped << " orders");
   CHECK(summary.orders_dropped >= 4.0);
@@ -68,9 +71,9 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   double sum = 0.0;
   int count = 0;
   for (int i = 0; i < g.nx; ++i) {
-    const double x = mesh.cell_x()[i];
+    const double x = mesh.cell_x()[cell[i]];
     if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
-      sum += pressure(i);
+      sum += pressure(cell[i]);
       ++count;
     }
   }
@@ -82,10 +85,10 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   const double p_mid = 0.5 * (p1 + ratio * p1);
   double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
   for (int i = 0; i < g.nx; ++i) {
-    const double x = mesh.cell_x()[i];
+    const double x = mesh.cell_x()[cell[i]];
     if (x < g.x_corner + 0.3 || x > g.length - 0.1) continue;
     for (int j = 1; j < g.ny; ++j) {
-      const int below = (j - 1) * g.nx + i, above = j * g.nx + i;
+      const int below = cell[(j - 1) * g.nx + i], above = cell[j * g.nx + i];
       if (pressure(below) >= p_mid && pressure(above) < p_mid) {
         const double t = (pressure(below) - p_mid) / (pressure(below) - pressure(above));
         const double xs = mesh.cell_x()[below] + t * (mesh.cell_x()[above] - mesh.cell_x()[below]);
@@ -103,4 +106,13 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
   const double beta_deg = std::atan(slope) * 180.0 / std::numbers::pi;
   CHECK_THAT(beta_deg, WithinRel(39.314, 0.01));
+
+  // The ramp's drag: (p2 - p1) times its frontal height tan(theta), on q L with L = 1 and
+  // q = gamma p1 M^2 / 2 = 2 (the shock foot and outflow make the last percent).
+  disc.residual(state, r_unused);
+  const auto loads = rans::wall_loads(disc, {1.0, 0.0, 0.0});
+  REQUIRE(loads.size() == 2);
+  const double expected_cd = (1.7066 - 1.0) * p1 * std::tan(g.angle_rad) / 2.0;
+  CHECK_THAT(loads.back().coefficients.c_d, WithinRel(expected_cd, 0.02));
+  CHECK_THAT(loads.back().coefficients.c_d, WithinRel(loads.back().coefficients.c_x, 1e-12));
 }

@@ -1,6 +1,7 @@
 #pragma once
 // A structured mesh over a compression corner: flat symmetry floor up to x_corner, then a wall
-// ramp at `angle_rad`, far field on the inflow, top and outflow. Cell (i, j) has index j nx + i.
+// ramp at `angle_rad`, far field on the inflow, top and outflow. Cell (i, j) is described as
+// cell j nx + i (structured_to_mesh maps it to the built mesh).
 
 #include <cmath>
 
@@ -15,8 +16,17 @@ struct WedgeGeometry {
   double angle_rad = 10.0 * M_PI / 180.0;
   int nx = 90;
   int ny = 60;
-  double floor(double x) const { return x <= x_corner ? 0.0 : (x - x_corner) * std::tan(angle_rad); }
+  double floor(double x) const {
+    return x <= x_corner ? 0.0 : (x - x_corner) * std::tan(angle_rad);
+  }
 };
+
+/// Index in `mesh` of structured cell (i, j).
+inline std::vector<int> structured_to_mesh(const rans::Mesh& mesh) {
+  std::vector<int> index(mesh.cell_count());
+  for (int c = 0; c < mesh.cell_count(); ++c) index[mesh.cell_source()[c]] = c;
+  return index;
+}
 
 inline rans::Mesh wedge_mesh(const WedgeGeometry& g) {
   rans::MeshDescription d;
@@ -31,7 +41,8 @@ inline rans::Mesh wedge_mesh(const WedgeGeometry& g) {
     }
   }
   for (int j = 0; j < g.ny; ++j) {
-    for (int i = 0; i < g.nx; ++i) d.cells.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    for (int i = 0; i < g.nx; ++i)
+      d.cells.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
   }
   d.patches = {{"farfield", rans::PatchKind::farfield},
                {"symmetry", rans::PatchKind::symmetry},

@@ -13,6 +13,11 @@ namespace app {
 int run_simulate(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
                  const std::string& command_line, std::ostream& out);
 
+/// `pararom steady CASE.toml`: a steady flow on the case's mesh into OUTPUT_DIR (steady.h5,
+/// summary.json, flow.vtk, surface.csv). Exit 0 converged, 1 diverged or not converged.
+int run_steady(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
+               const std::string& command_line, std::ostream& out);
+
 /// `pararom demo`: the built-in case end to end (for now: a Mars descent trajectory).
 int run_demo(const std::filesystem::path& output_dir, const std::string& command_line,
              std::ostream& out);

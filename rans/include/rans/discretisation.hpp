@@ -67,6 +67,10 @@ class Discretisation {
   /// A volume source subtracted from the residual, 4 per cell (manufactured solutions).
   void set_source(BlockVector source) { source_ = std::move(source); }
 
+  /// Pressure reconstructed to each boundary face (index f - interior_face_count()) by the last
+  /// residual evaluation: the surface pressure for loads.
+  const std::vector<double>& boundary_face_pressure() const { return boundary_pressure_; }
+
   /// Keeps the limiter values of the last residual evaluation (limiter freezing).
   void freeze_limiter(bool frozen) { limiter_frozen_ = frozen; }
   bool limiter_frozen() const { return limiter_frozen_; }
@@ -89,6 +93,7 @@ class Discretisation {
   bool limiter_frozen_ = false;
   bool limiter_valid_ = false;
   std::vector<Primitive> primitive_;
+  std::vector<double> boundary_pressure_;
 };
 
 }  // namespace rans

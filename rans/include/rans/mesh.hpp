@@ -50,7 +50,8 @@ struct MeshStatistics {
 
 class Mesh {
  public:
-  /// Checks and builds; throws MeshError on mixed orientation (inverted cells), degenerate cells,
+  /// Checks and builds, renumbering the cells by reverse Cuthill-McKee (cell_source() maps back);
+  /// throws MeshError on mixed orientation (inverted cells), degenerate cells,
   /// edges shared by more than two cells, boundary edges without a patch, or patches missing.
   static Mesh build(const MeshDescription& description);
 
@@ -66,6 +67,8 @@ class Mesh {
   const std::vector<double>& cell_y() const { return cell_y_; }
   const std::vector<int>& cell_node_offsets() const { return cell_node_offsets_; }
   const std::vector<int>& cell_nodes() const { return cell_nodes_; }
+  /// The index in MeshDescription::cells of each cell (cells are renumbered for the solver).
+  const std::vector<int>& cell_source() const { return cell_source_; }
 
   // Faces: the cell on the left and on the right (-1 on the boundary), the unit normal pointing
   // from left to right, the length and the midpoint; the patch of boundary faces (-1 inside).
@@ -90,7 +93,7 @@ class Mesh {
  private:
   std::vector<double> node_x_, node_y_;
   std::vector<double> cell_area_, cell_x_, cell_y_;
-  std::vector<int> cell_node_offsets_, cell_nodes_;
+  std::vector<int> cell_node_offsets_, cell_nodes_, cell_source_;
   std::vector<int> face_left_, face_right_, face_patch_;
   std::vector<double> face_nx_, face_ny_, face_length_, face_x_, face_y_;
   std::vector<std::array<int, 2>> face_nodes_;

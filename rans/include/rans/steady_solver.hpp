@@ -16,11 +16,14 @@ namespace rans {
 struct SteadyOptions {
   double cfl_start = 5.0;
   double cfl_max = 1000.0;
-  double cfl_growth = 1.25;     ///< per iteration while the update is admissible
+  double cfl_growth = 1.25;  ///< per iteration while the update is admissible
   int max_iterations = 2000;
   double residual_drop_orders = 6.0;  ///< converged when the residual fell this many decades
   /// Freeze the limiter once the residual fell this many decades (0: never).
   double freeze_limiter_after_orders = 0.0;
+  /// How often one iteration may cut the CFL by 10 to keep density and pressure positive before
+  /// the run is declared diverged.
+  int max_cfl_reductions = 6;
   GmresOptions linear;
   std::optional<std::string> validate() const;
 };

@@ -1,0 +1,31 @@
+#pragma once
+// Steady flow cases (TOML) for `pararom steady`: a mesh, the flow conditions and the solver
+// settings, parsed and validated at the edge like every case file.
+
+#include <filesystem>
+#include <string>
+
+#include "rans/discretisation.hpp"
+#include "rans/loads.hpp"
+#include "rans/steady_solver.hpp"
+
+namespace app {
+
+struct SteadyCase {
+  std::string name;
+  std::string description;
+  std::filesystem::path mesh_file;  ///< resolved against the case file's folder
+  std::string flow_model = "euler";
+  rans::FreestreamConditions freestream;
+  rans::SpatialOptions spatial;
+  rans::SteadyOptions solver;
+  rans::LoadReference reference;
+  std::string source_name;
+  std::string text;
+};
+
+SteadyCase parse_steady_case(std::string_view text, const std::string& source_name,
+                             const std::filesystem::path& base_dir);
+SteadyCase load_steady_case(const std::filesystem::path& file);
+
+}  // namespace app

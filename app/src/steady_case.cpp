@@ -1,0 +1,75 @@
+#include "app/steady_case.hpp"
+
+#include "toml_reader.hpp"
+
+namespace app {
+
+using namespace toml_reader;
+
+SteadyCase parse_steady_case(std::string_view text, const std::string& source_name,
+                             const std::filesystem::path& base_dir) {
+  const toml::table root = toml_reader::parse(text, source_name);
+  check_top_level(root, source_name, {"case", "mesh", "flow", "solver"});
+  SteadyCase c;
+  c.source_name = source_name;
+  c.text = std::string(text);
+
+  TableReader meta = table(root, "case", source_name, true, {"name", "description"});
+  const auto name = meta.text("name");
+  if (!name || name->empty()) meta.missing("name", "a non-empty string");
+  c.name = *name;
+  c.description = meta.text("description").value_or("");
+
+  TableReader mesh =
+      table(root, "mesh", source_name, true, {"file", "reference_length", "moment_x", "moment_y"});
+  const auto file = mesh.text("file");
+  if (!file) mesh.missing("file", "the path of a gmsh .msh file (relative to the case file)");
+  c.mesh_file =
+      std::filesystem::path(*file).is_absolute() ? std::filesystem::path(*file) : base_dir / *file;
+  c.reference.length = mesh.number_or("reference_length", 1.0, kPositive, "mesh units");
+  c.reference.moment_x = mesh.number_or("moment_x", 0.0, kAny, "mesh units");
+  c.reference.moment_y = mesh.number_or("moment_y", 0.0, kAny, "mesh units");
+
+  TableReader flow =
+      table(root, "flow", source_name, true, {"model", "mach", "alpha_deg", "gamma"});
+  const auto model = flow.choice("model", {"euler"});
+  if (!model) flow.missing("model", "\"euler\"");
+  c.flow_model = *model;
+  c.freestream.mach = flow.required_number("mach", {0.0, 10.0, true, false}, "");
+  c.freestream.alpha_rad = flow.number_or("alpha_deg", 0.0, {-180.0, 180.0}, "deg") * kDegree;
+  c.freestream.gas.gamma = flow.number_or("gamma", 1.4, {1.0, 5.0 / 3.0, true, false}, "");
+
+  TableReader solver =
+      table(root, "solver", source_name, false,
+            {"second_order", "limiter_k", "cfl_start", "cfl_max", "cfl_growth", "max_iterations",
+             "residual_drop_orders", "freeze_limiter_after_orders", "max_cfl_reductions",
+             "linear_tolerance", "linear_max_iterations"});
+  auto& s = c.solver;
+  c.spatial.second_order = solver.boolean("second_order").value_or(true);
+  c.spatial.limiter_k = solver.number_or("limiter_k", c.spatial.limiter_k, kPositive, "");
+  s.cfl_start = solver.number_or("cfl_start", s.cfl_start, kPositive, "");
+  s.cfl_max = solver.number_or("cfl_max", s.cfl_max, kPositive, "");
+  if (s.cfl_max < s.cfl_start) solver.problem("cfl_max", "must be >= cfl_start");
+  s.cfl_growth = solver.number_or("cfl_growth", s.cfl_growth, {1.0, 10.0}, "");
+  s.max_iterations =
+      static_cast<int>(solver.number_or("max_iterations", s.max_iterations, {1.0, 1e7}, ""));
+  s.residual_drop_orders = solver.number_or("residual_drop_orders", s.residual_drop_orders,
+                                            {0.0, 16.0, true, false}, "");
+  s.freeze_limiter_after_orders = solver.number_or("freeze_limiter_after_orders",
+                                                   s.freeze_limiter_after_orders, {0.0, 16.0}, "");
+  s.max_cfl_reductions = static_cast<int>(
+      solver.number_or("max_cfl_reductions", s.max_cfl_reductions, {0.0, 20.0}, ""));
+  s.linear.relative_tolerance =
+      solver.number_or("linear_tolerance", s.linear.relative_tolerance, {0.0, 1.0, true, true}, "");
+  s.linear.max_iterations = static_cast<int>(
+      solver.number_or("linear_max_iterations", s.linear.max_iterations, {1.0, 1000.0}, ""));
+  if (auto p = c.solver.validate()) throw CaseError(source_name + ": [solver] " + *p);
+  return c;
+}
+
+SteadyCase load_steady_case(const std::filesystem::path& file) {
+  return parse_steady_case(toml_reader::read_text(file), file.string(),
+                           file.has_parent_path() ? file.parent_path() : ".");
+}
+
+}  // namespace app

@@ -1,0 +1,188 @@
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <chrono>
+#include <fstream>
+#include <ostream>
+
+#include "app/build_info.hpp"
+#include "app/commands.hpp"
+#include "app/steady_case.hpp"
+#include "datasets/dataset_file.hpp"
+#include "rans/gmsh_io.hpp"
+#include "rans/vtk_output.hpp"
+
+namespace app {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (ch == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += ch;
+  }
+  return out;
+}
+
+/// Time to go from the convergence rate so far (orders per second), capped by the iterations left.
+std::string eta(double elapsed_s, double orders, double target_orders, int iteration,
+                int max_iterations) {
+  const double by_iterations = elapsed_s / iteration * (max_iterations - iteration);
+  double seconds = by_iterations;
+  if (orders > 0.5) seconds = std::min(seconds, elapsed_s / orders * (target_orders - orders));
+  return seconds < 120.0 ? fmt::format("{:.0f} s", seconds)
+                         : fmt::format("{:.1f} min", seconds / 60);
+}
+
+}  // namespace
+
+int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
+               const std::string& command_line, std::ostream& out) {
+  const SteadyCase c = load_steady_case(case_file);
+  const rans::Mesh mesh = rans::read_gmsh(c.mesh_file);
+  const auto stats = mesh.statistics();
+  const fs::path output_dir = output_dir_arg.empty() ? fs::path("out") / c.name : output_dir_arg;
+  fmt::print(out,
+             "pararom steady: case '{}', {} flow at M {:.3f}, alpha {:.2f} deg\n"
+             "  mesh {}: {} cells ({} triangles, {} quadrilaterals), {} wall faces\n",
+             c.name, c.flow_model, c.freestream.mach, c.freestream.alpha_rad * 180.0 / M_PI,
+             c.mesh_file.string(), stats.cells, stats.triangles, stats.quadrilaterals,
+             stats.boundary_faces);
+
+  rans::Discretisation disc(mesh, c.freestream, c.spatial);
+  rans::FlowState state = disc.uniform_state();
+  const auto start = Clock::now();
+  auto last_print = start;
+  std::vector<rans::IterationReport> history;
+  double first_rms = 0.0;
+  const auto report = [&](const rans::IterationReport& r) {
+    if (history.empty()) first_rms = r.residual_rms;
+    history.push_back(r);
+    const auto now = Clock::now();
+    if (r.iteration == 1 || now - last_print >= std::chrono::seconds(2)) {
+      last_print = now;
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const double orders = r.residual_rms > 0.0 ? std::log10(first_rms / r.residual_rms) : 0.0;
+      fmt::print(out,
+                 "  iter {:5d}/{}  residual {:.3e} ({:.2f} orders)  CFL {:.1f}  GMRES {}  "
+                 "elapsed {:.1f} s  ETA {}\n",
+                 r.iteration, c.solver.max_iterations, r.residual_rms, orders, r.cfl,
+                 r.linear_iterations, elapsed,
+                 eta(elapsed, orders, c.solver.residual_drop_orders, r.iteration,
+                     c.solver.max_iterations));
+      out.flush();
+    }
+  };
+  const rans::SteadySummary summary = rans::solve_steady(disc, state, c.solver, report);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+
+  // Loads and surface pressures of the final (last admissible) state.
+  rans::BlockVector residual;
+  disc.residual(state, residual);
+  const auto loads = rans::wall_loads(disc, c.reference);
+  const auto surface = rans::surface_pressure(disc);
+
+  fs::create_directories(output_dir);
+  rans::write_vtk(output_dir / "flow.vtk", disc, state);
+  {
+    std::ofstream csv(output_dir / "surface.csv");
+    csv << "patch,x,y,c_p\n";
+    for (const auto& p : surface)
+      csv << fmt::format("{},{:.10g},{:.10g},{:.10g}\n", p.patch, p.x, p.y, p.c_p);
+  }
+
+  datasets::Provenance provenance;
+  provenance.program_version = program_version();
+  provenance.git_revision = git_revision();
+  provenance.case_text = c.text;
+  provenance.case_path = c.source_name;
+  provenance.command = command_line;
+  datasets::CaseAttributes attributes;
+  attributes.texts["name"] = c.name;
+  attributes.texts["mesh_file"] = c.mesh_file.string();
+  attributes.texts["flow_model"] = c.flow_model;
+  attributes.texts["coefficient_reference"] = "q L per unit span (2D planar), L = reference_length";
+  attributes.numbers["mach"] = c.freestream.mach;
+  attributes.numbers["alpha_rad"] = c.freestream.alpha_rad;
+  attributes.numbers["gamma"] = c.freestream.gas.gamma;
+  attributes.numbers["reference_length"] = c.reference.length;
+  const fs::path h5 = output_dir / "steady.h5";
+  datasets::create_file(h5, datasets::make_provenance(provenance), attributes, true);
+  datasets::RunRecord run;
+  run.id = "steady";
+  run.kind = "steady";
+  run.role = "none";
+  run.status = summary.status == rans::SolveStatus::diverged ? datasets::RunStatus::failed
+                                                             : datasets::RunStatus::complete;
+  run.failure_message = summary.message;
+  run.texts["solver_status"] = rans::to_string(summary.status);
+  run.numbers["iterations"] = summary.iterations;
+  run.numbers["orders_dropped"] = summary.orders_dropped;
+  run.numbers["wall_time_s"] = wall_s;
+  run.numbers["cells"] = stats.cells;
+  for (const auto& l : loads) {
+    run.numbers[l.patch + ".c_d"] = l.coefficients.c_d;
+    run.numbers[l.patch + ".c_l"] = l.coefficients.c_l;
+    run.numbers[l.patch + ".c_x"] = l.coefficients.c_x;
+    run.numbers[l.patch + ".c_y"] = l.coefficients.c_y;
+    run.numbers[l.patch + ".c_m"] = l.coefficients.c_m;
+  }
+  datasets::Series iteration{"iteration", "1", {}}, rms{"residual", "1", {}}, cfl{"cfl", "1", {}},
+      krylov{"linear_iterations", "1", {}};
+  for (const auto& r : summary.history) {
+    iteration.values.push_back(r.iteration);
+    rms.values.push_back(r.residual_rms);
+    cfl.values.push_back(r.cfl);
+    krylov.values.push_back(r.linear_iterations);
+  }
+  datasets::Series sx{"surface_x", "mesh units", {}}, sy{"surface_y", "mesh units", {}},
+      scp{"surface_c_p", "1", {}};
+  for (const auto& p : surface) {
+    sx.values.push_back(p.x);
+    sy.values.push_back(p.y);
+    scp.values.push_back(p.c_p);
+  }
+  run.series = {iteration, rms, cfl, krylov, sx, sy, scp};
+  datasets::write_run(h5, run);
+
+  const auto& all = loads.back().coefficients;
+  {
+    std::ofstream json(output_dir / "summary.json");
+    json << fmt::format(
+        "{{\"case\": \"{}\", \"status\": \"{}\", \"iterations\": {}, \"orders_dropped\": {:.3f}, "
+        "\"c_d\": {:.8g}, \"c_l\": {:.8g}, \"c_m\": {:.8g}, \"cells\": {}, \"wall_time_s\": "
+        "{:.3f}, "
+        "\"message\": \"{}\"}}\n",
+        json_escape(c.name), rans::to_string(summary.status), summary.iterations,
+        summary.orders_dropped, all.c_d, all.c_l, all.c_m, stats.cells, wall_s,
+        json_escape(summary.message));
+  }
+  fmt::print(out, "  {} after {} iterations ({:.2f} orders) in {:.1f} s\n",
+             rans::to_string(summary.status), summary.iterations, summary.orders_dropped, wall_s);
+  for (const auto& l : loads) {
+    fmt::print(out, "  {:<14} c_d {:+.6f}  c_l {:+.6f}  c_m {:+.6f}  (on q L, L = {})\n", l.patch,
+               l.coefficients.c_d, l.coefficients.c_l, l.coefficients.c_m, c.reference.length);
+  }
+  fmt::print(out, "  wrote {}/steady.h5, summary.json, flow.vtk, surface.csv\n",
+             output_dir.string());
+  if (summary.status == rans::SolveStatus::diverged) {
+    fmt::print(out, "pararom steady: {} (the last good state is in flow.vtk)\n", summary.message);
+    return 1;
+  }
+  if (summary.status != rans::SolveStatus::converged) {
+    fmt::print(out, "pararom steady: not converged to {} orders within {} iterations\n",
+               c.solver.residual_drop_orders, c.solver.max_iterations);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace app

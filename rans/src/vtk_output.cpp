@@ -1,0 +1,53 @@
+#include "rans/vtk_output.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace rans {
+
+void write_vtk(const std::filesystem::path& file, const Discretisation& disc,
+               const FlowState& state) {
+  const Mesh& m = disc.mesh();
+  const PerfectGas& gas = disc.gas();
+  const Primitive inf = disc.freestream();
+  const double q_inf = 0.5 * inf.rho * (inf.u * inf.u + inf.v * inf.v);
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(file.string() + ": cannot write");
+    out.precision(10);
+    out << "# vtk DataFile Version 3.0\npararom flow field (nondimensional: rho_inf = 1, "
+           "a_inf = 1)\nASCII\nDATASET UNSTRUCTURED_GRID\n";
+    out << "POINTS " << m.node_count() << " double\n";
+    for (int i = 0; i < m.node_count(); ++i) out << m.node_x()[i] << ' ' << m.node_y()[i] << " 0\n";
+    const auto& offsets = m.cell_node_offsets();
+    out << "CELLS " << m.cell_count() << ' ' << m.cell_count() + offsets.back() << '\n';
+    for (int c = 0; c < m.cell_count(); ++c) {
+      out << offsets[c + 1] - offsets[c];
+      for (int k = offsets[c]; k < offsets[c + 1]; ++k) out << ' ' << m.cell_nodes()[k];
+      out << '\n';
+    }
+    out << "CELL_TYPES " << m.cell_count() << '\n';
+    for (int c = 0; c < m.cell_count(); ++c)
+      out << (offsets[c + 1] - offsets[c] == 3 ? 5 : 9) << '\n';
+    out << "CELL_DATA " << m.cell_count() << '\n';
+    auto scalar = [&](const char* name, auto&& value) {
+      out << "SCALARS " << name << " double 1\nLOOKUP_TABLE default\n";
+      for (int c = 0; c < m.cell_count(); ++c) out << value(gas.primitive(state.at(c))) << '\n';
+    };
+    scalar("density", [](const Primitive& w) { return w.rho; });
+    scalar("pressure", [](const Primitive& w) { return w.p; });
+    scalar("mach", [&](const Primitive& w) { return std::hypot(w.u, w.v) / gas.sound_speed(w); });
+    scalar("c_p", [&](const Primitive& w) { return (w.p - inf.p) / q_inf; });
+    out << "VECTORS velocity double\n";
+    for (int c = 0; c < m.cell_count(); ++c) {
+      const Primitive w = gas.primitive(state.at(c));
+      out << w.u << ' ' << w.v << " 0\n";
+    }
+    if (!out.flush()) throw std::runtime_error(file.string() + ": write failed");
+  }
+  std::filesystem::rename(tmp, file);
+}
+
+}  // namespace rans
