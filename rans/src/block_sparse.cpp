@@ -90,9 +90,8 @@ void BlockIlu0::solve(const BlockVector& b, BlockVector& x) const {
   }
 }
 
-GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
-                   const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,
-                   const BlockVector& b, BlockVector& x, const GmresOptions& options) {
+GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inverse,
+                          const BlockVector& b, BlockVector& x, const GmresOptions& options) {
   GmresSummary summary;
   const Eigen::Index n = b.size();
   x = BlockVector::Zero(n);
@@ -103,10 +102,27 @@ GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& 
     return summary;
   }
   const int m = options.restart;
-  Eigen::MatrixXd v(n, m + 1), z(n, m);
-  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(m + 1, m);
-  Eigen::VectorXd cs(m), sn(m), g(m + 1);
-  BlockVector r(n), w(n), tmp(n);
+  if (v_.rows() != n || v_.cols() != m + 1) {
+    v_.resize(n, m + 1);
+    z_.resize(n, m);
+    h_.resize(m + 1, m);
+    cs_.resize(m);
+    sn_.resize(m);
+    g_.resize(m + 1);
+    r_.resize(n);
+    w_.resize(n);
+    tmp_.resize(n);
+  }
+  h_.setZero();
+  auto& v = v_;
+  auto& z = z_;
+  auto& h = h_;
+  auto& cs = cs_;
+  auto& sn = sn_;
+  auto& g = g_;
+  auto& r = r_;
+  auto& w = w_;
+  auto& tmp = tmp_;
   while (summary.iterations < options.max_iterations) {
     apply_a(x, tmp);
     r = b - tmp;
@@ -147,7 +163,7 @@ GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& 
       }
     }
     // x += Z y with H y = g (upper triangular).
-    Eigen::VectorXd y = g.head(j);
+    Eigen::VectorXd y = g.head(j);  // at most `restart` entries
     for (int i = j - 1; i >= 0; --i) {
       for (int k = i + 1; k < j; ++k) y(i) -= h(i, k) * y(k);
       y(i) /= h(i, i);
@@ -157,6 +173,13 @@ GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& 
   }
   summary.converged = summary.relative_residual <= options.relative_tolerance;
   return summary;
+}
+
+GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
+                   const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,
+                   const BlockVector& b, BlockVector& x, const GmresOptions& options) {
+  Gmres solver;
+  return solver.solve(apply_a, apply_m_inverse, b, x, options);
 }
 
 }  // namespace rans

@@ -44,6 +44,12 @@ std::optional<std::string> FreestreamConditions::validate() const {
   if (!(mach > 0.0) || !std::isfinite(mach)) return "mach must be > 0";
   if (!std::isfinite(alpha_rad)) return "angle of attack must be finite";
   if (!(gas.gamma > 1.0)) return "gamma must be > 1";
+  if (model != FlowModel::euler) {
+    if (!(reynolds > 0.0) || !std::isfinite(reynolds)) return "reynolds must be > 0";
+    if (!(prandtl > 0.0)) return "prandtl must be > 0";
+    if (!(temperature_k > 0.0)) return "temperature_k must be > 0";
+    if (!(sutherland_k >= 0.0)) return "sutherland_k must be >= 0";
+  }
   return std::nullopt;
 }
 
@@ -59,6 +65,10 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
   if (auto p = freestream_.validate()) throw std::invalid_argument(*p);
   if (auto p = options_.validate()) throw std::invalid_argument(*p);
   freestream_state_ = freestream_.gas.freestream(freestream_.mach, freestream_.alpha_rad);
+  viscous_.gamma = freestream_.gas.gamma;
+  viscous_.viscosity_scale = viscous() ? freestream_.mach / freestream_.reynolds : 0.0;
+  viscous_.prandtl = freestream_.prandtl;
+  viscous_.sutherland_ratio = freestream_.sutherland_k / freestream_.temperature_k;
   const int n = mesh.cell_count();
   for (int k = 0; k < 4; ++k) {
     grad_x_[k].assign(n, 0.0);
@@ -115,8 +125,14 @@ Primitive Discretisation::ghost(int face, const Primitive& w) const {
     return farfield_state_ ? farfield_state_(mesh_.face_x()[face], mesh_.face_y()[face])
                            : freestream_state_;
   }
-  // Slip wall and symmetry: mirror the normal velocity.
   const double nx = mesh_.face_nx()[face], ny = mesh_.face_ny()[face];
+  if (viscous() && mesh_.patches()[patch].kind == PatchKind::wall) {
+    // No-slip adiabatic wall: the face velocity is the wall's, the face temperature gradient 0.
+    std::array<double, 2> wall{0.0, 0.0};
+    if (wall_velocity_) wall = wall_velocity_(patch, mesh_.face_x()[face], mesh_.face_y()[face]);
+    return {w.rho, 2.0 * wall[0] - w.u, 2.0 * wall[1] - w.v, w.p};
+  }
+  // Slip wall and symmetry: mirror the normal velocity.
   const double un = w.u * nx + w.v * ny;
   return {w.rho, w.u - 2.0 * un * nx, w.v - 2.0 * un * ny, w.p};
 }
@@ -203,13 +219,58 @@ void Discretisation::compute_limiter(const std::vector<Primitive>& w) {
   }
 }
 
+Conserved Discretisation::viscous_face_flux(int f) const {
+  const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+  const double gamma = freestream_.gas.gamma;
+  const Primitive& wl = primitive_[l];
+  const Primitive wr = r >= 0 ? primitive_[r] : ghost(f, wl);
+  // Centre-to-centre direction (to the mirrored or face ghost point on the boundary).
+  double dx, dy;
+  if (r >= 0) {
+    dx = mesh_.cell_x()[r] - mesh_.cell_x()[l];
+    dy = mesh_.cell_y()[r] - mesh_.cell_y()[l];
+  } else {
+    const auto d = ghost_offset(mesh_, f);
+    dx = d[0];
+    dy = d[1];
+  }
+  const double dist = std::hypot(dx, dy), tx = dx / dist, ty = dy / dist;
+  // Face gradient: the mean of the cell gradients with its component along the centre line
+  // replaced by the difference quotient (Weiss et al., AIAA J. 37 (1999); keeps the stencil
+  // compact and damps odd-even modes). On the boundary the cell's own gradient is used.
+  auto temperature = [gamma](const Primitive& w) { return gamma * w.p / w.rho; };
+  auto cell_grad = [&](int c, int k) -> std::array<double, 2> {
+    if (k < 3) return {grad_x_[k][c], grad_y_[k][c]};
+    // T = gamma p / rho: grad T = gamma (grad p / rho - p grad rho / rho^2).
+    const Primitive& w = primitive_[c];
+    return {gamma * (grad_x_[3][c] / w.rho - w.p * grad_x_[0][c] / (w.rho * w.rho)),
+            gamma * (grad_y_[3][c] / w.rho - w.p * grad_y_[0][c] / (w.rho * w.rho))};
+  };
+  auto face_grad = [&](int k, double value_l, double value_r) -> std::array<double, 2> {
+    std::array<double, 2> g = cell_grad(l, k);
+    if (r >= 0) {
+      const auto gr = cell_grad(r, k);
+      g = {0.5 * (g[0] + gr[0]), 0.5 * (g[1] + gr[1])};
+    }
+    const double correction = (value_r - value_l) / dist - (g[0] * tx + g[1] * ty);
+    return {g[0] + correction * tx, g[1] + correction * ty};
+  };
+  const auto gu = face_grad(1, wl.u, wr.u);
+  const auto gv = face_grad(2, wl.v, wr.v);
+  const auto gt = face_grad(3, temperature(wl), temperature(wr));
+  const double u = 0.5 * (wl.u + wr.u), v = 0.5 * (wl.v + wr.v);
+  const double t_face = 0.5 * (temperature(wl) + temperature(wr));
+  return viscous_.flux(u, v, gu, gv, gt, viscous_.viscosity(t_face), mesh_.face_nx()[f],
+                       mesh_.face_ny()[f]);
+}
+
 void Discretisation::residual(const FlowState& state, BlockVector& r) {
   const int n = mesh_.cell_count();
   const PerfectGas& gas = freestream_.gas;
   primitive_.resize(n);
   for (int c = 0; c < n; ++c) primitive_[c] = gas.primitive(state.at(c));
+  if (options_.second_order || viscous()) compute_gradients(primitive_);
   if (options_.second_order) {
-    compute_gradients(primitive_);
     if (!(limiter_frozen_ && limiter_valid_)) {
       compute_limiter(primitive_);
       limiter_valid_ = true;
@@ -234,13 +295,36 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     const Primitive wl = reconstruct(l, f);
     if (rc < 0) boundary_pressure_[f - mesh_.interior_face_count()] = wl.p;
     const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
-    const Conserved flux = roe_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+    Conserved flux = roe_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+    if (viscous()) {
+      const Conserved fv = viscous_face_flux(f);
+      for (int k = 0; k < 4; ++k) flux[k] -= fv[k];
+    }
     for (int k = 0; k < 4; ++k) {
       r(4 * l + k) += flux[k] * len;
       if (rc >= 0) r(4 * rc + k) -= flux[k] * len;
     }
   }
   if (source_.size() == r.size()) r -= source_;
+}
+
+double Discretisation::viscous_spectral_radius(int f, const Primitive& wl,
+                                               const Primitive& wr) const {
+  if (!viscous()) return 0.0;
+  const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+  double dist;
+  if (r >= 0) {
+    dist = std::hypot(mesh_.cell_x()[r] - mesh_.cell_x()[l], mesh_.cell_y()[r] - mesh_.cell_y()[l]);
+  } else {
+    const auto d = ghost_offset(mesh_, f);
+    dist = std::hypot(d[0], d[1]);
+  }
+  const double gamma = freestream_.gas.gamma;
+  const double t = 0.5 * gamma * (wl.p / wl.rho + wr.p / wr.rho);
+  const double rho = 0.5 * (wl.rho + wr.rho);
+  const double diffusivity =
+      std::max(4.0 / 3.0, gamma / viscous_.prandtl) * viscous_.viscosity(t) / rho;
+  return diffusivity / dist;
 }
 
 void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>& sums) const {
@@ -271,10 +355,12 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
     // dF/dQ_R = (A_R - lambda)/2.
     const double lambda =
         std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
+    // Viscous terms as a scalar diffusion with the viscous spectral radius (thin-layer style).
+    const double lambda_v = viscous_spectral_radius(f, wl, wr);
     Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
-    dl.diagonal().array() += 0.5 * lambda;
+    dl.diagonal().array() += 0.5 * lambda + lambda_v;
     Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
-    dr.diagonal().array() -= 0.5 * lambda;
+    dr.diagonal().array() -= 0.5 * lambda + lambda_v;
     if (r >= 0) {
       matrix.block(matrix.diagonal(l)) += len * dl;
       matrix.block(matrix.find(l, r)) += len * dr;
@@ -283,12 +369,18 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
     } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
       matrix.block(matrix.diagonal(l)) += len * dl;  // the ghost is fixed
     } else {
-      // Mirror ghost: Q_g = M Q_L with M reflecting the momentum.
+      // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
+      // (no-slip, about the wall velocity; its dependence on Q_L is the same).
       Block mirror = Block::Identity();
-      mirror(1, 1) = 1.0 - 2.0 * nx * nx;
-      mirror(1, 2) = -2.0 * nx * ny;
-      mirror(2, 1) = -2.0 * nx * ny;
-      mirror(2, 2) = 1.0 - 2.0 * ny * ny;
+      if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
+        mirror(1, 1) = -1.0;
+        mirror(2, 2) = -1.0;
+      } else {
+        mirror(1, 1) = 1.0 - 2.0 * nx * nx;
+        mirror(1, 2) = -2.0 * nx * ny;
+        mirror(2, 1) = -2.0 * nx * ny;
+        mirror(2, 2) = 1.0 - 2.0 * ny * ny;
+      }
       matrix.block(matrix.diagonal(l)) += len * (dl + dr * mirror);
     }
   }

@@ -59,7 +59,9 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   const int n = mesh.cell_count();
   BlockMatrix matrix = disc.make_matrix();
   BlockIlu0 ilu;
-  BlockVector r, dq;
+  Gmres krylov;
+  FlowState trial;
+  BlockVector r, dq, rhs;
   std::vector<double> wave_sums;
   double cfl = options.cfl_start;
   double initial_rms = 0.0;
@@ -90,23 +92,26 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
     disc.jacobian(state, matrix);
     disc.wave_speed_sums(state, wave_sums);
     // Update with the largest CFL (up to the ramp) that keeps every cell admissible.
-    FlowState trial;
     GmresSummary linear;
+    double cfl_in_matrix = 0.0;  // the pseudo-time term currently on the diagonal
     for (int attempt = 0;; ++attempt) {
-      BlockMatrix lhs = matrix;
+      BlockMatrix& lhs = matrix;
       for (int c = 0; c < n; ++c) {
         // area / dtau with dtau = CFL area / sum(lambda length).
-        lhs.block(lhs.diagonal(c)).diagonal().array() += wave_sums[c] / cfl;
+        const double add =
+            wave_sums[c] / cfl - (cfl_in_matrix > 0.0 ? wave_sums[c] / cfl_in_matrix : 0.0);
+        lhs.block(lhs.diagonal(c)).diagonal().array() += add;
       }
+      cfl_in_matrix = cfl;
       if (!ilu.factorise(lhs)) {
         summary.status = SolveStatus::diverged;
         summary.message = "singular implicit operator at iteration " + std::to_string(it);
         return summary;
       }
-      const BlockVector rhs = -r;
-      linear = gmres([&](const BlockVector& x, BlockVector& y) { lhs.multiply(x, y); },
-                     [&](const BlockVector& x, BlockVector& y) { ilu.solve(x, y); }, rhs, dq,
-                     options.linear);
+      rhs = -r;
+      linear = krylov.solve([&](const BlockVector& x, BlockVector& y) { lhs.multiply(x, y); },
+                            [&](const BlockVector& x, BlockVector& y) { ilu.solve(x, y); }, rhs, dq,
+                            options.linear);
       trial = state;
       for (int c = 0; c < n; ++c) {
         for (int k = 0; k < kFlowVariables; ++k) trial.q[k][c] += dq(4 * c + k);
@@ -123,7 +128,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         return summary;
       }
     }
-    state = std::move(trial);
+    std::swap(state, trial);
     summary.history.push_back({it, rms, cfl, linear.iterations, linear.relative_residual});
     if (progress) progress(summary.history.back());
     cfl = std::min(cfl * options.cfl_growth, options.cfl_max);

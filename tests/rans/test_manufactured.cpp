@@ -17,10 +17,43 @@ rans::Primitive exact(double x, double y) {
           1.0 / 1.4 + 0.1 * std::cos(1.1 * x) * std::sin(2.1 * y)};
 }
 
+// Gradients of the exact solution (d/dx, d/dy) for the viscous fluxes.
+struct ExactGradients {
+  std::array<double, 2> rho, u, v, p;
+};
+ExactGradients exact_gradients(double x, double y) {
+  ExactGradients g;
+  g.rho = {0.3 * std::cos(2.0 * x) * std::cos(1.5 * y),
+           -0.225 * std::sin(2.0 * x) * std::sin(1.5 * y)};
+  g.u = {-0.17 * std::sin(1.7 * x + 0.5 * y), -0.05 * std::sin(1.7 * x + 0.5 * y)};
+  g.v = {0.13 * std::cos(1.3 * x - 0.9 * y), -0.09 * std::cos(1.3 * x - 0.9 * y)};
+  g.p = {-0.11 * std::sin(1.1 * x) * std::sin(2.1 * y),
+         0.21 * std::cos(1.1 * x) * std::cos(2.1 * y)};
+  return g;
+}
+
+// Exact flux through a face (convective minus viscous when `viscous` is given).
+rans::Conserved exact_flux(const rans::PerfectGas& gas, const rans::ViscousModel* viscous, double x,
+                           double y, double nx, double ny) {
+  const rans::Primitive w = exact(x, y);
+  rans::Conserved f = rans::euler_flux(gas, w, nx, ny);
+  if (viscous != nullptr) {
+    const auto g = exact_gradients(x, y);
+    const double t = gas.gamma * w.p / w.rho;
+    const std::array<double, 2> gt = {
+        gas.gamma * (g.p[0] * w.rho - w.p * g.rho[0]) / (w.rho * w.rho),
+        gas.gamma * (g.p[1] * w.rho - w.p * g.rho[1]) / (w.rho * w.rho)};
+    const auto fv = viscous->flux(w.u, w.v, g.u, g.v, gt, viscous->viscosity(t), nx, ny);
+    for (int k = 0; k < 4; ++k) f[k] -= fv[k];
+  }
+  return f;
+}
+
 // The cell average of div F(Q_exact), by the divergence theorem as the sum over the cell's faces
 // of the exact flux integrated with 5-point Gauss-Legendre quadrature (exact to round-off for
 // these smooth fields at the mesh sizes used).
-rans::BlockVector manufactured_source(const rans::Mesh& m, const rans::PerfectGas& gas) {
+rans::BlockVector manufactured_source(const rans::Mesh& m, const rans::PerfectGas& gas,
+                                      const rans::ViscousModel* viscous = nullptr) {
   static const double xg[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
                                0.9061798459386640};
   static const double wg[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
@@ -32,8 +65,8 @@ rans::BlockVector manufactured_source(const rans::Mesh& m, const rans::PerfectGa
     rans::Conserved integral{0, 0, 0, 0};
     for (int k = 0; k < 5; ++k) {
       const double t = 0.5 * (1.0 + xg[k]);
-      const auto flux = rans::euler_flux(gas, exact(ax + t * (bx - ax), ay + t * (by - ay)),
-                                         m.face_nx()[f], m.face_ny()[f]);
+      const auto flux = exact_flux(gas, viscous, ax + t * (bx - ax), ay + t * (by - ay),
+                                   m.face_nx()[f], m.face_ny()[f]);
       for (int v = 0; v < 4; ++v) integral[v] += 0.5 * wg[k] * flux[v] * m.face_length()[f];
     }
     for (int v = 0; v < 4; ++v) {
@@ -45,24 +78,34 @@ rans::BlockVector manufactured_source(const rans::Mesh& m, const rans::PerfectGa
 }
 
 // L2 error of density against the exact solution at the centroids, after converging.
-double density_error(int n, bool second_order) {
-  const auto mesh = support::box_mesh(n, n, false, 0.25);
+double density_error(int n, bool second_order, bool laminar = false, bool triangles = false) {
+  const auto mesh = support::box_mesh(n, n, triangles, 0.25);
   rans::SpatialOptions spatial;
   spatial.second_order = second_order;
   spatial.limiter_k = 1e3;  // smooth solution: the limiter must not act
-  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, spatial);
+  rans::FreestreamConditions conditions;
+  conditions.mach = 0.5;
+  if (laminar) {
+    conditions.model = rans::FlowModel::laminar;
+    conditions.reynolds = 20.0;  // viscous terms as large as the convective ones
+  }
+  rans::Discretisation disc(mesh, conditions, spatial);
   disc.set_farfield_state(exact);
-  disc.set_source(manufactured_source(mesh, disc.gas()));
+  disc.set_source(manufactured_source(mesh, disc.gas(), laminar ? &disc.viscous_model() : nullptr));
   rans::FlowState state = disc.uniform_state();
   for (int c = 0; c < mesh.cell_count(); ++c) {
     state.set(c, disc.gas().conserved(exact(mesh.cell_x()[c], mesh.cell_y()[c])));
   }
   rans::SteadyOptions options;
   options.max_iterations = 400;
-  options.residual_drop_orders = 8.0;
+  // The start is the exact solution, so the first residual is the truncation error: five
+  // decades below it the iteration error is far below the discretisation error.
+  options.residual_drop_orders = 5.0;
   options.cfl_max = 1e4;
   options.linear.relative_tolerance = 1e-6;
   const auto summary = rans::solve_steady(disc, state, options);
+  INFO("n = " << n << ": " << rans::to_string(summary.status) << " after " << summary.iterations
+              << " iterations, " << summary.orders_dropped << " orders");
   REQUIRE(summary.status == rans::SolveStatus::converged);
   double sum = 0.0, area = 0.0;
   for (int c = 0; c < mesh.cell_count(); ++c) {
@@ -93,4 +136,19 @@ TEST_CASE("The first-order Euler discretisation converges at first order (manufa
     errors.push_back(density_error(static_cast<int>(std::lround(1.0 / size)), false));
   INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2]);
   CHECK_THAT(support::observed_order(h, errors), WithinAbs(1.0, 0.2));
+}
+
+TEST_CASE(
+    "The laminar Navier-Stokes discretisation converges at second order (manufactured solution)") {
+  const std::vector<double> h = {1.0 / 16, 1.0 / 32, 1.0 / 64};
+  for (bool triangles : {false, true}) {
+    std::vector<double> errors;
+    for (double size : h) {
+      errors.push_back(
+          density_error(static_cast<int>(std::lround(1.0 / size)), true, true, triangles));
+    }
+    INFO((triangles ? "triangles" : "quads")
+         << ": errors " << errors[0] << " " << errors[1] << " " << errors[2]);
+    CHECK(support::observed_order(h, errors) >= 1.8);
+  }
 }

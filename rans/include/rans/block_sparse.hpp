@@ -62,6 +62,20 @@ struct GmresSummary {
   bool converged = false;
 };
 
+/// Restarted GMRES that keeps its Krylov workspace between solves of the same size.
+class Gmres {
+ public:
+  using Operator = std::function<void(const BlockVector&, BlockVector&)>;
+  /// Solves A x = b from x = 0 with right preconditioning M^-1.
+  GmresSummary solve(const Operator& apply_a, const Operator& apply_m_inverse, const BlockVector& b,
+                     BlockVector& x, const GmresOptions& options);
+
+ private:
+  Eigen::MatrixXd v_, z_, h_;
+  Eigen::VectorXd cs_, sn_, g_;
+  BlockVector r_, w_, tmp_;
+};
+
 /// Solves A x = b from x = 0 with right preconditioning M^-1; A and M^-1 given as operators.
 GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
                    const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,

@@ -14,6 +14,7 @@
 #include "rans/block_sparse.hpp"
 #include "rans/flux.hpp"
 #include "rans/mesh.hpp"
+#include "rans/viscous.hpp"
 
 namespace rans {
 
@@ -27,10 +28,18 @@ struct FlowState {
   }
 };
 
+enum class FlowModel { euler, laminar };
+
 struct FreestreamConditions {
   double mach = 0.3;
   double alpha_rad = 0.0;
   PerfectGas gas;
+  FlowModel model = FlowModel::euler;
+  /// Reynolds number on U_inf and one mesh unit (laminar model).
+  double reynolds = 1e6;
+  double prandtl = 0.72;
+  double temperature_k = 288.15;  ///< freestream temperature, for Sutherland's law
+  double sutherland_k = 110.4;    ///< Sutherland's constant (air)
   std::optional<std::string> validate() const;
 };
 
@@ -64,6 +73,13 @@ class Discretisation {
   /// face midpoint (inflow profiles; manufactured solutions).
   using BoundaryState = std::function<Primitive(double x, double y)>;
   void set_farfield_state(BoundaryState state) { farfield_state_ = std::move(state); }
+  /// Velocity of the wall patches (nondimensional, on a_inf) as a function of the patch and the
+  /// face midpoint; no-slip walls move with it (moving grids; rotating bodies). Zero when unset.
+  using WallVelocity = std::function<std::array<double, 2>(int patch, double x, double y)>;
+  void set_wall_velocity(WallVelocity velocity) { wall_velocity_ = std::move(velocity); }
+  bool viscous() const { return freestream_.model != FlowModel::euler; }
+  const ViscousModel& viscous_model() const { return viscous_; }
+
   /// A volume source subtracted from the residual, 4 per cell (manufactured solutions).
   void set_source(BlockVector source) { source_ = std::move(source); }
 
@@ -80,6 +96,10 @@ class Discretisation {
   Primitive ghost(int face, const Primitive& w) const;
   void compute_gradients(const std::vector<Primitive>& w);
   void compute_limiter(const std::vector<Primitive>& w);
+  /// Viscous flux through face f from the primitives and gradients of the last residual call.
+  Conserved viscous_face_flux(int f) const;
+  /// nu_eff / distance across face f: the viscous wave speed for time steps and the Jacobian.
+  double viscous_spectral_radius(int f, const Primitive& wl, const Primitive& wr) const;
 
   const Mesh& mesh_;
   FreestreamConditions freestream_;
@@ -89,6 +109,8 @@ class Discretisation {
   std::vector<std::array<double, 3>> lsq_inverse_;
   std::array<std::vector<double>, 4> grad_x_, grad_y_, limiter_;
   BoundaryState farfield_state_;
+  WallVelocity wall_velocity_;
+  ViscousModel viscous_;
   BlockVector source_;
   bool limiter_frozen_ = false;
   bool limiter_valid_ = false;
