@@ -8,6 +8,7 @@ add_custom_target(pararom_build_info
   COMMENT "Recording the git revision")
 
 add_library(pararom_app
+  src/bench_rans.cpp
   src/case_file.cpp
   src/commands.cpp
   src/steady_case.cpp

@@ -6,8 +6,9 @@ add_library(rans
   src/loads.cpp
   src/mesh.cpp
   src/steady_solver.cpp
+  src/structured_meshes.cpp
   src/vtk_output.cpp)
 target_include_directories(rans PUBLIC include PRIVATE src)
-target_link_libraries(rans PUBLIC Eigen3::Eigen PRIVATE ${GMSH_LIBRARY})
+target_link_libraries(rans PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ${GMSH_LIBRARY})
 target_include_directories(rans SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})
 pararom_target_settings(rans)

@@ -4,12 +4,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# ctest runs two tests at a time on this 2-core machine: one OpenMP thread each.
 
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug -DPARAROM_SANITIZE=ON
 cmake --build build/sanitize
 
 echo "== tests: Release build"
-(cd build/release && ctest --output-on-failure -j2)
+(cd build/release && OMP_NUM_THREADS=1 ctest --output-on-failure -j2)
 echo "== tests: address + undefined sanitizer build"
-(cd build/sanitize && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+(cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j2)

@@ -56,6 +56,20 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1e-14, 1e-2));
 
+  app::BenchRansOptions bench_rans_options;
+  auto* bench_rans = bench->add_subcommand("rans", "Cost of the implicit flow solver per cell");
+  bench_rans->add_option("--nx", bench_rans_options.nx, "ramp mesh cells along x")
+      ->capture_default_str();
+  bench_rans->add_option("--ny", bench_rans_options.ny, "ramp mesh cells along y")
+      ->capture_default_str();
+  bench_rans->add_option("--iterations", bench_rans_options.iterations, "nonlinear iterations")
+      ->capture_default_str();
+  bench_rans->add_option("-r,--repeats", bench_rans_options.repeats, "repeats (median reported)")
+      ->capture_default_str();
+  bench_rans->add_option("--threads", bench_rans_options.threads, "OpenMP threads (0: default)")
+      ->capture_default_str();
+  bench_rans->add_flag("--laminar", bench_rans_options.laminar, "laminar Navier-Stokes, Re 1e5");
+
   auto* dump_demo = cli.add_subcommand("demo-case", "Print the built-in demo case file");
 
   try {
@@ -70,6 +84,7 @@ int main(int argc, char** argv) {
     if (*demo) return app::run_demo(demo_dir, command_line, std::cout);
     if (*bench_trajectories)
       return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);
+    if (*bench_rans) return app::run_bench_rans(bench_rans_options, std::cout);
     if (*dump_demo) {
       std::cout << app::demo_case_text();
       return 0;

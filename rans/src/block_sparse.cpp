@@ -3,6 +3,9 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace rans {
 
@@ -35,7 +38,9 @@ int BlockMatrix::find(int i, int j) const {
 
 void BlockMatrix::multiply(const BlockVector& x, BlockVector& y) const {
   y.resize(x.size());
-  for (int i = 0; i < rows(); ++i) {
+  const int n = rows();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
     Eigen::Vector4d sum = Eigen::Vector4d::Zero();
     for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
       sum.noalias() += blocks_[k] * x.segment<4>(4 * columns_[k]);
@@ -44,51 +49,100 @@ void BlockMatrix::multiply(const BlockVector& x, BlockVector& y) const {
   }
 }
 
-bool BlockIlu0::factorise(const BlockMatrix& a) {
+bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
   lu_ = a;
   const int n = lu_.rows();
+#ifdef _OPENMP
+  if (partitions <= 0) partitions = omp_get_max_threads();
+#else
+  partitions = 1;
+#endif
+  partitions = std::max(1, std::min(partitions, n));
+  partition_start_.resize(partitions + 1);
+  partition_of_row_.resize(n);
+  for (int p = 0; p <= partitions; ++p) {
+    partition_start_[p] = static_cast<int>(static_cast<long long>(n) * p / partitions);
+  }
+  for (int p = 0; p < partitions; ++p) {
+    for (int i = partition_start_[p]; i < partition_start_[p + 1]; ++i) partition_of_row_[i] = p;
+  }
   const auto& start = lu_.row_start();
   const auto& cols = lu_.columns();
   inverse_diagonal_.resize(n);
-  // IKJ variant restricted to the pattern of A.
-  for (int i = 0; i < n; ++i) {
-    for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
-      const int k = cols[p];
-      lu_.block(p) = lu_.block(p) * inverse_diagonal_[k];  // L_ik
-      for (int q = start[k]; q < start[k + 1]; ++q) {
-        const int j = cols[q];
-        if (j <= k) continue;
-        const int ij = lu_.find(i, j);
-        if (ij >= 0) lu_.block(ij).noalias() -= lu_.block(p) * lu_.block(q);
+  bool ok = true;
+  // IKJ variant restricted to the pattern of A and to each partition's own rows and columns.
+#pragma omp parallel for schedule(static, 1) reduction(&& : ok)
+  for (int part = 0; part < partitions; ++part) {
+    const int lo = partition_start_[part], hi = partition_start_[part + 1];
+    for (int i = lo; i < hi && ok; ++i) {
+      for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
+        const int k = cols[p];
+        if (k < lo) continue;
+        lu_.block(p) = lu_.block(p) * inverse_diagonal_[k];  // L_ik
+        for (int q = start[k]; q < start[k + 1]; ++q) {
+          const int j = cols[q];
+          if (j <= k || j >= hi) continue;
+          const int ij = lu_.find(i, j);
+          if (ij >= 0) lu_.block(ij).noalias() -= lu_.block(p) * lu_.block(q);
+        }
+      }
+      const Eigen::FullPivLU<Block> pivot(lu_.block(lu_.diagonal(i)));
+      if (!pivot.isInvertible()) {
+        ok = false;
+      } else {
+        inverse_diagonal_[i] = pivot.inverse();
       }
     }
-    const Eigen::FullPivLU<Block> pivot(lu_.block(lu_.diagonal(i)));
-    if (!pivot.isInvertible()) return false;
-    inverse_diagonal_[i] = pivot.inverse();
   }
-  return true;
+  return ok;
 }
 
 void BlockIlu0::solve(const BlockVector& b, BlockVector& x) const {
-  const int n = lu_.rows();
   const auto& start = lu_.row_start();
   const auto& cols = lu_.columns();
+  const int partitions = static_cast<int>(partition_start_.size()) - 1;
   x = b;
-  for (int i = 0; i < n; ++i) {  // forward: unit lower triangle
-    Eigen::Vector4d s = x.segment<4>(4 * i);
-    for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
-      s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+#pragma omp parallel for schedule(static, 1)
+  for (int part = 0; part < partitions; ++part) {
+    const int lo = partition_start_[part], hi = partition_start_[part + 1];
+    for (int i = lo; i < hi; ++i) {  // forward: unit lower triangle
+      Eigen::Vector4d s = x.segment<4>(4 * i);
+      for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
+        if (cols[p] >= lo) s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+      }
+      x.segment<4>(4 * i) = s;
     }
-    x.segment<4>(4 * i) = s;
-  }
-  for (int i = n - 1; i >= 0; --i) {  // backward: upper triangle
-    Eigen::Vector4d s = x.segment<4>(4 * i);
-    for (int p = lu_.diagonal(i) + 1; p < start[i + 1]; ++p) {
-      s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+    for (int i = hi - 1; i >= lo; --i) {  // backward: upper triangle
+      Eigen::Vector4d s = x.segment<4>(4 * i);
+      for (int p = lu_.diagonal(i) + 1; p < start[i + 1]; ++p) {
+        if (cols[p] < hi) s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+      }
+      x.segment<4>(4 * i) = inverse_diagonal_[i] * s;
     }
-    x.segment<4>(4 * i) = inverse_diagonal_[i] * s;
   }
 }
+
+namespace {
+
+// Vector kernels of GMRES, parallel over entries.
+double parallel_dot(const double* a, const double* b, Eigen::Index n) {
+  double sum = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : sum)
+  for (Eigen::Index i = 0; i < n; ++i) sum += a[i] * b[i];
+  return sum;
+}
+
+void parallel_axpy(double alpha, const double* x, double* y, Eigen::Index n) {
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < n; ++i) y[i] += alpha * x[i];
+}
+
+void parallel_scale(double alpha, const double* x, double* y, Eigen::Index n) {
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < n; ++i) y[i] = alpha * x[i];
+}
+
+}  // namespace
 
 GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inverse,
                           const BlockVector& b, BlockVector& x, const GmresOptions& options) {
@@ -104,7 +158,6 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
   const int m = options.restart;
   if (v_.rows() != n || v_.cols() != m + 1) {
     v_.resize(n, m + 1);
-    z_.resize(n, m);
     h_.resize(m + 1, m);
     cs_.resize(m);
     sn_.resize(m);
@@ -115,7 +168,6 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
   }
   h_.setZero();
   auto& v = v_;
-  auto& z = z_;
   auto& h = h_;
   auto& cs = cs_;
   auto& sn = sn_;
@@ -136,14 +188,13 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
     for (; j < m && summary.iterations < options.max_iterations; ++j) {
       ++summary.iterations;
       apply_m_inverse(v.col(j), tmp);
-      z.col(j) = tmp;
       apply_a(tmp, w);
       for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
-        h(i, j) = w.dot(v.col(i));
-        w.noalias() -= h(i, j) * v.col(i);
+        h(i, j) = parallel_dot(w.data(), v.col(i).data(), n);
+        parallel_axpy(-h(i, j), v.col(i).data(), w.data(), n);
       }
-      h(j + 1, j) = w.norm();
-      if (h(j + 1, j) > 0.0) v.col(j + 1) = w / h(j + 1, j);
+      h(j + 1, j) = std::sqrt(parallel_dot(w.data(), w.data(), n));
+      if (h(j + 1, j) > 0.0) parallel_scale(1.0 / h(j + 1, j), w.data(), v.col(j + 1).data(), n);
       for (int i = 0; i < j; ++i) {  // apply the previous Givens rotations
         const double t = cs(i) * h(i, j) + sn(i) * h(i + 1, j);
         h(i + 1, j) = -sn(i) * h(i, j) + cs(i) * h(i + 1, j);
@@ -168,7 +219,16 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
       for (int k = i + 1; k < j; ++k) y(i) -= h(i, k) * y(k);
       y(i) /= h(i, i);
     }
-    x.noalias() += z.leftCols(j) * y;
+    // x += M^-1 V y: the preconditioner is fixed, so M^-1 is applied once to the combination
+    // instead of storing every M^-1 v_j (saves a Krylov basis of memory).
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index row = 0; row < n; ++row) {
+      double sum = 0.0;
+      for (int k = 0; k < j; ++k) sum += v(row, k) * y(k);
+      w(row) = sum;
+    }
+    apply_m_inverse(w, tmp);
+    x += tmp;
     if (summary.relative_residual <= options.relative_tolerance) break;
   }
   summary.converged = summary.relative_residual <= options.relative_tolerance;

@@ -139,83 +139,80 @@ Primitive Discretisation::ghost(int face, const Primitive& w) const {
 
 void Discretisation::compute_gradients(const std::vector<Primitive>& w) {
   const int n = mesh_.cell_count();
-  std::array<std::vector<double>, 4> bx, by;
-  for (int k = 0; k < 4; ++k) {
-    bx[k].assign(n, 0.0);
-    by[k].assign(n, 0.0);
-  }
-  auto add = [&](int c, double dx, double dy, const Primitive& wc, const Primitive& wn) {
-    const double weight = 1.0 / (dx * dx + dy * dy);
-    for (int k = 0; k < 4; ++k) {
-      const double dq = component(wn, k) - component(wc, k);
-      bx[k][c] += weight * dx * dq;
-      by[k][c] += weight * dy * dq;
-    }
-  };
-  for (int f = 0; f < mesh_.face_count(); ++f) {
-    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-    if (r >= 0) {
-      const double dx = mesh_.cell_x()[r] - mesh_.cell_x()[l];
-      const double dy = mesh_.cell_y()[r] - mesh_.cell_y()[l];
-      add(l, dx, dy, w[l], w[r]);
-      add(r, -dx, -dy, w[r], w[l]);
-    } else {
-      const auto [dx, dy] = ghost_offset(mesh_, f);
-      add(l, dx, dy, w[l], ghost(f, w[l]));
-    }
-  }
+  const auto& offsets = mesh_.cell_face_offsets();
+  const auto& faces = mesh_.cell_faces();
+  // Weighted least squares over the face neighbours (and boundary ghosts) of each cell; a
+  // cell-parallel gather, so no two threads write the same cell.
+#pragma omp parallel for schedule(static)
   for (int c = 0; c < n; ++c) {
+    double bx[4] = {0, 0, 0, 0}, by[4] = {0, 0, 0, 0};
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+      double dx, dy;
+      Primitive other;
+      if (r >= 0) {
+        const int nb = l == c ? r : l;
+        dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
+        dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
+        other = w[nb];
+      } else {
+        const auto d = ghost_offset(mesh_, f);
+        dx = d[0];
+        dy = d[1];
+        other = ghost(f, w[c]);
+      }
+      const double weight = 1.0 / (dx * dx + dy * dy);
+      for (int v = 0; v < 4; ++v) {
+        const double dq = component(other, v) - component(w[c], v);
+        bx[v] += weight * dx * dq;
+        by[v] += weight * dy * dq;
+      }
+    }
     const auto& m = lsq_inverse_[c];
-    for (int k = 0; k < 4; ++k) {
-      grad_x_[k][c] = m[0] * bx[k][c] + m[1] * by[k][c];
-      grad_y_[k][c] = m[1] * bx[k][c] + m[2] * by[k][c];
+    for (int v = 0; v < 4; ++v) {
+      grad_x_[v][c] = m[0] * bx[v] + m[1] * by[v];
+      grad_y_[v][c] = m[1] * bx[v] + m[2] * by[v];
     }
   }
 }
 
 void Discretisation::compute_limiter(const std::vector<Primitive>& w) {
   const int n = mesh_.cell_count();
-  std::array<std::vector<double>, 4> lo, hi;
-  for (int k = 0; k < 4; ++k) {
-    lo[k].resize(n);
-    hi[k].resize(n);
-    for (int c = 0; c < n; ++c) lo[k][c] = hi[k][c] = component(w[c], k);
-  }
-  for (int f = 0; f < mesh_.face_count(); ++f) {
-    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-    const Primitive other = r >= 0 ? w[r] : ghost(f, w[l]);
-    for (int k = 0; k < 4; ++k) {
-      const double v = component(other, k);
-      lo[k][l] = std::min(lo[k][l], v);
-      hi[k][l] = std::max(hi[k][l], v);
-      if (r >= 0) {
-        const double vl = component(w[l], k);
-        lo[k][r] = std::min(lo[k][r], vl);
-        hi[k][r] = std::max(hi[k][r], vl);
-      }
-    }
-  }
+  const auto& offsets = mesh_.cell_face_offsets();
+  const auto& faces = mesh_.cell_faces();
   const double k3 = options_.limiter_k * options_.limiter_k * options_.limiter_k;
-  for (int k = 0; k < 4; ++k) std::fill(limiter_[k].begin(), limiter_[k].end(), 1.0);
-  auto limit_at = [&](int c, int f) {
-    const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
-    const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
-    const double eps2 = k3 * mesh_.cell_area()[c] * std::sqrt(mesh_.cell_area()[c]);
-    for (int k = 0; k < 4; ++k) {
-      const double d2 = grad_x_[k][c] * dx + grad_y_[k][c] * dy;
-      const double wc = component(w[c], k);
-      double phi = 1.0;
-      if (d2 > 1e-300) {
-        phi = venkatakrishnan(hi[k][c] - wc, d2, eps2);
-      } else if (d2 < -1e-300) {
-        phi = venkatakrishnan(lo[k][c] - wc, d2, eps2);
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
+    double lo[4], hi[4], phi[4] = {1.0, 1.0, 1.0, 1.0};
+    for (int v = 0; v < 4; ++v) lo[v] = hi[v] = component(w[c], v);
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+      const Primitive other = r >= 0 ? w[l == c ? r : l] : ghost(f, w[c]);
+      for (int v = 0; v < 4; ++v) {
+        lo[v] = std::min(lo[v], component(other, v));
+        hi[v] = std::max(hi[v], component(other, v));
       }
-      limiter_[k][c] = std::min(limiter_[k][c], std::min(phi, 1.0));
     }
-  };
-  for (int f = 0; f < mesh_.face_count(); ++f) {
-    limit_at(mesh_.face_left()[f], f);
-    if (mesh_.face_right()[f] >= 0) limit_at(mesh_.face_right()[f], f);
+    const double eps2 = k3 * mesh_.cell_area()[c] * std::sqrt(mesh_.cell_area()[c]);
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
+      const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
+      for (int v = 0; v < 4; ++v) {
+        const double d2 = grad_x_[v][c] * dx + grad_y_[v][c] * dy;
+        const double wc = component(w[c], v);
+        double p = 1.0;
+        if (d2 > 1e-300) {
+          p = venkatakrishnan(hi[v] - wc, d2, eps2);
+        } else if (d2 < -1e-300) {
+          p = venkatakrishnan(lo[v] - wc, d2, eps2);
+        }
+        phi[v] = std::min(phi[v], std::min(p, 1.0));
+      }
+    }
+    for (int v = 0; v < 4; ++v) limiter_[v][c] = phi[v];
   }
 }
 
@@ -268,6 +265,7 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
   const int n = mesh_.cell_count();
   const PerfectGas& gas = freestream_.gas;
   primitive_.resize(n);
+#pragma omp parallel for schedule(static)
   for (int c = 0; c < n; ++c) primitive_[c] = gas.primitive(state.at(c));
   if (options_.second_order || viscous()) compute_gradients(primitive_);
   if (options_.second_order) {
@@ -287,23 +285,37 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     }
     return w;
   };
-  r = BlockVector::Zero(4 * n);
-  boundary_pressure_.resize(mesh_.face_count() - mesh_.interior_face_count());
-  for (int f = 0; f < mesh_.face_count(); ++f) {
+  // Face fluxes in parallel over faces, then a cell-parallel gather: no write conflicts.
+  const int n_faces = mesh_.face_count();
+  const int n_interior = mesh_.interior_face_count();
+  face_flux_.resize(4 * static_cast<size_t>(n_faces));
+  boundary_pressure_.resize(n_faces - n_interior);
+#pragma omp parallel for schedule(static)
+  for (int f = 0; f < n_faces; ++f) {
     const int l = mesh_.face_left()[f], rc = mesh_.face_right()[f];
     const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
     const Primitive wl = reconstruct(l, f);
-    if (rc < 0) boundary_pressure_[f - mesh_.interior_face_count()] = wl.p;
+    if (rc < 0) boundary_pressure_[f - n_interior] = wl.p;
     const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
     Conserved flux = roe_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
     if (viscous()) {
       const Conserved fv = viscous_face_flux(f);
       for (int k = 0; k < 4; ++k) flux[k] -= fv[k];
     }
-    for (int k = 0; k < 4; ++k) {
-      r(4 * l + k) += flux[k] * len;
-      if (rc >= 0) r(4 * rc + k) -= flux[k] * len;
+    for (int k = 0; k < 4; ++k) face_flux_[4 * static_cast<size_t>(f) + k] = flux[k] * len;
+  }
+  r.resize(4 * n);
+  const auto& offsets = mesh_.cell_face_offsets();
+  const auto& faces = mesh_.cell_faces();
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
+    double sum[4] = {0, 0, 0, 0};
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const double sign = mesh_.face_left()[f] == c ? 1.0 : -1.0;
+      for (int v = 0; v < 4; ++v) sum[v] += sign * face_flux_[4 * static_cast<size_t>(f) + v];
     }
+    for (int v = 0; v < 4; ++v) r(4 * c + v) = sum[v];
   }
   if (source_.size() == r.size()) r -= source_;
 }
@@ -329,59 +341,81 @@ double Discretisation::viscous_spectral_radius(int f, const Primitive& wl,
 
 void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>& sums) const {
   const PerfectGas& gas = freestream_.gas;
-  sums.assign(mesh_.cell_count(), 0.0);
-  for (int f = 0; f < mesh_.face_count(); ++f) {
-    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-    const Primitive wl = gas.primitive(state.at(l));
-    const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
-    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f];
-    const double lambda =
-        std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny)) *
-        mesh_.face_length()[f];
-    sums[l] += lambda;
-    if (r >= 0) sums[r] += lambda;
+  const int n = mesh_.cell_count();
+  const auto& offsets = mesh_.cell_face_offsets();
+  const auto& faces = mesh_.cell_faces();
+  sums.resize(n);
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
+    double sum = 0.0;
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+      const Primitive wl = gas.primitive(state.at(l));
+      const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
+      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f];
+      const double lambda =
+          std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny)) +
+          2.0 * viscous_spectral_radius(f, wl, wr);
+      sum += lambda * mesh_.face_length()[f];
+    }
+    sums[c] = sum;
   }
 }
 
 void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const {
   const PerfectGas& gas = freestream_.gas;
-  matrix.set_zero();
-  for (int f = 0; f < mesh_.face_count(); ++f) {
-    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
-    const Primitive wl = gas.primitive(state.at(l));
-    const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
-    // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
-    // dF/dQ_R = (A_R - lambda)/2.
-    const double lambda =
-        std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
-    // Viscous terms as a scalar diffusion with the viscous spectral radius (thin-layer style).
-    const double lambda_v = viscous_spectral_radius(f, wl, wr);
-    Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
-    dl.diagonal().array() += 0.5 * lambda + lambda_v;
-    Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
-    dr.diagonal().array() -= 0.5 * lambda + lambda_v;
-    if (r >= 0) {
-      matrix.block(matrix.diagonal(l)) += len * dl;
-      matrix.block(matrix.find(l, r)) += len * dr;
-      matrix.block(matrix.diagonal(r)) -= len * dr;
-      matrix.block(matrix.find(r, l)) -= len * dl;
-    } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
-      matrix.block(matrix.diagonal(l)) += len * dl;  // the ghost is fixed
-    } else {
-      // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
-      // (no-slip, about the wall velocity; its dependence on Q_L is the same).
-      Block mirror = Block::Identity();
-      if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
-        mirror(1, 1) = -1.0;
-        mirror(2, 2) = -1.0;
+  const int n = mesh_.cell_count();
+  const auto& offsets = mesh_.cell_face_offsets();
+  const auto& faces = mesh_.cell_faces();
+  // Row by row (each thread owns its rows); a face's blocks are computed once from each side.
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
+    for (int p = matrix.row_start()[c]; p < matrix.row_start()[c + 1]; ++p) {
+      matrix.block(p).setZero();
+    }
+    Block& diagonal = matrix.block(matrix.diagonal(c));
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
+      const Primitive wl = gas.primitive(state.at(l));
+      const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
+      // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
+      // dF/dQ_R = (A_R - lambda)/2; viscous terms as a scalar diffusion with the viscous
+      // spectral radius (thin-layer style).
+      const double lambda =
+          std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
+      const double lambda_v = viscous_spectral_radius(f, wl, wr);
+      Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
+      dl.diagonal().array() += 0.5 * lambda + lambda_v;
+      Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
+      dr.diagonal().array() -= 0.5 * lambda + lambda_v;
+      if (r >= 0) {
+        if (c == l) {
+          diagonal += len * dl;
+          matrix.block(matrix.find(c, r)) += len * dr;
+        } else {
+          diagonal -= len * dr;
+          matrix.block(matrix.find(c, l)) -= len * dl;
+        }
+      } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
+        diagonal += len * dl;  // the ghost is fixed
       } else {
-        mirror(1, 1) = 1.0 - 2.0 * nx * nx;
-        mirror(1, 2) = -2.0 * nx * ny;
-        mirror(2, 1) = -2.0 * nx * ny;
-        mirror(2, 2) = 1.0 - 2.0 * ny * ny;
+        // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
+        // (no-slip, about the wall velocity; its dependence on Q_L is the same).
+        Block mirror = Block::Identity();
+        if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
+          mirror(1, 1) = -1.0;
+          mirror(2, 2) = -1.0;
+        } else {
+          mirror(1, 1) = 1.0 - 2.0 * nx * nx;
+          mirror(1, 2) = -2.0 * nx * ny;
+          mirror(2, 1) = -2.0 * nx * ny;
+          mirror(2, 2) = 1.0 - 2.0 * ny * ny;
+        }
+        diagonal += len * (dl + dr * mirror);
       }
-      matrix.block(matrix.diagonal(l)) += len * (dl + dr * mirror);
     }
   }
 }

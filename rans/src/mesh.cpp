@@ -259,6 +259,18 @@ Mesh Mesh::build(const MeshDescription& d) {
     m.face_x_.push_back(0.5 * (d.node_x[r.a] + d.node_x[r.b]));
     m.face_y_.push_back(0.5 * (d.node_y[r.a] + d.node_y[r.b]));
   }
+  std::vector<int> count(n_cells + 1, 0);
+  for (int f = 0; f < m.face_count(); ++f) {
+    ++count[m.face_left_[f] + 1];
+    if (m.face_right_[f] >= 0) ++count[m.face_right_[f] + 1];
+  }
+  for (size_t c = 0; c < n_cells; ++c) count[c + 1] += count[c];
+  m.cell_face_offsets_ = count;
+  m.cell_faces_.assign(count.back(), -1);
+  for (int f = 0; f < m.face_count(); ++f) {
+    m.cell_faces_[count[m.face_left_[f]]++] = f;
+    if (m.face_right_[f] >= 0) m.cell_faces_[count[m.face_right_[f]]++] = f;
+  }
   return m;
 }
 

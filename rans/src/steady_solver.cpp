@@ -1,10 +1,20 @@
 #include "rans/steady_solver.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 namespace rans {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Adds the seconds since `start` to `total` and restarts `start`.
+void lap(Clock::time_point& start, double& total) {
+  const auto now = Clock::now();
+  total += std::chrono::duration<double>(now - start).count();
+  start = now;
+}
 
 double density_residual_rms(const BlockVector& r, const Mesh& mesh) {
   double sum = 0.0;
@@ -67,8 +77,11 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   double initial_rms = 0.0;
   disc.freeze_limiter(false);
 
+  SolverTiming& timing = summary.timing;
   for (int it = 1; it <= options.max_iterations; ++it) {
+    auto clock = Clock::now();
     disc.residual(state, r);
+    lap(clock, timing.residual_s);
     const double rms = density_residual_rms(r, mesh);
     if (!std::isfinite(rms)) {
       summary.status = SolveStatus::diverged;
@@ -91,6 +104,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
 
     disc.jacobian(state, matrix);
     disc.wave_speed_sums(state, wave_sums);
+    lap(clock, timing.jacobian_s);
     // Update with the largest CFL (up to the ramp) that keeps every cell admissible.
     GmresSummary linear;
     double cfl_in_matrix = 0.0;  // the pseudo-time term currently on the diagonal
@@ -103,7 +117,9 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         lhs.block(lhs.diagonal(c)).diagonal().array() += add;
       }
       cfl_in_matrix = cfl;
-      if (!ilu.factorise(lhs)) {
+      const bool factorised = ilu.factorise(lhs);
+      lap(clock, timing.factorise_s);
+      if (!factorised) {
         summary.status = SolveStatus::diverged;
         summary.message = "singular implicit operator at iteration " + std::to_string(it);
         return summary;
@@ -112,11 +128,14 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       linear = krylov.solve([&](const BlockVector& x, BlockVector& y) { lhs.multiply(x, y); },
                             [&](const BlockVector& x, BlockVector& y) { ilu.solve(x, y); }, rhs, dq,
                             options.linear);
+      lap(clock, timing.krylov_s);
+      timing.linear_iterations += linear.iterations;
       trial = state;
       for (int c = 0; c < n; ++c) {
         for (int k = 0; k < kFlowVariables; ++k) trial.q[k][c] += dq(4 * c + k);
       }
       const int bad = first_inadmissible(trial, disc.gas());
+      lap(clock, timing.update_s);
       if (bad < 0) break;
       cfl *= 0.1;
       if (attempt >= options.max_cfl_reductions) {

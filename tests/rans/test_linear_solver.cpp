@@ -44,7 +44,7 @@ TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
   const auto mesh = support::box_mesh(12, 1);  // a row of cells: tridiagonal face graph
   const auto a = random_matrix(mesh, 6.0);
   rans::BlockIlu0 ilu;
-  REQUIRE(ilu.factorise(a));
+  REQUIRE(ilu.factorise(a, 1));  // one partition: the plain ILU(0)
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(4 * a.rows(), -1.0, 2.0);
   Eigen::VectorXd x;
   ilu.solve(b, x);
@@ -55,8 +55,9 @@ TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
 TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tolerance") {
   const auto mesh = support::box_mesh(10, 8, true, 0.2);
   const auto a = random_matrix(mesh, 8.0);
+  const int partitions = GENERATE(1, 2, 3);  // plain ILU(0) and block-Jacobi ILU(0)
   rans::BlockIlu0 ilu;
-  REQUIRE(ilu.factorise(a));
+  REQUIRE(ilu.factorise(a, partitions));
   const Eigen::VectorXd b = Eigen::VectorXd::Random(4 * a.rows());
   Eigen::VectorXd x;
   rans::GmresOptions options;

@@ -29,4 +29,16 @@ const char* demo_case_text();
 /// `repeats` times, at the given relative tolerance; prints the median cost per trajectory.
 int run_bench_trajectories(int count, int repeats, double relative_tolerance, std::ostream& out);
 
+struct BenchRansOptions {
+  int nx = 300, ny = 200;  ///< ramp mesh size (cells)
+  int iterations = 40;     ///< nonlinear iterations per repeat
+  int repeats = 3;
+  int threads = 0;  ///< 0: OpenMP's default
+  bool laminar = false;
+};
+
+/// `pararom bench rans`: microseconds per cell per nonlinear iteration of the implicit solver,
+/// split by component, peak memory per cell, and the iterations to a 3-order residual drop.
+int run_bench_rans(const BenchRansOptions& options, std::ostream& out);
+
 }  // namespace app

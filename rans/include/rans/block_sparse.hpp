@@ -37,17 +37,23 @@ class BlockMatrix {
   std::vector<Block> blocks_;
 };
 
-/// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3).
+/// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3). With P
+/// partitions (contiguous row ranges; one per OpenMP thread by default) the couplings between
+/// partitions are dropped, giving a block-Jacobi preconditioner with ILU(0) inside each block
+/// that factorises and solves in parallel; P = 1 is the plain ILU(0).
 class BlockIlu0 {
  public:
-  /// Factorises a copy of A; returns false when a pivot block is singular.
-  bool factorise(const BlockMatrix& a);
+  /// Factorises a copy of A; returns false when a pivot block is singular. partitions <= 0: one
+  /// per OpenMP thread.
+  bool factorise(const BlockMatrix& a, int partitions = 0);
   /// x = (L U)^-1 b.
   void solve(const BlockVector& b, BlockVector& x) const;
 
  private:
   BlockMatrix lu_;
   std::vector<Block> inverse_diagonal_;
+  std::vector<int> partition_start_;  ///< P + 1 row boundaries
+  std::vector<int> partition_of_row_;
 };
 
 struct GmresOptions {
@@ -71,7 +77,7 @@ class Gmres {
                      BlockVector& x, const GmresOptions& options);
 
  private:
-  Eigen::MatrixXd v_, z_, h_;
+  Eigen::MatrixXd v_, h_;
   Eigen::VectorXd cs_, sn_, g_;
   BlockVector r_, w_, tmp_;
 };

@@ -116,6 +116,7 @@ class Discretisation {
   bool limiter_valid_ = false;
   std::vector<Primitive> primitive_;
   std::vector<double> boundary_pressure_;
+  std::vector<double> face_flux_;  ///< flux times length, 4 per face
 };
 
 }  // namespace rans

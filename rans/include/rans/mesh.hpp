@@ -80,6 +80,10 @@ class Mesh {
   const std::vector<double>& face_x() const { return face_x_; }
   const std::vector<double>& face_y() const { return face_y_; }
   const std::vector<int>& face_patch() const { return face_patch_; }
+  /// The faces of each cell (CSR: cell_faces()[cell_face_offsets()[c] ...]), for cell-parallel
+  /// loops that gather from faces.
+  const std::vector<int>& cell_face_offsets() const { return cell_face_offsets_; }
+  const std::vector<int>& cell_faces() const { return cell_faces_; }
   const std::vector<std::array<int, 2>>& face_nodes() const { return face_nodes_; }
 
   const std::vector<double>& node_x() const { return node_x_; }
@@ -95,6 +99,7 @@ class Mesh {
   std::vector<double> cell_area_, cell_x_, cell_y_;
   std::vector<int> cell_node_offsets_, cell_nodes_, cell_source_;
   std::vector<int> face_left_, face_right_, face_patch_;
+  std::vector<int> cell_face_offsets_, cell_faces_;
   std::vector<double> face_nx_, face_ny_, face_length_, face_x_, face_y_;
   std::vector<std::array<int, 2>> face_nodes_;
   std::vector<Patch> patches_;

@@ -40,12 +40,19 @@ struct IterationReport {
   double linear_residual = 0.0;
 };
 
+/// Wall-clock seconds spent in each part of the nonlinear iterations.
+struct SolverTiming {
+  double residual_s = 0.0, jacobian_s = 0.0, factorise_s = 0.0, krylov_s = 0.0, update_s = 0.0;
+  long linear_iterations = 0;
+};
+
 struct SteadySummary {
   SolveStatus status = SolveStatus::max_iterations;
   int iterations = 0;
   double orders_dropped = 0.0;
   std::vector<IterationReport> history;
   std::string message;  ///< why it diverged (cell, iteration), empty otherwise
+  SolverTiming timing;
 };
 
 /// Marches `state` to steady state; on divergence `state` is the last admissible one.
