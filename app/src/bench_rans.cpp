@@ -54,8 +54,8 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   }
   fmt::print(out,
              "pararom bench rans: {} flow, M 2 over a 10 deg ramp, {} quadrilaterals, {} "
-             "thread(s); second order, block-ILU(0) GMRES to 1e-4 (at most {} per iteration)\n",
-             o.laminar ? "laminar" : "Euler", mesh.cell_count(), threads, 60);
+             "thread(s); second order, block-ILU(0) GMRES to {:g} (at most {} per iteration)\n",
+             o.laminar ? "laminar" : "Euler", mesh.cell_count(), threads, o.linear_tolerance, 60);
 
   std::vector<double> per_cell_us;
   rans::SteadySummary summary;
@@ -65,6 +65,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
     rans::SteadyOptions options;
     options.max_iterations = o.iterations;
     options.residual_drop_orders = 15.0;
+    options.linear.relative_tolerance = o.linear_tolerance;
     const auto start = std::chrono::steady_clock::now();
     summary = rans::solve_steady(disc, state, options);
     const double seconds =
@@ -98,6 +99,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   rans::SteadyOptions options;
   options.max_iterations = 2000;
   options.residual_drop_orders = 3.0;
+  options.linear.relative_tolerance = o.linear_tolerance;
   const auto start = std::chrono::steady_clock::now();
   const auto drop = rans::solve_steady(disc, state, options);
   const double seconds =

@@ -68,6 +68,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench_rans->add_option("--threads", bench_rans_options.threads, "OpenMP threads (0: default)")
       ->capture_default_str();
+  bench_rans
+      ->add_option("--linear-tolerance", bench_rans_options.linear_tolerance,
+                   "GMRES relative tolerance")
+      ->capture_default_str();
   bench_rans->add_flag("--laminar", bench_rans_options.laminar, "laminar Navier-Stokes, Re 1e5");
 
   auto* dump_demo = cli.add_subcommand("demo-case", "Print the built-in demo case file");

@@ -35,6 +35,7 @@ struct BenchRansOptions {
   int repeats = 3;
   int threads = 0;  ///< 0: OpenMP's default
   bool laminar = false;
+  double linear_tolerance = 1e-2;  ///< GMRES relative tolerance per nonlinear iteration
 };
 
 /// `pararom bench rans`: microseconds per cell per nonlinear iteration of the implicit solver,

@@ -59,7 +59,9 @@ class BlockIlu0 {
 struct GmresOptions {
   int restart = 30;
   int max_iterations = 60;
-  double relative_tolerance = 1e-4;
+  // 1e-2: on the Mach 2 ramp (bench rans) the nonlinear iterations to a 3-order drop are the same
+  // as with 1e-4 (57) at less than half the cost.
+  double relative_tolerance = 1e-2;
 };
 
 struct GmresSummary {
