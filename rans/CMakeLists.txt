@@ -7,6 +7,7 @@ add_library(rans
   src/mesh.cpp
   src/steady_solver.cpp
   src/structured_meshes.cpp
+  src/unsteady_solver.cpp
   src/vtk_output.cpp)
 target_include_directories(rans PUBLIC include PRIVATE src)
 target_link_libraries(rans PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ${GMSH_LIBRARY})

@@ -1,0 +1,101 @@
+#include "rans/unsteady_solver.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rans {
+
+std::optional<std::string> DualTimeOptions::validate() const {
+  if (!(time_step > 0.0) || !std::isfinite(time_step)) return "time_step must be > 0";
+  if (sub_iterations < 1) return "sub_iterations must be >= 1";
+  if (!(sub_iteration_drop_orders > 0.0)) return "sub_iteration_drop_orders must be > 0";
+  if (!(cfl > 0.0)) return "cfl must be > 0";
+  return std::nullopt;
+}
+
+DualTimeIntegrator::DualTimeIntegrator(Discretisation& discretisation, DualTimeOptions options)
+    : disc_(discretisation), options_(options), matrix_(discretisation.make_matrix()) {
+  if (auto p = options_.validate()) throw std::invalid_argument(*p);
+}
+
+void DualTimeIntegrator::start(const FlowState& state, double t0) {
+  current_ = state;
+  previous_ = state;
+  time_ = t0;
+  steps_ = 0;
+}
+
+StepReport DualTimeIntegrator::step() {
+  const Mesh& mesh = disc_.mesh();
+  const int n = mesh.cell_count();
+  const double dt = options_.time_step;
+  // BDF2 weights a0 Q^(n+1) + a1 Q^n + a2 Q^(n-1); backward Euler on the first step.
+  const bool first = steps_ == 0;
+  const double a0 = first ? 1.0 : 1.5, a1 = first ? -1.0 : -2.0, a2 = first ? 0.0 : 0.5;
+  StepReport report;
+  report.step = steps_ + 1;
+  report.time = time_ + dt;
+  FlowState iterate = current_;
+  for (int sub = 1; sub <= options_.sub_iterations; ++sub) {
+    disc_.residual(iterate, residual_);
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) {
+      const double area = mesh.cell_area()[c];
+      for (int k = 0; k < kFlowVariables; ++k) {
+        residual_(4 * c + k) +=
+            area * (a0 * iterate.q[k][c] + a1 * current_.q[k][c] + a2 * previous_.q[k][c]) / dt;
+      }
+      const double v = residual_(4 * c) / area;
+      sum += v * v;
+    }
+    const double rms = std::sqrt(sum / n);
+    if (sub == 1) report.initial_residual = rms;
+    report.final_residual = rms;
+    report.sub_iterations = sub - 1;
+    if (!std::isfinite(rms)) {
+      report.admissible = false;
+      report.message = "non-finite residual in step " + std::to_string(report.step);
+      return report;
+    }
+    if (rms == 0.0 || (sub > 1 && std::log10(report.initial_residual / rms) >=
+                                      options_.sub_iteration_drop_orders)) {
+      break;
+    }
+    disc_.jacobian(iterate, matrix_);
+    disc_.wave_speed_sums(iterate, wave_sums_);
+    for (int c = 0; c < n; ++c) {
+      const double diagonal = wave_sums_[c] / options_.cfl + a0 * mesh.cell_area()[c] / dt;
+      matrix_.block(matrix_.diagonal(c)).diagonal().array() += diagonal;
+    }
+    if (!ilu_.factorise(matrix_)) {
+      report.admissible = false;
+      report.message = "singular implicit operator in step " + std::to_string(report.step);
+      return report;
+    }
+    rhs_ = -residual_;
+    krylov_.solve([&](const BlockVector& x, BlockVector& y) { matrix_.multiply(x, y); },
+                  [&](const BlockVector& x, BlockVector& y) { ilu_.solve(x, y); }, rhs_, dq_,
+                  options_.linear);
+    for (int c = 0; c < n; ++c) {
+      for (int k = 0; k < kFlowVariables; ++k) iterate.q[k][c] += dq_(4 * c + k);
+      const Conserved q = iterate.at(c);
+      if (!(q[0] > 0.0) || !(disc_.gas().primitive(q).p > 0.0) || !std::isfinite(q[3])) {
+        report.admissible = false;
+        report.message = "step " + std::to_string(report.step) + ", sub-iteration " +
+                         std::to_string(sub) + ": cell " + std::to_string(c) +
+                         " (x = " + std::to_string(mesh.cell_x()[c]) +
+                         ", y = " + std::to_string(mesh.cell_y()[c]) +
+                         ") would get a non-positive density or pressure";
+        return report;  // the integrator keeps the last completed step
+      }
+    }
+    report.sub_iterations = sub;
+  }
+  previous_ = std::move(current_);
+  current_ = std::move(iterate);
+  time_ += dt;
+  ++steps_;
+  return report;
+}
+
+}  // namespace rans
