@@ -1,5 +1,6 @@
 add_library(rans
   src/block_sparse.cpp
+  src/canopy_mesh.cpp
   src/discretisation.cpp
   src/flux.cpp
   src/gmsh_io.cpp

@@ -12,6 +12,7 @@ add_executable(pararom_tests
   dynamics/test_newmark.cpp
   dynamics/test_pendulum_period.cpp
   dynamics/test_trajectory.cpp
+  rans/test_canopy_mesh.cpp
   rans/test_euler.cpp
   rans/test_flux.cpp
   rans/test_linear_solver.cpp

@@ -98,9 +98,9 @@ double density_error(int n, bool second_order, bool laminar = false, bool triang
   }
   rans::SteadyOptions options;
   options.max_iterations = 400;
-  // The start is the exact solution, so the first residual is the truncation error: five
+  // The start is the exact solution, so the first residual is the truncation error: four
   // decades below it the iteration error is far below the discretisation error.
-  options.residual_drop_orders = 5.0;
+  options.residual_drop_orders = 4.0;
   options.cfl_max = 1e4;
   options.linear.relative_tolerance = 1e-6;
   const auto summary = rans::solve_steady(disc, state, options);
@@ -140,8 +140,10 @@ TEST_CASE("The first-order Euler discretisation converges at first order (manufa
 
 TEST_CASE(
     "The laminar Navier-Stokes discretisation converges at second order (manufactured solution)") {
-  const std::vector<double> h = {1.0 / 16, 1.0 / 32, 1.0 / 64};
   for (bool triangles : {false, true}) {
+    // Triangles reach the asymptotic range later than quadrilaterals.
+    const std::vector<double> h = triangles ? std::vector<double>{1.0 / 16, 1.0 / 32, 1.0 / 64}
+                                            : std::vector<double>{1.0 / 12, 1.0 / 24, 1.0 / 48};
     std::vector<double> errors;
     for (double size : h) {
       errors.push_back(

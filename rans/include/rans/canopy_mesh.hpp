@@ -1,0 +1,40 @@
+#pragma once
+// The gmsh generator of the paper's configuration in 2D planar cross-section: a hemispherical
+// canopy of base diameter D (concave side facing the flow, which runs along +x) with a central
+// spill hole as a gap, fabric of finite thickness with rounded edges, boundary-layer
+// quadrilaterals on the fabric, triangles outside, and a circular far field. Lengths are in
+// units of D.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "rans/mesh.hpp"
+
+namespace rans {
+
+enum class RefinementLevel { coarse, medium, fine };
+
+struct CanopyMeshOptions {
+  double spill_hole_ratio = 0.05;        ///< gap width / D
+  double fabric_thickness_ratio = 0.01;  ///< t / D (thin, finite, rounded edges)
+  double farfield_radius = 20.0;         ///< in D (>= 15 D)
+  RefinementLevel level = RefinementLevel::medium;
+  /// Target y+ of the first cell and the Reynolds number on D that set its height
+  /// (flat-plate estimate Cf = 0.026 Re^(-1/7), White, Fluid Mechanics, Eq. 6.70).
+  double target_y_plus = 1.0;
+  double reynolds = 2e6;
+  double boundary_layer_growth = 1.2;
+  std::optional<std::string> validate() const;
+
+  /// Height of the first cell off the wall, in D.
+  double first_cell_height() const;
+  /// Surface spacing along the fabric at this level, in D (medium 0.02, ratio sqrt 2 per level).
+  double surface_spacing() const;
+};
+
+/// Generates the mesh with gmsh and writes it (MSH 4.1) to `file`; returns the mesh as read back.
+/// Physical curves: wall_canopy, farfield.
+Mesh generate_canopy_mesh(const CanopyMeshOptions& options, const std::filesystem::path& file);
+
+}  // namespace rans

@@ -1,0 +1,150 @@
+#include "rans/canopy_mesh.hpp"
+
+#include <gmsh.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "rans/gmsh_io.hpp"
+
+namespace rans {
+
+std::optional<std::string> CanopyMeshOptions::validate() const {
+  if (!(spill_hole_ratio > 0.0 && spill_hole_ratio < 0.5))
+    return "spill_hole_ratio must be in (0, 0.5)";
+  if (!(fabric_thickness_ratio > 0.0 && fabric_thickness_ratio < 0.05)) {
+    return "fabric_thickness_ratio must be in (0, 0.05)";
+  }
+  if (!(farfield_radius >= 15.0)) return "farfield_radius must be >= 15 (diameters)";
+  if (!(target_y_plus > 0.0)) return "target_y_plus must be > 0";
+  if (!(reynolds > 0.0)) return "reynolds must be > 0";
+  if (!(boundary_layer_growth > 1.0 && boundary_layer_growth < 2.0)) {
+    return "boundary_layer_growth must be in (1, 2)";
+  }
+  return std::nullopt;
+}
+
+double CanopyMeshOptions::first_cell_height() const {
+  const double cf = 0.026 * std::pow(reynolds, -1.0 / 7.0);
+  return target_y_plus / (reynolds * std::sqrt(0.5 * cf));
+}
+
+double CanopyMeshOptions::surface_spacing() const {
+  const double medium = 0.02;
+  switch (level) {
+    case RefinementLevel::coarse:
+      return medium * std::sqrt(2.0);
+    case RefinementLevel::medium:
+      return medium;
+    case RefinementLevel::fine:
+      return medium / std::sqrt(2.0);
+  }
+  return medium;
+}
+
+namespace {
+
+namespace geo = gmsh::model::geo;
+
+// One half of the cup's cross-section (sign = +1 upper, -1 lower): the fabric between the rim
+// (angle 90 deg from the +x axis) and the spill-hole edge, as a closed loop of the outer arc, a
+// rounded end, the inner arc and a rounded end. Returns the loop's curves.
+std::vector<int> fabric_half(double sign, double radius, double thickness, double hole_angle,
+                             double h) {
+  const int centre = geo::addPoint(0, 0, 0, h);
+  const double ro = radius + 0.5 * thickness, ri = radius - 0.5 * thickness;
+  const double rim = 0.5 * std::numbers::pi;
+  auto at = [&](double r, double angle) {
+    return geo::addPoint(r * std::cos(angle), sign * r * std::sin(angle), 0, h);
+  };
+  const int outer_rim = at(ro, rim), inner_rim = at(ri, rim);
+  const int outer_hole = at(ro, hole_angle), inner_hole = at(ri, hole_angle);
+  // Rounded ends: half circles of radius t/2 about the mid-surface end points, each split in two
+  // quarter arcs (gmsh arcs must be shorter than pi).
+  const int rim_centre = at(radius, rim), hole_centre = at(radius, hole_angle);
+  const int rim_tip = geo::addPoint(-0.5 * thickness, sign * radius, 0, h);
+  const int hole_tip = geo::addPoint(
+      radius * std::cos(hole_angle) + 0.5 * thickness * std::sin(hole_angle),
+      sign * (radius * std::sin(hole_angle) - 0.5 * thickness * std::cos(hole_angle)), 0, h);
+  std::vector<int> curves = {
+      geo::addCircleArc(outer_hole, centre, outer_rim),
+      geo::addCircleArc(outer_rim, rim_centre, rim_tip),
+      geo::addCircleArc(rim_tip, rim_centre, inner_rim),
+      geo::addCircleArc(inner_rim, centre, inner_hole),
+      geo::addCircleArc(inner_hole, hole_centre, hole_tip),
+      geo::addCircleArc(hole_tip, hole_centre, outer_hole),
+  };
+  return curves;
+}
+
+}  // namespace
+
+Mesh generate_canopy_mesh(const CanopyMeshOptions& o, const std::filesystem::path& file) {
+  if (auto p = o.validate()) throw std::invalid_argument("canopy mesh: " + *p);
+  try {
+    GmshSession session;
+    gmsh::model::add("canopy");
+    const double radius = 0.5;  // D = 1
+    const double h = o.surface_spacing();
+    const double h_far = o.farfield_radius * 0.15;
+    // Spill hole: the gap of width s D about the axis ends where y = +-s D / 2.
+    const double hole_angle = std::asin(o.spill_hole_ratio);
+    const auto upper = fabric_half(+1.0, radius, o.fabric_thickness_ratio, hole_angle, h);
+    const auto lower = fabric_half(-1.0, radius, o.fabric_thickness_ratio, hole_angle, h);
+    const int c = geo::addPoint(0.25, 0, 0, h_far);
+    std::vector<int> far_points, far_curves;
+    for (int k = 0; k < 4; ++k) {
+      const double a = 0.5 * std::numbers::pi * k;
+      far_points.push_back(geo::addPoint(0.25 + o.farfield_radius * std::cos(a),
+                                         o.farfield_radius * std::sin(a), 0, h_far));
+    }
+    for (int k = 0; k < 4; ++k)
+      far_curves.push_back(geo::addCircleArc(far_points[k], c, far_points[(k + 1) % 4]));
+    const int far_loop = geo::addCurveLoop(far_curves);
+    const int upper_loop = geo::addCurveLoop(upper);
+    const int lower_loop = geo::addCurveLoop(lower);
+    const int surface = geo::addPlaneSurface({far_loop, upper_loop, lower_loop});
+    geo::synchronize();
+
+    std::vector<int> walls = upper;
+    walls.insert(walls.end(), lower.begin(), lower.end());
+    gmsh::model::setPhysicalName(1, gmsh::model::addPhysicalGroup(1, walls), "wall_canopy");
+    gmsh::model::setPhysicalName(1, gmsh::model::addPhysicalGroup(1, far_curves), "farfield");
+    gmsh::model::setPhysicalName(2, gmsh::model::addPhysicalGroup(2, {surface}), "fluid");
+
+    // Boundary layer of quadrilaterals on the fabric, growing geometrically to about the surface
+    // spacing; outside, triangles graded from the surface spacing to the far field.
+    namespace field = gmsh::model::mesh::field;
+    const int bl = field::add("BoundaryLayer");
+    std::vector<double> wall_curves(walls.begin(), walls.end());
+    field::setNumbers(bl, "CurvesList", wall_curves);
+    field::setNumber(bl, "hwall_n", o.first_cell_height());
+    field::setNumber(bl, "ratio", o.boundary_layer_growth);
+    field::setNumber(bl, "thickness", 2.0 * h);
+    field::setNumber(bl, "hfar", h);
+    field::setNumber(bl, "Quads", 1);
+    field::setAsBoundaryLayer(bl);
+    const int distance = field::add("Distance");
+    field::setNumbers(distance, "CurvesList", wall_curves);
+    field::setNumber(distance, "NumPointsPerCurve", 200);
+    const int grading = field::add("Threshold");
+    field::setNumber(grading, "InField", distance);
+    field::setNumber(grading, "SizeMin", h);
+    field::setNumber(grading, "SizeMax", h_far);
+    field::setNumber(grading, "DistMin", 0.05);
+    field::setNumber(grading, "DistMax", o.farfield_radius);
+    field::setAsBackgroundMesh(grading);
+    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+    gmsh::option::setNumber("Mesh.Algorithm", 6);
+    gmsh::model::mesh::generate(2);
+    gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
+    gmsh::write(file.string());
+  } catch (const std::string& gmsh_error) {  // the gmsh API throws its messages as strings
+    throw MeshError(file.string() + ": gmsh failed to generate the canopy mesh: " + gmsh_error);
+  }
+  return read_gmsh(file);
+}
+
+}  // namespace rans

@@ -1,0 +1,76 @@
+#include <unistd.h>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+
+#include "rans/canopy_mesh.hpp"
+#include "rans/discretisation.hpp"
+
+namespace fs = std::filesystem;
+
+TEST_CASE("The canopy generator makes a valid boundary-layer mesh that preserves a uniform flow") {
+  const fs::path dir = fs::temp_directory_path() / ("pararom-canopy-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  rans::CanopyMeshOptions options;
+  options.level = rans::RefinementLevel::coarse;
+  const auto mesh = rans::generate_canopy_mesh(options, dir / "canopy.msh");
+  const auto stats = mesh.statistics();
+  CHECK(stats.quadrilaterals > 1000);  // the boundary layer
+  CHECK(stats.triangles > 1000);
+  CHECK(stats.min_angle_deg > 5.0);
+  REQUIRE(mesh.patches().size() == 2);
+  CHECK(mesh.patches()[0].name == "wall_canopy");
+  CHECK(mesh.find_patch(rans::PatchKind::farfield).has_value());
+
+  // First cells on the fabric: their height (area / wall face length) is the y+ = 1 target.
+  double smallest = INFINITY, largest = 0.0, farthest = 0.0;
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    const int c = mesh.face_left()[f];
+    if (mesh.patches()[mesh.face_patch()[f]].kind == rans::PatchKind::farfield) {
+      farthest = std::max(farthest, std::hypot(mesh.face_x()[f], mesh.face_y()[f]));
+      continue;
+    }
+    const double height = mesh.cell_area()[c] / mesh.face_length()[f];
+    smallest = std::min(smallest, height);
+    largest = std::max(largest, height);
+  }
+  INFO("first-cell heights " << smallest << " to " << largest << ", target "
+                             << options.first_cell_height());
+  CHECK(smallest > 0.3 * options.first_cell_height());
+  CHECK(largest < 3.0 * options.first_cell_height());
+  CHECK(farthest >= 15.0);  // far field at >= 15 D (DESIGN.md)
+
+  // Geometric conservation on this mesh: a uniform state has zero residual in every cell that
+  // does not touch the fabric (whose slip-wall flux is not that of the free stream); first order,
+  // so that the wall's ghost states do not reach further through the gradients.
+  rans::SpatialOptions first_order;
+  first_order.second_order = false;
+  rans::Discretisation disc(mesh, {0.3, 0.1, {}}, first_order);
+  const auto state = disc.uniform_state();
+  rans::BlockVector r;
+  disc.residual(state, r);
+  std::vector<char> at_wall(mesh.cell_count(), 0);
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    if (mesh.patches()[mesh.face_patch()[f]].kind == rans::PatchKind::wall)
+      at_wall[mesh.face_left()[f]] = 1;
+  }
+  double worst = 0.0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    if (at_wall[c]) continue;
+    for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(r(4 * c + k)));
+  }
+  CHECK(worst < 1e-14);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Canopy refinement levels are spaced by a factor sqrt(2)") {
+  rans::CanopyMeshOptions coarse, medium, fine;
+  coarse.level = rans::RefinementLevel::coarse;
+  fine.level = rans::RefinementLevel::fine;
+  CHECK(coarse.surface_spacing() / medium.surface_spacing() == Approx(std::sqrt(2.0)));
+  CHECK(medium.surface_spacing() / fine.surface_spacing() == Approx(std::sqrt(2.0)));
+  // y+ = 1 at Re_D = 2e6 with Cf = 0.026 Re^(-1/7): h1 ~ 1.2e-5 D (the paper's grids: 2.5e-5 D).
+  CHECK(medium.first_cell_height() == Approx(1.236e-5).epsilon(0.01));
+  medium.farfield_radius = 10.0;
+  CHECK(medium.validate().has_value());
+}
