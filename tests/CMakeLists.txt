@@ -45,6 +45,10 @@ add_test(NAME cli.diverging_steady_run_stops_with_the_reason
   COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=diverging
           -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+add_test(NAME cli.mesh_generates_the_canopy_with_its_statistics
+  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=mesh
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
 add_test(NAME cli.demo_runs_to_the_end
   COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=demo

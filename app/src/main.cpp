@@ -35,6 +35,13 @@ int main(int argc, char** argv) {
   steady->add_option("case", steady_case, "case file (TOML)")->required();
   steady->add_option("-o,--output", steady_output, "output folder (default: out/<case name>)");
 
+  std::string mesh_case;
+  std::string mesh_output;
+  auto* mesh =
+      cli.add_subcommand("mesh", "Generate a canopy mesh with gmsh; writes .msh and statistics");
+  mesh->add_option("case", mesh_case, "mesh case file (TOML)")->required();
+  mesh->add_option("-o,--output", mesh_output, "output folder (default: out/<case name>)");
+
   std::string demo_dir = "demo-output";
   auto* demo = cli.add_subcommand("demo", "Run the built-in demonstration case end to end");
   demo->add_option("-o,--output", demo_dir, "output folder")->capture_default_str();
@@ -84,6 +91,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate) return app::run_simulate(case_file, output_dir, command_line, std::cout);
+    if (*mesh) return app::run_mesh(mesh_case, mesh_output, std::cout);
     if (*steady) return app::run_steady(steady_case, steady_output, command_line, std::cout);
     if (*demo) return app::run_demo(demo_dir, command_line, std::cout);
     if (*bench_trajectories)

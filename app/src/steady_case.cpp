@@ -67,6 +67,41 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
   return c;
 }
 
+MeshCase parse_mesh_case(std::string_view text, const std::string& source_name) {
+  const toml::table root = toml_reader::parse(text, source_name);
+  check_top_level(root, source_name, {"case", "mesh"});
+  MeshCase c;
+  c.source_name = source_name;
+  TableReader meta = table(root, "case", source_name, true, {"name", "description"});
+  const auto name = meta.text("name");
+  if (!name || name->empty()) meta.missing("name", "a non-empty string");
+  c.name = *name;
+  TableReader mesh =
+      table(root, "mesh", source_name, true,
+            {"generator", "level", "spill_hole_ratio", "fabric_thickness_ratio", "farfield_radius",
+             "target_y_plus", "reynolds", "boundary_layer_growth"});
+  if (!mesh.choice("generator", {"canopy"})) mesh.missing("generator", "\"canopy\"");
+  auto& o = c.canopy;
+  const auto level = mesh.choice("level", {"coarse", "medium", "fine"}).value_or("medium");
+  o.level = level == "coarse" ? rans::RefinementLevel::coarse
+            : level == "fine" ? rans::RefinementLevel::fine
+                              : rans::RefinementLevel::medium;
+  o.spill_hole_ratio =
+      mesh.number_or("spill_hole_ratio", o.spill_hole_ratio, {0.0, 0.5, true, true}, "of D");
+  o.fabric_thickness_ratio = mesh.number_or("fabric_thickness_ratio", o.fabric_thickness_ratio,
+                                            {0.0, 0.05, true, true}, "of D");
+  o.farfield_radius = mesh.number_or("farfield_radius", o.farfield_radius, {15.0, 1000.0}, "D");
+  o.target_y_plus = mesh.number_or("target_y_plus", o.target_y_plus, kPositive, "");
+  o.reynolds = mesh.number_or("reynolds", o.reynolds, kPositive, "on D");
+  o.boundary_layer_growth =
+      mesh.number_or("boundary_layer_growth", o.boundary_layer_growth, {1.0, 2.0, true, true}, "");
+  return c;
+}
+
+MeshCase load_mesh_case(const std::filesystem::path& file) {
+  return parse_mesh_case(toml_reader::read_text(file), file.string());
+}
+
 SteadyCase load_steady_case(const std::filesystem::path& file) {
   return parse_steady_case(toml_reader::read_text(file), file.string(),
                            file.has_parent_path() ? file.parent_path() : ".");

@@ -18,6 +18,11 @@ int run_simulate(const std::filesystem::path& case_file, const std::filesystem::
 int run_steady(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
                const std::string& command_line, std::ostream& out);
 
+/// `pararom mesh CASE.toml`: generates the case's mesh into OUTPUT_DIR/mesh.msh and writes its
+/// statistics (mesh.json); prints them.
+int run_mesh(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
+             std::ostream& out);
+
 /// `pararom demo`: the built-in case end to end (for now: a Mars descent trajectory).
 int run_demo(const std::filesystem::path& output_dir, const std::string& command_line,
              std::ostream& out);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "rans/canopy_mesh.hpp"
 #include "rans/discretisation.hpp"
 #include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
@@ -23,6 +24,17 @@ struct SteadyCase {
   std::string source_name;
   std::string text;
 };
+
+/// A mesh-generation case for `pararom mesh`: [case] name, [mesh] generator = "canopy" and its
+/// options.
+struct MeshCase {
+  std::string name;
+  rans::CanopyMeshOptions canopy;
+  std::string source_name;
+};
+
+MeshCase parse_mesh_case(std::string_view text, const std::string& source_name);
+MeshCase load_mesh_case(const std::filesystem::path& file);
 
 SteadyCase parse_steady_case(std::string_view text, const std::string& source_name,
                              const std::filesystem::path& base_dir);
