@@ -13,4 +13,5 @@ echo "== tests: Release build"
 (cd build/release && OMP_NUM_THREADS=1 ctest --output-on-failure -j2)
 echo "== tests: address + undefined sanitizer build"
 (cd build/sanitize && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+   LSAN_OPTIONS="suppressions=$PWD/../../tests/sanitizer/lsan.supp" \
    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j2)

@@ -24,32 +24,20 @@ target_link_libraries(pararom_tests PRIVATE test_main pararom_app dynamics datas
                                             ${GMSH_LIBRARY})
 target_include_directories(pararom_tests SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})
 target_compile_definitions(pararom_tests PRIVATE
-  PARAROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PARAROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" $<$<BOOL:${PARAROM_SANITIZE}>:PARAROM_SANITIZE_BUILD>)
 pararom_target_settings(pararom_tests)
 catch_discover_tests(pararom_tests)
 
-# The program itself: exit codes and one-line messages (tests/app/cli_checks.cmake).
-add_test(NAME cli.simulate_writes_a_trajectory_that_reads_back
-  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=simulate
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
-add_test(NAME cli.bad_case_gives_one_line_error_and_exit_2
-  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=bad_case
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
-add_test(NAME cli.steady_runs_a_user_cylinder_mesh
-  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=steady
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
-add_test(NAME cli.diverging_steady_run_stops_with_the_reason
-  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=diverging
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
-add_test(NAME cli.mesh_generates_the_canopy_with_its_statistics
-  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=mesh
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
-add_test(NAME cli.demo_runs_to_the_end
-  COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=demo
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+# The program itself: exit codes, one-line messages and files (tests/app/cli_checks.cmake).
+function(pararom_cli_test name check)
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=${check}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
+endfunction()
+pararom_cli_test(simulate_writes_a_trajectory_that_reads_back simulate)
+pararom_cli_test(bad_case_gives_one_line_error_and_exit_2 bad_case)
+pararom_cli_test(steady_runs_a_user_cylinder_mesh steady)
+pararom_cli_test(diverging_steady_run_stops_with_the_reason diverging)
+pararom_cli_test(mesh_generates_the_canopy_with_its_statistics mesh)
+pararom_cli_test(demo_runs_to_the_end demo)

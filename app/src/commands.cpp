@@ -99,13 +99,8 @@ int simulate_case(const SimulateCase& c, const fs::path& output_dir,
   fs::create_directories(output_dir);
   const fs::path h5 = output_dir / "trajectory.h5";
   const fs::path csv = output_dir / "trajectory.csv";
-  datasets::Provenance provenance;
-  provenance.program_version = program_version();
-  provenance.git_revision = git_revision();
-  provenance.case_text = c.text;
-  provenance.case_path = c.source_name;
-  provenance.command = command_line;
-  datasets::create_file(h5, datasets::make_provenance(provenance), case_attributes(c), true);
+  datasets::create_file(h5, provenance_of(c.text, c.source_name, command_line), case_attributes(c),
+                        true);
   const datasets::RunRecord record = trajectory_record("trajectory", c, result);
   datasets::write_run(h5, record);
   write_csv(csv, record);

@@ -99,12 +99,6 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
       csv << fmt::format("{},{:.10g},{:.10g},{:.10g}\n", p.patch, p.x, p.y, p.c_p);
   }
 
-  datasets::Provenance provenance;
-  provenance.program_version = program_version();
-  provenance.git_revision = git_revision();
-  provenance.case_text = c.text;
-  provenance.case_path = c.source_name;
-  provenance.command = command_line;
   datasets::CaseAttributes attributes;
   attributes.texts["name"] = c.name;
   attributes.texts["mesh_file"] = c.mesh_file.string();
@@ -115,7 +109,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
   attributes.numbers["gamma"] = c.freestream.gas.gamma;
   attributes.numbers["reference_length"] = c.reference.length;
   const fs::path h5 = output_dir / "steady.h5";
-  datasets::create_file(h5, datasets::make_provenance(provenance), attributes, true);
+  datasets::create_file(h5, provenance_of(c.text, c.source_name, command_line), attributes, true);
   datasets::RunRecord run;
   run.id = "steady";
   run.kind = "steady";

@@ -140,7 +140,14 @@ TEST_CASE("The first-order Euler discretisation converges at first order (manufa
 
 TEST_CASE(
     "The laminar Navier-Stokes discretisation converges at second order (manufactured solution)") {
-  for (bool triangles : {false, true}) {
+#ifdef PARAROM_SANITIZE_BUILD
+  // The sanitizer build checks memory safety, and the triangle sequence costs minutes there; the
+  // Release build checks both orders.
+  const std::vector<bool> variants = {false};
+#else
+  const std::vector<bool> variants = {false, true};
+#endif
+  for (bool triangles : variants) {
     // Triangles reach the asymptotic range later than quadrilaterals.
     const std::vector<double> h = triangles ? std::vector<double>{1.0 / 16, 1.0 / 32, 1.0 / 64}
                                             : std::vector<double>{1.0 / 12, 1.0 / 24, 1.0 / 48};
