@@ -9,7 +9,7 @@ using namespace toml_reader;
 SteadyCase parse_steady_case(std::string_view text, const std::string& source_name,
                              const std::filesystem::path& base_dir) {
   const toml::table root = toml_reader::parse(text, source_name);
-  check_top_level(root, source_name, {"case", "mesh", "flow", "solver"});
+  check_top_level(root, source_name, {"case", "mesh", "flow", "solver", "unsteady"});
   SteadyCase c;
   c.source_name = source_name;
   c.text = std::string(text);
@@ -31,13 +31,28 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
   c.reference.moment_y = mesh.number_or("moment_y", 0.0, kAny, "mesh units");
 
   TableReader flow =
-      table(root, "flow", source_name, true, {"model", "mach", "alpha_deg", "gamma"});
-  const auto model = flow.choice("model", {"euler"});
-  if (!model) flow.missing("model", "\"euler\"");
+      table(root, "flow", source_name, true,
+            {"model", "mach", "alpha_deg", "gamma", "reynolds", "temperature_k", "prandtl"});
+  const auto model = flow.choice("model", {"euler", "laminar"});
+  if (!model) flow.missing("model", "\"euler\" or \"laminar\"");
   c.flow_model = *model;
   c.freestream.mach = flow.required_number("mach", {0.0, 10.0, true, false}, "");
   c.freestream.alpha_rad = flow.number_or("alpha_deg", 0.0, {-180.0, 180.0}, "deg") * kDegree;
   c.freestream.gas.gamma = flow.number_or("gamma", 1.4, {1.0, 5.0 / 3.0, true, false}, "");
+  if (*model == "laminar") {
+    c.freestream.model = rans::FlowModel::laminar;
+    // The solver's Reynolds number is per mesh unit; the case gives it on reference_length.
+    const double reynolds =
+        flow.required_number("reynolds", kPositive, "on U and reference_length");
+    c.freestream.reynolds = reynolds / c.reference.length;
+    c.freestream.temperature_k =
+        flow.number_or("temperature_k", c.freestream.temperature_k, kPositive, "K");
+    c.freestream.prandtl = flow.number_or("prandtl", c.freestream.prandtl, kPositive, "");
+  } else {
+    for (auto key : {"reynolds", "temperature_k", "prandtl"}) {
+      if (flow.has(key)) flow.problem(key, "only for model = \"laminar\"");
+    }
+  }
 
   TableReader solver =
       table(root, "solver", source_name, false,
@@ -64,6 +79,27 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
   s.linear.max_iterations = static_cast<int>(
       solver.number_or("linear_max_iterations", s.linear.max_iterations, {1.0, 1000.0}, ""));
   if (auto p = c.solver.validate()) throw CaseError(source_name + ": [solver] " + *p);
+
+  TableReader unsteady = table(root, "unsteady", source_name, false,
+                               {"time_step_convective", "steps", "sub_iterations",
+                                "sub_iteration_drop_orders", "cfl", "average_from_step"});
+  if (unsteady.present()) {
+    SteadyCase::Unsteady u;
+    u.time_step_convective =
+        unsteady.required_number("time_step_convective", kPositive, "dt U / reference_length");
+    // Solver time unit: mesh unit / a_inf; dt = (dt U / L) L / U with U = M a_inf.
+    u.dual_time.time_step = u.time_step_convective * c.reference.length / c.freestream.mach;
+    u.steps = static_cast<int>(unsteady.required_number("steps", {1.0, 1e7}, ""));
+    u.dual_time.sub_iterations = static_cast<int>(
+        unsteady.number_or("sub_iterations", u.dual_time.sub_iterations, {1.0, 1000.0}, ""));
+    u.dual_time.sub_iteration_drop_orders = unsteady.number_or(
+        "sub_iteration_drop_orders", u.dual_time.sub_iteration_drop_orders, kPositive, "");
+    u.dual_time.cfl = unsteady.number_or("cfl", u.dual_time.cfl, kPositive, "");
+    u.average_from_step =
+        static_cast<int>(unsteady.number_or("average_from_step", 1.0, {1.0, 1e7}, "step number"));
+    if (u.average_from_step > u.steps) unsteady.problem("average_from_step", "must be <= steps");
+    c.unsteady = u;
+  }
   return c;
 }
 

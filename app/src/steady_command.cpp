@@ -81,8 +81,73 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
       out.flush();
     }
   };
-  const rans::SteadySummary summary = rans::solve_steady(disc, state, c.solver, report);
+  rans::SteadySummary summary = rans::solve_steady(disc, state, c.solver, report);
+
+  // Time-accurate continuation by dual time stepping: the loads of every step, then their mean
+  // and fluctuation over the averaging window.
+  datasets::Series hist_t{"t_convective", "1 (t U / L)", {}}, hist_cd{"c_d", "1", {}},
+      hist_cl{"c_l", "1", {}}, hist_cm{"c_m", "1", {}};
+  std::string unsteady_failure;
+  if (c.unsteady && summary.status != rans::SolveStatus::diverged) {
+    const auto& u = *c.unsteady;
+    fmt::print(out,
+               "  time-accurate: {} dual-time steps of dt U / L = {:g}, up to {} sub-iterations\n",
+               u.steps, u.time_step_convective, u.dual_time.sub_iterations);
+    rans::DualTimeIntegrator integrator(disc, u.dual_time);
+    integrator.start(state);
+    rans::BlockVector step_residual;
+    const auto unsteady_start = Clock::now();
+    for (int k = 1; k <= u.steps; ++k) {
+      const rans::StepReport step = integrator.step();
+      if (!step.admissible) {
+        unsteady_failure = step.message;
+        break;
+      }
+      disc.residual(integrator.state(), step_residual);
+      const auto all = rans::wall_loads(disc, c.reference).back().coefficients;
+      hist_t.values.push_back(step.time * c.freestream.mach / c.reference.length);
+      hist_cd.values.push_back(all.c_d);
+      hist_cl.values.push_back(all.c_l);
+      hist_cm.values.push_back(all.c_m);
+      const auto now = Clock::now();
+      if (k == 1 || k == u.steps || now - last_print >= std::chrono::seconds(2)) {
+        last_print = now;
+        const double elapsed = std::chrono::duration<double>(now - unsteady_start).count();
+        const double drop = step.final_residual > 0.0
+                                ? std::log10(step.initial_residual / step.final_residual)
+                                : 16.0;
+        fmt::print(
+            out,
+            "  step {:5d}/{}  t U/L {:.4f}  sub-iterations {:2d} ({:.1f} orders)  c_d {:+.5f}  "
+            "c_l {:+.5f}  ETA {:.0f} s\n",
+            k, u.steps, hist_t.values.back(), step.sub_iterations, drop, all.c_d, all.c_l,
+            elapsed / k * (u.steps - k));
+        out.flush();
+      }
+    }
+    state = integrator.state();
+    if (!unsteady_failure.empty()) {
+      summary.status = rans::SolveStatus::diverged;
+      summary.message = unsteady_failure;
+    }
+  }
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  struct Statistic {
+    double mean = 0.0, rms = 0.0;
+  };
+  auto statistic = [&](const std::vector<double>& v) {
+    Statistic st;
+    if (!c.unsteady || v.empty()) return st;
+    const size_t first =
+        std::min(v.size() - 1, static_cast<size_t>(c.unsteady->average_from_step - 1));
+    const double n = static_cast<double>(v.size() - first);
+    for (size_t i = first; i < v.size(); ++i) st.mean += v[i] / n;
+    for (size_t i = first; i < v.size(); ++i) st.rms += (v[i] - st.mean) * (v[i] - st.mean) / n;
+    st.rms = std::sqrt(st.rms);
+    return st;
+  };
+  const Statistic mean_cd = statistic(hist_cd.values), mean_cl = statistic(hist_cl.values),
+                  mean_cm = statistic(hist_cm.values);
 
   // Loads and surface pressures of the final (last admissible) state.
   rans::BlockVector residual;
@@ -145,6 +210,22 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     scp.values.push_back(p.c_p);
   }
   run.series = {iteration, rms, cfl, krylov, sx, sy, scp};
+  if (c.unsteady) {
+    run.texts["time_integration"] = "dual-time BDF2";
+    run.numbers["time_step_convective"] = c.unsteady->time_step_convective;
+    run.numbers["steps"] = static_cast<double>(hist_t.values.size());
+    run.numbers["average_from_step"] = c.unsteady->average_from_step;
+    run.numbers["mean.c_d"] = mean_cd.mean;
+    run.numbers["rms.c_d"] = mean_cd.rms;
+    run.numbers["mean.c_l"] = mean_cl.mean;
+    run.numbers["rms.c_l"] = mean_cl.rms;
+    run.numbers["mean.c_m"] = mean_cm.mean;
+    run.numbers["rms.c_m"] = mean_cm.rms;
+    run.series.push_back(hist_t);
+    run.series.push_back(hist_cd);
+    run.series.push_back(hist_cl);
+    run.series.push_back(hist_cm);
+  }
   datasets::write_run(h5, run);
 
   const auto& all = loads.back().coefficients;
@@ -153,10 +234,11 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     json << fmt::format(
         "{{\"case\": \"{}\", \"status\": \"{}\", \"iterations\": {}, \"orders_dropped\": {:.3f}, "
         "\"c_d\": {:.8g}, \"c_l\": {:.8g}, \"c_m\": {:.8g}, \"cells\": {}, \"wall_time_s\": "
-        "{:.3f}, "
-        "\"message\": \"{}\"}}\n",
+        "{:.3f}, \"time_accurate\": {}, \"mean_c_d\": {:.8g}, \"rms_c_d\": {:.8g}, "
+        "\"mean_c_l\": {:.8g}, \"rms_c_l\": {:.8g}, \"message\": \"{}\"}}\n",
         json_escape(c.name), rans::to_string(summary.status), summary.iterations,
         summary.orders_dropped, all.c_d, all.c_l, all.c_m, stats.cells, wall_s,
+        c.unsteady ? "true" : "false", mean_cd.mean, mean_cd.rms, mean_cl.mean, mean_cl.rms,
         json_escape(summary.message));
   }
   fmt::print(out, "  {} after {} iterations ({:.2f} orders) in {:.1f} s\n",
@@ -165,13 +247,20 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     fmt::print(out, "  {:<14} c_d {:+.6f}  c_l {:+.6f}  c_m {:+.6f}  (on q L, L = {})\n", l.patch,
                l.coefficients.c_d, l.coefficients.c_l, l.coefficients.c_m, c.reference.length);
   }
+  if (c.unsteady && !hist_t.values.empty()) {
+    fmt::print(out,
+               "  time-averaged from step {}: c_d {:+.6f} +- {:.6f}  c_l {:+.6f} +- {:.6f}  c_m "
+               "{:+.6f} +- {:.6f} (mean +- rms fluctuation; pressure loads)\n",
+               c.unsteady->average_from_step, mean_cd.mean, mean_cd.rms, mean_cl.mean, mean_cl.rms,
+               mean_cm.mean, mean_cm.rms);
+  }
   fmt::print(out, "  wrote {}/steady.h5, summary.json, flow.vtk, surface.csv\n",
              output_dir.string());
   if (summary.status == rans::SolveStatus::diverged) {
     fmt::print(out, "pararom steady: {} (the last good state is in flow.vtk)\n", summary.message);
     return 1;
   }
-  if (summary.status != rans::SolveStatus::converged) {
+  if (summary.status != rans::SolveStatus::converged && !c.unsteady) {
     fmt::print(out, "pararom steady: not converged to {} orders within {} iterations\n",
                c.solver.residual_drop_orders, c.solver.max_iterations);
     return 1;

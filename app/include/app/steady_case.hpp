@@ -3,12 +3,14 @@
 // settings, parsed and validated at the edge like every case file.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "rans/canopy_mesh.hpp"
 #include "rans/discretisation.hpp"
 #include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
+#include "rans/unsteady_solver.hpp"
 
 namespace app {
 
@@ -21,6 +23,15 @@ struct SteadyCase {
   rans::SpatialOptions spatial;
   rans::SteadyOptions solver;
   rans::LoadReference reference;
+  /// Time-accurate continuation ([unsteady]): after the steady iterations, `steps` dual-time
+  /// steps; loads are averaged over the steps from `average_from_step` on.
+  struct Unsteady {
+    rans::DualTimeOptions dual_time;       ///< time_step in solver units (mesh unit / a_inf)
+    double time_step_convective = 0.0131;  ///< dt U / L_ref as given in the case
+    int steps = 100;
+    int average_from_step = 1;
+  };
+  std::optional<Unsteady> unsteady;
   std::string source_name;
   std::string text;
 };
