@@ -49,10 +49,8 @@ Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r
   Conserved f;
   const double k1 = l1 * a1, k2 = l2 * a2, k3 = l2 * a3, k4 = l4 * a4;
   f[0] = 0.5 * (fl[0] + fr[0]) - 0.5 * (k1 + k2 + k4);
-  f[1] = 0.5 * (fl[1] + fr[1]) -
-         0.5 * (k1 * (u - a * nx) + k2 * u - k3 * ny + k4 * (u + a * nx));
-  f[2] = 0.5 * (fl[2] + fr[2]) -
-         0.5 * (k1 * (v - a * ny) + k2 * v + k3 * nx + k4 * (v + a * ny));
+  f[1] = 0.5 * (fl[1] + fr[1]) - 0.5 * (k1 * (u - a * nx) + k2 * u - k3 * ny + k4 * (u + a * nx));
+  f[2] = 0.5 * (fl[2] + fr[2]) - 0.5 * (k1 * (v - a * ny) + k2 * v + k3 * nx + k4 * (v + a * ny));
   f[3] = 0.5 * (fl[3] + fr[3]) -
          0.5 * (k1 * (h - a * un) + k2 * 0.5 * q2 + k3 * ut + k4 * (h + a * un));
   return f;
@@ -65,13 +63,13 @@ Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, doub
   const double phi2 = 0.5 * (g - 1.0) * (u * u + v * v);
   const double h = gas.total_enthalpy(w);
   Matrix4 a;
-  a << 0.0, nx, ny, 0.0,  //
-      phi2 * nx - u * theta, theta - (g - 2.0) * u * nx, u * ny - (g - 1.0) * v * nx,
-      (g - 1.0) * nx,  //
-      phi2 * ny - v * theta, v * nx - (g - 1.0) * u * ny, theta - (g - 2.0) * v * ny,
-      (g - 1.0) * ny,  //
-      theta * (phi2 - h), h * nx - (g - 1.0) * u * theta, h * ny - (g - 1.0) * v * theta,
-      g * theta;
+  // One matrix row per line.
+  // clang-format off
+  a << 0.0, nx, ny, 0.0,
+       phi2 * nx - u * theta, theta - (g - 2.0) * u * nx, u * ny - (g - 1.0) * v * nx, (g - 1.0) * nx,
+       phi2 * ny - v * theta, v * nx - (g - 1.0) * u * ny, theta - (g - 2.0) * v * ny, (g - 1.0) * ny,
+       theta * (phi2 - h), h * nx - (g - 1.0) * u * theta, h * ny - (g - 1.0) * v * theta, g * theta;
+  // clang-format on
   a.diagonal().array() -= grid_speed;
   return a;
 }

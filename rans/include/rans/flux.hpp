@@ -17,8 +17,8 @@ Conserved euler_flux(const PerfectGas& gas, const Primitive& w, double nx, doubl
 
 /// Roe's flux: (F_L + F_R) / 2 - |A_Roe| (Q_R - Q_L) / 2, with Harten's fix on the acoustic
 /// eigenvalues below `entropy_fix` times the Roe-averaged sound speed.
-Conserved roe_flux(const PerfectGas& gas, const Primitive& left, const Primitive& right,
-                   double nx, double ny, double grid_speed = 0.0, double entropy_fix = 0.1);
+Conserved roe_flux(const PerfectGas& gas, const Primitive& left, const Primitive& right, double nx,
+                   double ny, double grid_speed = 0.0, double entropy_fix = 0.1);
 
 /// d(F . n - grid_speed Q) / dQ at w (Blazek, Computational Fluid Dynamics, appendix A.9).
 Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, double ny,
