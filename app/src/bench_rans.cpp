@@ -76,7 +76,6 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   std::sort(per_cell_us.begin(), per_cell_us.end());
   const double peak_kb = status_kb("VmHWM");
   const auto& t = summary.timing;
-  const double total = t.residual_s + t.jacobian_s + t.factorise_s + t.krylov_s + t.update_s;
   const double scale = 1e6 / (static_cast<double>(mesh.cell_count()) * summary.iterations);
   fmt::print(
       out,
@@ -91,7 +90,6 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
       t.update_s * scale, static_cast<double>(t.linear_iterations) / summary.iterations,
       summary.orders_dropped, summary.iterations,
       (peak_kb - rss_before_kb) * 1024.0 / mesh.cell_count());
-  (void)total;
 
   // Convergence: iterations and time to a 3-order drop from the uniform start.
   rans::Discretisation disc(mesh, conditions, {});

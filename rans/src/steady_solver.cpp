@@ -1,5 +1,7 @@
 #include "rans/steady_solver.hpp"
 
+#include "admissibility.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -23,17 +25,6 @@ double density_residual_rms(const BlockVector& r, const Mesh& mesh) {
     sum += v * v;
   }
   return std::sqrt(sum / mesh.cell_count());
-}
-
-/// The first cell whose state is not admissible (non-finite, rho <= 0 or p <= 0), or -1.
-int first_inadmissible(const FlowState& s, const PerfectGas& gas) {
-  for (int c = 0; c < s.cell_count(); ++c) {
-    const Conserved q = s.at(c);
-    bool finite = true;
-    for (double v : q) finite = finite && std::isfinite(v);
-    if (!finite || !(q[0] > 0.0) || !(gas.primitive(q).p > 0.0)) return c;
-  }
-  return -1;
 }
 
 }  // namespace

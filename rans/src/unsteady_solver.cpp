@@ -1,5 +1,7 @@
 #include "rans/unsteady_solver.hpp"
 
+#include "admissibility.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -78,16 +80,15 @@ StepReport DualTimeIntegrator::step() {
                   options_.linear);
     for (int c = 0; c < n; ++c) {
       for (int k = 0; k < kFlowVariables; ++k) iterate.q[k][c] += dq_(4 * c + k);
-      const Conserved q = iterate.at(c);
-      if (!(q[0] > 0.0) || !(disc_.gas().primitive(q).p > 0.0) || !std::isfinite(q[3])) {
-        report.admissible = false;
-        report.message = "step " + std::to_string(report.step) + ", sub-iteration " +
-                         std::to_string(sub) + ": cell " + std::to_string(c) +
-                         " (x = " + std::to_string(mesh.cell_x()[c]) +
-                         ", y = " + std::to_string(mesh.cell_y()[c]) +
-                         ") would get a non-positive density or pressure";
-        return report;  // the integrator keeps the last completed step
-      }
+    }
+    if (const int c = first_inadmissible(iterate, disc_.gas()); c >= 0) {
+      report.admissible = false;
+      report.message = "step " + std::to_string(report.step) + ", sub-iteration " +
+                       std::to_string(sub) + ": cell " + std::to_string(c) +
+                       " (x = " + std::to_string(mesh.cell_x()[c]) +
+                       ", y = " + std::to_string(mesh.cell_y()[c]) +
+                       ") would get a non-positive density or pressure";
+      return report;  // the integrator keeps the last completed step
     }
     report.sub_iterations = sub;
   }

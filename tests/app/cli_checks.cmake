@@ -2,6 +2,18 @@
 # Arguments: PARAROM (the program), SOURCE_DIR, WORK_DIR, CHECK (simulate | bad_case | demo).
 file(MAKE_DIRECTORY "${WORK_DIR}")
 
+# Where h5dump is installed, checks that `h5dump ARGS FILE` succeeds and prints PATTERN.
+function(expect_h5dump file pattern why)
+  find_program(H5DUMP h5dump)
+  if(H5DUMP)
+    execute_process(COMMAND "${H5DUMP}" ${ARGN} "${file}" RESULT_VARIABLE dump_code
+                    OUTPUT_VARIABLE dump)
+    if(NOT dump_code EQUAL 0 OR NOT dump MATCHES "${pattern}")
+      message(FATAL_ERROR "${why}: ${dump}")
+    endif()
+  endif()
+endfunction()
+
 function(run_pararom)
   execute_process(COMMAND "${PARAROM}" ${ARGN} WORKING_DIRECTORY "${WORK_DIR}"
                   RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -23,14 +35,8 @@ if(CHECK STREQUAL "simulate")
     endif()
   endforeach()
   # The file opens in the standard HDF5 tools and, where Debian's h5py is installed, in h5py.
-  find_program(H5DUMP h5dump)
-  if(H5DUMP)
-    execute_process(COMMAND "${H5DUMP}" -a /runs/trajectory/status "${dir}/trajectory.h5"
-                    RESULT_VARIABLE dump_code OUTPUT_VARIABLE dump)
-    if(NOT dump_code EQUAL 0 OR NOT dump MATCHES "complete")
-      message(FATAL_ERROR "h5dump cannot read the run status: ${dump}")
-    endif()
-  endif()
+  expect_h5dump("${dir}/trajectory.h5" "complete" "h5dump cannot read the run status"
+                -a /runs/trajectory/status)
   if(EXISTS /usr/bin/python3)
     execute_process(COMMAND /usr/bin/python3 -c "import h5py" RESULT_VARIABLE has_h5py
                     OUTPUT_QUIET ERROR_QUIET)
@@ -94,14 +100,8 @@ elseif(CHECK STREQUAL "unsteady")
   if(NOT json MATCHES "\"time_accurate\": true" OR NOT out MATCHES "step +12/12")
     message(FATAL_ERROR "no time-accurate results: ${json} ${out}")
   endif()
-  find_program(H5DUMP h5dump)
-  if(H5DUMP)
-    execute_process(COMMAND "${H5DUMP}" -H -d /runs/steady/c_d "${dir}/steady.h5"
-                    OUTPUT_VARIABLE dump)
-    if(NOT dump MATCHES "SIMPLE { \\( 12 \\)")
-      message(FATAL_ERROR "the run record lacks the 12-step load history: ${dump}")
-    endif()
-  endif()
+  expect_h5dump("${dir}/steady.h5" "SIMPLE { \\( 12 \\)"
+                "the run record lacks the 12-step load history" -H -d /runs/steady/c_d)
 elseif(CHECK STREQUAL "mesh")
   set(dir "${WORK_DIR}/mesh")
   file(REMOVE_RECURSE "${dir}")
@@ -126,14 +126,8 @@ elseif(CHECK STREQUAL "diverging")
   if(NOT EXISTS "${dir}/flow.vtk")
     message(FATAL_ERROR "the last good state was not written")
   endif()
-  find_program(H5DUMP h5dump)
-  if(H5DUMP)
-    execute_process(COMMAND "${H5DUMP}" -a /runs/steady/status "${dir}/steady.h5"
-                    OUTPUT_VARIABLE dump)
-    if(NOT dump MATCHES "failed")
-      message(FATAL_ERROR "the run record does not say failed: ${dump}")
-    endif()
-  endif()
+  expect_h5dump("${dir}/steady.h5" "failed" "the run record does not say failed"
+                -a /runs/steady/status)
 elseif(CHECK STREQUAL "demo")
   run_pararom(demo -o "${WORK_DIR}/demo")
   if(NOT code EQUAL 0 OR NOT EXISTS "${WORK_DIR}/demo/trajectory.h5")
