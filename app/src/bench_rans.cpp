@@ -88,7 +88,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
                  ? "RANS SA, M 0.3, Re_D 2e6, medium canopy mesh"
                  : fmt::format("{} flow, M 2 over a 10 deg ramp", o.laminar ? "laminar" : "Euler"),
              mesh.cell_count(), stats.triangles, stats.quadrilaterals, threads,
-             o.rusanov ? "Rusanov-type" : "Roe-matrix", o.linear_tolerance, 60);
+             o.rusanov ? "Rusanov-type" : "Roe-matrix", o.linear_tolerance, o.linear_iterations);
 
   std::vector<double> per_cell_us;
   rans::SteadySummary summary;
@@ -101,6 +101,10 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
     options.freeze_limiter_on_stall = canopy ? 0 : 10;
     options.residual_drop_orders = 15.0;
     options.linear.relative_tolerance = o.linear_tolerance;
+    options.linear.max_iterations = o.linear_iterations;
+    options.linear.restart = o.restart;
+    options.linear.max_iterations = o.linear_iterations;
+    options.linear.restart = o.restart;
     const auto start = std::chrono::steady_clock::now();
     summary = rans::solve_steady(disc, state, options);
     const double seconds =
@@ -134,6 +138,8 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   options.freeze_limiter_on_stall = canopy ? 0 : 10;
   options.residual_drop_orders = 3.0;
   options.linear.relative_tolerance = o.linear_tolerance;
+  options.linear.max_iterations = o.linear_iterations;
+  options.linear.restart = o.restart;
   const auto start = std::chrono::steady_clock::now();
   const auto drop = rans::solve_steady(disc, state, options);
   const double seconds =

@@ -79,6 +79,14 @@ int main(int argc, char** argv) {
       ->add_option("--linear-tolerance", bench_rans_options.linear_tolerance,
                    "GMRES relative tolerance")
       ->capture_default_str();
+  bench_rans
+      ->add_option("--linear-iterations", bench_rans_options.linear_iterations,
+                   "most GMRES iterations per nonlinear iteration")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  bench_rans->add_option("--restart", bench_rans_options.restart, "GMRES restart length")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   bench_rans->add_flag("--laminar", bench_rans_options.laminar, "laminar Navier-Stokes, Re 1e5");
   bench_rans
       ->add_option("--flow", bench_rans_options.flow,

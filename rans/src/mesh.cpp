@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
@@ -23,8 +24,8 @@ std::string cell_name(const MeshDescription& d, size_t c) {
                                 : "cell " + std::to_string(c);
 }
 
-// Reverse Cuthill-McKee order of the cells' face graph (Saad, Iterative Methods, section 3.3):
-// a small bandwidth makes ILU(0) a much better preconditioner than gmsh's element order.
+// Reverse Cuthill-McKee order of a graph (Saad, Iterative Methods, section 3.3): a small
+// bandwidth makes ILU(0) a much better preconditioner than gmsh's element order.
 std::vector<int> reverse_cuthill_mckee(const std::vector<std::vector<int>>& adjacency) {
   const int n = static_cast<int>(adjacency.size());
   std::vector<int> order;
@@ -32,7 +33,7 @@ std::vector<int> reverse_cuthill_mckee(const std::vector<std::vector<int>>& adja
   std::vector<char> seen(n, 0);
   auto degree = [&](int c) { return adjacency[c].size(); };
   for (int seed_search = 0; static_cast<int>(order.size()) < n; ++seed_search) {
-    // Start each connected piece at an unseen cell of smallest degree.
+    // Start each connected piece at an unseen node of smallest degree.
     int seed = -1;
     for (int c = 0; c < n; ++c) {
       if (!seen[c] && (seed < 0 || degree(c) < degree(seed))) seed = c;
@@ -54,6 +55,110 @@ std::vector<int> reverse_cuthill_mckee(const std::vector<std::vector<int>>& adja
     }
   }
   std::reverse(order.begin(), order.end());
+  return order;
+}
+
+struct Coupling {
+  int neighbour;
+  double weight;  ///< face length over centroid distance: how strongly diffusion couples the two
+};
+
+// Lines of strongly coupled cells through stretched (boundary-layer) cells, in the spirit of
+// Mavriplis' line construction (AIAA J. 37, 1999): from the most anisotropic free cell, walk
+// across its strongest faces while the step is among the two strongest faces of both cells and
+// both are stretched. Cells that are not stretched stay lines of one cell.
+std::vector<std::vector<int>> implicit_lines(const std::vector<std::vector<Coupling>>& coupling) {
+  const int n = static_cast<int>(coupling.size());
+  constexpr double kStretched = 4.0;  // strongest over weakest coupling of a cell
+  std::vector<double> anisotropy(n, 1.0);
+  for (int c = 0; c < n; ++c) {
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    for (const Coupling& k : coupling[c]) {
+      lo = std::min(lo, k.weight);
+      hi = std::max(hi, k.weight);
+    }
+    if (coupling[c].size() > 1) anisotropy[c] = hi / lo;
+  }
+  // Is the face to `other` among the two strongest of cell c?
+  auto among_two_strongest = [&](int c, int other) {
+    double w = 0.0;
+    for (const Coupling& k : coupling[c]) {
+      if (k.neighbour == other) w = k.weight;
+    }
+    int stronger = 0;
+    for (const Coupling& k : coupling[c]) stronger += k.weight > w ? 1 : 0;
+    return stronger < 2;
+  };
+  std::vector<int> by_anisotropy(n);
+  for (int c = 0; c < n; ++c) by_anisotropy[c] = c;
+  std::stable_sort(by_anisotropy.begin(), by_anisotropy.end(),
+                   [&](int a, int b) { return anisotropy[a] > anisotropy[b]; });
+  std::vector<char> taken(n, 0);
+  std::vector<std::vector<int>> lines;
+  // The next cell of a line from `end` (arrived from `previous`), or -1.
+  auto step = [&](int end, int previous) {
+    int best = -1;
+    double best_weight = 0.0;
+    for (const Coupling& k : coupling[end]) {
+      if (k.neighbour != previous && k.weight > best_weight) {
+        best = k.neighbour;
+        best_weight = k.weight;
+      }
+    }
+    if (best < 0 || taken[best] || anisotropy[best] < kStretched) return -1;
+    if (!among_two_strongest(end, best) || !among_two_strongest(best, end)) return -1;
+    return best;
+  };
+  for (int seed : by_anisotropy) {
+    if (taken[seed]) continue;
+    std::vector<int> line{seed};
+    taken[seed] = 1;
+    if (anisotropy[seed] >= kStretched) {
+      for (int direction = 0; direction < 2; ++direction) {
+        int previous = direction == 0 ? -1 : (line.size() > 1 ? line[1] : -1);
+        int end = seed;
+        for (int next = step(end, previous); next >= 0; next = step(end, previous)) {
+          taken[next] = 1;
+          if (direction == 0) {
+            line.push_back(next);
+          } else {
+            line.insert(line.begin(), next);
+          }
+          previous = end;
+          end = next;
+        }
+      }
+    }
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+// Cell order for the solver: reverse Cuthill-McKee over the lines (each line one node), the cells
+// of a line consecutive. ILU(0) then solves along each line almost exactly, the way a
+// line-implicit method does, which is what high-aspect-ratio boundary-layer cells need.
+std::vector<int> line_ordering(const std::vector<std::vector<Coupling>>& coupling) {
+  const std::vector<std::vector<int>> lines = implicit_lines(coupling);
+  std::vector<int> line_of(coupling.size());
+  for (size_t l = 0; l < lines.size(); ++l) {
+    for (int c : lines[l]) line_of[c] = static_cast<int>(l);
+  }
+  std::vector<std::vector<int>> adjacency(lines.size());
+  for (size_t l = 0; l < lines.size(); ++l) {
+    for (int c : lines[l]) {
+      for (const Coupling& k : coupling[c]) {
+        const int other = line_of[k.neighbour];
+        if (other != static_cast<int>(l)) adjacency[l].push_back(other);
+      }
+    }
+    std::sort(adjacency[l].begin(), adjacency[l].end());
+    adjacency[l].erase(std::unique(adjacency[l].begin(), adjacency[l].end()), adjacency[l].end());
+  }
+  std::vector<int> order;
+  order.reserve(coupling.size());
+  for (int l : reverse_cuthill_mckee(adjacency)) {
+    order.insert(order.end(), lines[l].begin(), lines[l].end());
+  }
   return order;
 }
 
@@ -176,16 +281,21 @@ Mesh Mesh::build(const MeshDescription& d) {
     }
   }
 
-  // Renumber the cells by reverse Cuthill-McKee.
+  // Renumber the cells: lines through stretched cells, reverse Cuthill-McKee over the lines.
   {
-    std::vector<std::vector<int>> adjacency(n_cells);
+    std::vector<std::vector<Coupling>> coupling(n_cells);
     for (const RawFace& f : raw) {
       if (f.right >= 0) {
-        adjacency[f.left].push_back(f.right);
-        adjacency[f.right].push_back(f.left);
+        const double length =
+            std::hypot(d.node_x[f.b] - d.node_x[f.a], d.node_y[f.b] - d.node_y[f.a]);
+        const double distance = std::hypot(m.cell_x_[f.right] - m.cell_x_[f.left],
+                                           m.cell_y_[f.right] - m.cell_y_[f.left]);
+        const double weight = length / std::max(distance, 1e-300);
+        coupling[f.left].push_back({f.right, weight});
+        coupling[f.right].push_back({f.left, weight});
       }
     }
-    const std::vector<int> order = reverse_cuthill_mckee(adjacency);  // new -> old
+    const std::vector<int> order = line_ordering(coupling);  // new -> old
     std::vector<int> new_of_old(n_cells);
     for (size_t k = 0; k < n_cells; ++k) new_of_old[order[k]] = static_cast<int>(k);
     std::vector<double> area(n_cells), cx(n_cells), cy(n_cells);

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "rans/gmsh_io.hpp"
+#include "rans/structured_meshes.hpp"
 #include "support/box_mesh.hpp"
 
 namespace fs = std::filesystem;
@@ -159,6 +160,32 @@ TEST_CASE("gmsh meshes in format 2.2 and 4.1 read into the same finite-volume me
   const double polygon = 0.5 * n * 0.25 * std::sin(2.0 * std::numbers::pi / n);
   CHECK_THAT(a.statistics().total_area, WithinRel(16.0 - polygon, 1e-12));
   CHECK_THAT(b.statistics().total_area, WithinRel(a.statistics().total_area, 1e-14));
+}
+
+TEST_CASE("Stretched boundary-layer cells are numbered consecutively along wall-normal lines") {
+  // The line ordering makes ILU(0) solve along each line almost exactly; on the flat plate every
+  // wall cell's cell above must follow or precede it, up to where the cells stop being stretched.
+  rans::FlatPlateGeometry geometry;
+  geometry.nx_front = 4;
+  geometry.nx_plate = 28;
+  geometry.ny = 24;
+  const rans::Mesh mesh = rans::flat_plate_mesh(geometry);
+  const auto& x = mesh.cell_x();
+  const auto& y = mesh.cell_y();
+  int wall_cells = 0, in_line = 0;
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    if (mesh.patches()[mesh.face_patch()[f]].kind != rans::PatchKind::wall) continue;
+    const int c = mesh.face_left()[f];
+    ++wall_cells;
+    bool above = false;  // the columns have vertical sides: equal centroid x to round-off
+    for (int other : {c - 1, c + 1}) {
+      if (other < 0 || other >= mesh.cell_count()) continue;
+      above = above || (std::abs(x[other] - x[c]) < 1e-12 && y[other] > y[c]);
+    }
+    in_line += above ? 1 : 0;
+  }
+  CHECK(wall_cells == geometry.nx_plate);
+  CHECK(in_line == wall_cells);
 }
 
 TEST_CASE("Reading a gmsh mesh leaves OpenMP's thread count as it was") {

@@ -41,6 +41,8 @@ struct BenchRansOptions {
   int threads = 0;  ///< 0: OpenMP's default
   bool laminar = false;
   double linear_tolerance = 1e-2;  ///< GMRES relative tolerance per nonlinear iteration
+  int linear_iterations = 60;      ///< most GMRES iterations per nonlinear iteration
+  int restart = 30;                ///< GMRES restart length
   /// "ramp" (M 2 ramp of nx x ny quadrilaterals, Euler or laminar) or "canopy" (the generated
   /// medium canopy mesh, RANS SA at M 0.3, Re_D 2e6).
   std::string flow = "ramp";
