@@ -132,7 +132,8 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
       table(root, "solver", source_name, false,
             {"second_order", "limiter_k", "cfl_start", "cfl_max", "cfl_growth", "max_iterations",
              "residual_drop_orders", "freeze_limiter_after_orders", "freeze_limiter_on_stall",
-             "max_cfl_reductions", "linear_tolerance", "linear_max_iterations"});
+             "max_cfl_reductions", "linear_tolerance", "linear_max_iterations", "start_ramp_length",
+             "first_order_iterations", "max_relative_change"});
   auto& s = c.solver;
   c.spatial.second_order = solver.boolean("second_order").value_or(true);
   c.spatial.limiter_k = solver.number_or("limiter_k", c.spatial.limiter_k, kPositive, "");
@@ -154,6 +155,12 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
       solver.number_or("linear_tolerance", s.linear.relative_tolerance, {0.0, 1.0, true, true}, "");
   s.linear.max_iterations = static_cast<int>(
       solver.number_or("linear_max_iterations", s.linear.max_iterations, {1.0, 1000.0}, ""));
+  s.first_order_iterations = static_cast<int>(solver.number_or(
+      "first_order_iterations", s.first_order_iterations, {0.0, 1e7}, "iterations"));
+  s.max_relative_change =
+      solver.number_or("max_relative_change", s.max_relative_change, kPositive, "");
+  c.start_ramp_length =
+      solver.number_or("start_ramp_length", 0.0, {0.0, 1e6}, "reference lengths (0: uniform)");
   if (auto p = c.solver.validate()) throw CaseError(source_name + ": [solver] " + *p);
 
   TableReader unsteady = table(root, "unsteady", source_name, false,

@@ -74,7 +74,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
              mesh_name, stats.cells, stats.triangles, stats.quadrilaterals, stats.boundary_faces);
 
   rans::Discretisation disc(mesh, c.freestream, c.spatial);
-  rans::FlowState state = disc.uniform_state();
+  rans::FlowState state = disc.ramped_state(c.start_ramp_length * c.reference.length);
   const auto start = Clock::now();
   auto last_print = start;
   std::vector<rans::IterationReport> history;

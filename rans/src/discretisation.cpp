@@ -156,6 +156,22 @@ FlowState Discretisation::uniform_state() const {
   return s;
 }
 
+FlowState Discretisation::ramped_state(double length) const {
+  FlowState s = uniform_state();
+  if (!(length > 0.0)) return s;
+  const std::vector<double> distance = turbulent() ? wall_distance_ : wall_distances(mesh_);
+  for (int c = 0; c < mesh_.cell_count(); ++c) {
+    if (!std::isfinite(distance[c])) continue;
+    Primitive w = freestream_state_;
+    const double scale = 1.0 - std::exp(-distance[c] / length);
+    w.u *= scale;
+    w.v *= scale;
+    const Conserved q = freestream_.gas.conserved(w);
+    for (int k = 0; k < 4; ++k) s.q[k][c] = q[k];
+  }
+  return s;
+}
+
 void Discretisation::set_wall_distance(std::vector<double> distance) {
   if (static_cast<int>(distance.size()) != mesh_.cell_count()) {
     throw std::invalid_argument("wall distance needs one value per cell");
@@ -278,7 +294,15 @@ void Discretisation::compute_limiter(const std::vector<Primitive>& w) {
         hi[v] = std::max(hi[v], component(other, v));
       }
     }
+    // Venkatakrishnan's threshold (K h)^3 is in units of the variable squared, set for values of
+    // order one (the free stream): for density and pressure it scales with the cell's value
+    // relative to the free stream, or it leaves the reconstruction unlimited where they are
+    // small (the low-pressure wake of the Mach 2 canopy blew up in one cell).
     const double eps2 = k3 * mesh_.cell_area()[c] * std::sqrt(mesh_.cell_area()[c]);
+    const double rho_ratio = w[c].rho / freestream_state_.rho,
+                 p_ratio = w[c].p / freestream_state_.p;
+    const double eps2_of[4] = {eps2 * std::min(1.0, rho_ratio * rho_ratio), eps2, eps2,
+                               eps2 * std::min(1.0, p_ratio * p_ratio)};
     for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
       const int f = faces[k];
       const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
@@ -288,9 +312,9 @@ void Discretisation::compute_limiter(const std::vector<Primitive>& w) {
         const double wc = component(w[c], v);
         double p = 1.0;
         if (d2 > 1e-300) {
-          p = venkatakrishnan(hi[v] - wc, d2, eps2);
+          p = venkatakrishnan(hi[v] - wc, d2, eps2_of[v]);
         } else if (d2 < -1e-300) {
-          p = venkatakrishnan(lo[v] - wc, d2, eps2);
+          p = venkatakrishnan(lo[v] - wc, d2, eps2_of[v]);
         }
         phi[v] = std::min(phi[v], std::min(p, 1.0));
       }
@@ -381,7 +405,9 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     for (int k = 0; k < 4; ++k) {
       *parts[k] += limiter_[k][c] * (grad_x_[k][c] * dx + grad_y_[k][c] * dy);
     }
-    return w;
+    // Venkatakrishnan's limiter may overshoot slightly: near vacuum (the lee of a body in a
+    // supersonic start) that can make a face state unphysical; such a face takes the cell value.
+    return w.rho > 0.0 && w.p > 0.0 ? w : primitive_[c];
   };
   // Face fluxes in parallel over faces, then a cell-parallel gather: no write conflicts.
   const int n_faces = mesh_.face_count();
@@ -396,7 +422,7 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     const Primitive wl = reconstruct(l, f);
     if (rc < 0) boundary_pressure_[f - n_interior] = wl.p;
     const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
-    Conserved flux = roe_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+    Conserved flux = upwind_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
     if (viscous()) {
       const Conserved fv = viscous_face_flux(f);
       for (int k = 0; k < 4; ++k) flux[k] -= fv[k];

@@ -57,6 +57,63 @@ Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r
   return f;
 }
 
+Conserved hlle_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
+                    double ny, double grid_speed) {
+  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
+  const double wl = sl / (sl + sr), wr = 1.0 - wl;
+  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
+  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
+  const double a = std::sqrt(std::max((gas.gamma - 1.0) * (h - 0.5 * (u * u + v * v)), 1e-300));
+  const double un = u * nx + v * ny - grid_speed;
+  const double unl = l.u * nx + l.v * ny - grid_speed, unr = r.u * nx + r.v * ny - grid_speed;
+  // Einfeldt's speeds: the slowest and fastest of the two sides' and the Roe average's waves,
+  // and never on the wrong side of the face.
+  const double s_left = std::min({unl - gas.sound_speed(l), un - a, 0.0});
+  const double s_right = std::max({unr + gas.sound_speed(r), un + a, 0.0});
+  const Conserved fl = euler_flux(gas, l, nx, ny, grid_speed);
+  const Conserved fr = euler_flux(gas, r, nx, ny, grid_speed);
+  const Conserved ql = gas.conserved(l), qr = gas.conserved(r);
+  Conserved f;
+  const double inverse = 1.0 / std::max(s_right - s_left, 1e-300);
+  for (int k = 0; k < kFlowVariables; ++k) {
+    f[k] = (s_right * fl[k] - s_left * fr[k] + s_left * s_right * (qr[k] - ql[k])) * inverse;
+  }
+  return f;
+}
+
+Conserved upwind_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
+                      double ny, double grid_speed, double entropy_fix) {
+  // Roe's intermediate states from its first and last acoustic waves.
+  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
+  const double wl = sl / (sl + sr), wr = 1.0 - wl;
+  const double rho = sl * sr;
+  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
+  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
+  const double a2 = (gas.gamma - 1.0) * (h - 0.5 * (u * u + v * v));
+  bool physical = a2 > 0.0;
+  if (physical) {
+    const double a = std::sqrt(a2);
+    const double un = u * nx + v * ny;
+    const double dp = r.p - l.p;
+    const double dun = (r.u - l.u) * nx + (r.v - l.v) * ny;
+    const double first = (dp - rho * a * dun) / (2.0 * a2),
+                 last = (dp + rho * a * dun) / (2.0 * a2);
+    const Conserved ql = gas.conserved(l), qr = gas.conserved(r);
+    const Conserved k_first{1.0, u - a * nx, v - a * ny, h - a * un};
+    const Conserved k_last{1.0, u + a * nx, v + a * ny, h + a * un};
+    Conserved star_left, star_right;
+    for (int k = 0; k < kFlowVariables; ++k) {
+      star_left[k] = ql[k] + first * k_first[k];
+      star_right[k] = qr[k] - last * k_last[k];
+    }
+    for (const Conserved& q : {star_left, star_right}) {
+      physical = physical && q[0] > 0.0 && gas.primitive(q).p > 0.0;
+    }
+  }
+  return physical ? roe_flux(gas, l, r, nx, ny, grid_speed, entropy_fix)
+                  : hlle_flux(gas, l, r, nx, ny, grid_speed);
+}
+
 Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, double ny,
                       double grid_speed) {
   const double g = gas.gamma, u = w.u, v = w.v;

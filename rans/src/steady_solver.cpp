@@ -31,8 +31,10 @@ std::optional<std::string> SteadyOptions::validate() const {
   if (max_iterations < 1) return "max_iterations must be >= 1";
   if (!(residual_drop_orders > 0.0)) return "residual_drop_orders must be > 0";
   if (linear.restart < 1 || linear.max_iterations < 1) return "linear iterations must be >= 1";
+  if (!(max_relative_change > 0.0)) return "max_relative_change must be > 0";
   if (max_cfl_reductions < 0) return "max_cfl_reductions must be >= 0";
   if (freeze_limiter_on_stall < 0) return "freeze_limiter_on_stall must be >= 0";
+  if (first_order_iterations < 0) return "first_order_iterations must be >= 0";
   return std::nullopt;
 }
 
@@ -69,16 +71,35 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   double lowest_rms = std::numeric_limits<double>::infinity();
   int lowest_at = 0;
   disc.freeze_limiter(false);
+  const bool second_order = disc.second_order();
+  // The discretisation leaves with the order it came with, whenever the march stops.
+  struct RestoreOrder {
+    Discretisation& disc;
+    bool second_order;
+    ~RestoreOrder() {
+      if (disc.second_order() != second_order) disc.set_second_order(second_order);
+    }
+  } restore{disc, second_order};
+  if (options.first_order_iterations > 0) disc.set_second_order(false);
 
   SolverTiming& timing = summary.timing;
   for (int it = 1; it <= options.max_iterations; ++it) {
+    if (second_order && it == options.first_order_iterations + 1 && !disc.second_order()) {
+      // The second-order residual is a new problem: its drop counts from here.
+      disc.set_second_order(true);
+      peak_rms = 0.0;
+      turbulence_peak = 0.0;
+      lowest_rms = std::numeric_limits<double>::infinity();
+    }
     auto clock = Clock::now();
     disc.residual(state, r);
     lap(clock, timing.residual_s);
     const double rms = residual_rms(r, mesh, 4);
     if (!std::isfinite(rms)) {
       summary.status = SolveStatus::diverged;
-      summary.message = "non-finite residual at iteration " + std::to_string(it);
+      const int c = first_non_finite(r, 4);
+      summary.message = "non-finite residual at iteration " + std::to_string(it) +
+                        (c >= 0 ? " in " + cell_position(mesh, c) : std::string());
       break;
     }
     // Orders count from the largest residual so far: a start from uniform flow has a small
@@ -92,7 +113,9 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       turbulence_rms = residual_rms(disc.turbulence_residual(), mesh, 1);
       if (!std::isfinite(turbulence_rms)) {
         summary.status = SolveStatus::diverged;
-        summary.message = "non-finite turbulence residual at iteration " + std::to_string(it);
+        const int c = first_non_finite(disc.turbulence_residual(), 1);
+        summary.message = "non-finite turbulence residual at iteration " + std::to_string(it) +
+                          (c >= 0 ? " in " + cell_position(mesh, c) : std::string());
         break;
       }
       turbulence_peak = std::max(turbulence_peak, turbulence_rms);
@@ -150,9 +173,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       lap(clock, timing.krylov_s);
       timing.linear_iterations += linear.iterations;
       trial = state;
-      for (int c = 0; c < n; ++c) {
-        for (int k = 0; k < kFlowVariables; ++k) trial.q[k][c] += dq(4 * c + k);
-      }
+      add_relaxed_update(trial, dq, disc.gas(), options.max_relative_change);
       if (turbulent) {
         const bool solved = turbulence->solve(
             disc, [&](int c) { return wave_sums[c] / cfl; }, disc.turbulence_residual(), dt,
@@ -172,10 +193,9 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       // that cannot take a step of a thousandth of its starting CFL has diverged too.
       if (attempt >= options.max_cfl_reductions || cfl < 1e-3 * options.cfl_start) {
         summary.status = SolveStatus::diverged;
-        summary.message = "diverged at iteration " + std::to_string(it) + ": cell " +
-                          std::to_string(bad) + " (x = " + std::to_string(mesh.cell_x()[bad]) +
-                          ", y = " + std::to_string(mesh.cell_y()[bad]) +
-                          ") would get a non-positive density or pressure" +
+        summary.message = "diverged at iteration " + std::to_string(it) + ": " +
+                          cell_position(mesh, bad) +
+                          " would get a non-positive density or pressure" +
                           (cfl < 1e-3 * options.cfl_start ? " even at CFL " + std::to_string(cfl)
                                                           : std::string());
         return summary;

@@ -13,6 +13,7 @@ std::optional<std::string> DualTimeOptions::validate() const {
   if (sub_iterations < 1) return "sub_iterations must be >= 1";
   if (!(sub_iteration_drop_orders > 0.0)) return "sub_iteration_drop_orders must be > 0";
   if (!(cfl > 0.0)) return "cfl must be > 0";
+  if (!(max_relative_change > 0.0)) return "max_relative_change must be > 0";
   return std::nullopt;
 }
 
@@ -67,7 +68,9 @@ StepReport DualTimeIntegrator::step() {
     report.sub_iterations = sub - 1;
     if (!std::isfinite(rms)) {
       report.admissible = false;
-      report.message = "non-finite residual in step " + std::to_string(report.step);
+      const int c = first_non_finite(residual_, 4);
+      report.message = "non-finite residual in step " + std::to_string(report.step) +
+                       (c >= 0 ? " in " + cell_position(mesh, c) : std::string());
       return report;
     }
     if (rms == 0.0 || (sub > 1 && std::log10(report.initial_residual / rms) >=
@@ -89,9 +92,7 @@ StepReport DualTimeIntegrator::step() {
     krylov_.solve([&](const BlockVector& x, BlockVector& y) { matrix_.multiply(x, y); },
                   [&](const BlockVector& x, BlockVector& y) { ilu_.solve(x, y); }, rhs_, dq_,
                   options_.linear);
-    for (int c = 0; c < n; ++c) {
-      for (int k = 0; k < kFlowVariables; ++k) iterate.q[k][c] += dq_(4 * c + k);
-    }
+    add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
     if (turbulence_) {
       const bool solved = turbulence_->solve(
           disc_,
@@ -107,10 +108,8 @@ StepReport DualTimeIntegrator::step() {
     if (const int c = first_inadmissible(iterate, disc_.gas()); c >= 0) {
       report.admissible = false;
       report.message = "step " + std::to_string(report.step) + ", sub-iteration " +
-                       std::to_string(sub) + ": cell " + std::to_string(c) +
-                       " (x = " + std::to_string(mesh.cell_x()[c]) +
-                       ", y = " + std::to_string(mesh.cell_y()[c]) +
-                       ") would get a non-positive density or pressure";
+                       std::to_string(sub) + ": " + cell_position(mesh, c) +
+                       " would get a non-positive density or pressure";
       return report;  // the integrator keeps the last completed step
     }
     report.sub_iterations = sub;

@@ -119,3 +119,52 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   CHECK_THAT(loads.back().coefficients.c_d, WithinRel(expected_cd, 0.02));
   CHECK_THAT(loads.back().coefficients.c_d, WithinRel(loads.back().coefficients.c_x, 1e-12));
 }
+
+TEST_CASE("A ramped start with first-order iterations reaches the same wedge solution") {
+  // The start-up options of the supersonic canopy: walls start in gas at rest, the first 30
+  // iterations are first order. The converged second-order state must not depend on them: the
+  // same pressure ratio (theta-beta-M: 1.7066, within 1 %).
+  support::WedgeGeometry g;
+  const auto mesh = support::wedge_mesh(g);
+  const auto cell = support::structured_to_mesh(mesh);
+  rans::Discretisation disc(mesh, {2.0, 0.0, {}}, {});
+  rans::FlowState state = disc.ramped_state(0.2);
+  // Velocity (1 - exp(-d / 0.2)) U: small next to the wall, the free stream far from it.
+  const rans::Primitive free = disc.freestream();
+  double nearest = 1e300, speed_near = 0.0, speed_top = 0.0, pressure_error = 0.0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    const rans::Primitive w = disc.gas().primitive(state.at(c));
+    pressure_error = std::max(pressure_error, std::abs(w.p / free.p - 1.0));
+    const double d = mesh.cell_y()[c] - g.floor(mesh.cell_x()[c]);
+    if (mesh.cell_x()[c] > g.x_corner && d < nearest) {
+      nearest = d;
+      speed_near = std::hypot(w.u, w.v);
+    }
+    if (mesh.cell_y()[c] > 0.95 * g.height) speed_top = std::max(speed_top, std::hypot(w.u, w.v));
+  }
+  CHECK(pressure_error < 1e-12);
+  CHECK(speed_near < 0.2 * free.u);
+  CHECK_THAT(speed_top, WithinRel(free.u, 1e-2));
+
+  rans::SteadyOptions options;
+  options.max_iterations = 400;
+  options.residual_drop_orders = 6.0;
+  options.freeze_limiter_after_orders = 3.0;
+  options.freeze_limiter_on_stall = 10;
+  options.first_order_iterations = 30;
+  const auto summary = rans::solve_steady(disc, state, options);
+  INFO("status " << rans::to_string(summary.status) << " after " << summary.iterations
+                 << " iterations, " << summary.orders_dropped << " orders");
+  CHECK(summary.orders_dropped >= 4.0);
+  CHECK(disc.second_order());
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = mesh.cell_x()[cell[i]];
+    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
+      sum += disc.gas().primitive(state.at(cell[i])).p;
+      ++count;
+    }
+  }
+  CHECK_THAT(sum / count * 1.4, WithinRel(1.7066, 0.01));
+}

@@ -126,3 +126,72 @@ TEST_CASE("The Roe dissipation matrix reproduces Roe's flux exactly (Roe's prope
     }
   }
 }
+
+TEST_CASE("The HLLE flux is consistent, conservative and upwind at supersonic faces") {
+  const rans::PerfectGas gas;
+  const auto left = samples(200, 3.0), right = samples(200, 3.0);
+  for (size_t i = 0; i < left.size(); ++i) {
+    const auto& s = left[i];
+    CHECK(max_difference(rans::hlle_flux(gas, s.w, s.w, s.nx, s.ny),
+                         rans::euler_flux(gas, s.w, s.nx, s.ny)) < 1e-13);
+    const auto a = rans::hlle_flux(gas, s.w, right[i].w, s.nx, s.ny);
+    auto b = rans::hlle_flux(gas, right[i].w, s.w, -s.nx, -s.ny);
+    for (auto& v : b) v = -v;
+    CHECK(max_difference(a, b) < 1e-12);
+  }
+  const Primitive fast{1.0, 2.5, 0.3, 1.0 / 1.4}, other{1.3, 2.2, -0.1, 0.9};
+  CHECK(max_difference(rans::hlle_flux(gas, fast, other, 1.0, 0.0),
+                       rans::euler_flux(gas, fast, 1.0, 0.0)) < 1e-13);
+}
+
+TEST_CASE("Roe's flux with the HLLE fallback keeps the 1-2-3 expansion positive") {
+  // Einfeldt et al., J. Comput. Phys. 92 (1991): two halves of a gas at rest pressure 0.4 moving
+  // apart at speed 2 (gamma 1.4). Roe's linearisation has a negative-density intermediate state
+  // there and a first-order explicit step with Roe's flux makes the density negative at the
+  // centre; with the fallback (HLLE, positively conservative) density and pressure stay positive.
+  const rans::PerfectGas gas;
+  const Primitive left{1.0, -2.0, 0.0, 0.4}, right{1.0, 2.0, 0.0, 0.4};
+  CHECK(max_difference(rans::upwind_flux(gas, left, right, 1.0, 0.0),
+                       rans::hlle_flux(gas, left, right, 1.0, 0.0)) < 1e-15);
+  // A mild jump keeps Roe's flux.
+  const Primitive mild_left{1.1, -0.1, 0.0, 0.45}, mild_right{1.0, 0.1, 0.2, 0.4};
+  CHECK(max_difference(rans::upwind_flux(gas, mild_left, mild_right, 1.0, 0.0),
+                       rans::roe_flux(gas, mild_left, mild_right, 1.0, 0.0)) < 1e-15);
+
+  // 1D first-order explicit march on 100 cells of [0, 1], CFL 0.5, to t = 0.15.
+  auto lowest = [&](auto flux) {
+    constexpr int n = 100;
+    const double dx = 1.0 / n;
+    std::vector<rans::Conserved> q(n);
+    for (int i = 0; i < n; ++i) q[i] = gas.conserved(i < n / 2 ? left : right);
+    double t = 0.0, low = 1.0;
+    while (t < 0.15 && low > 0.0) {
+      double speed = 0.0;
+      for (const auto& c : q) {
+        const Primitive w = gas.primitive(c);
+        speed = std::max(speed, std::abs(w.u) + gas.sound_speed(w));
+      }
+      const double dt = 0.5 * dx / speed;
+      std::vector<rans::Conserved> f(n + 1);
+      for (int i = 0; i <= n; ++i) {
+        const Primitive wl = gas.primitive(q[std::max(i - 1, 0)]);
+        const Primitive wr = gas.primitive(q[std::min(i, n - 1)]);
+        f[i] = flux(wl, wr);
+      }
+      for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < 4; ++k) q[i][k] -= dt / dx * (f[i + 1][k] - f[i][k]);
+        low = std::min({low, q[i][0], gas.primitive(q[i]).p});
+      }
+      t += dt;
+    }
+    return low;
+  };
+  const double with_fallback = lowest([&](const Primitive& a, const Primitive& b) {
+    return rans::upwind_flux(gas, a, b, 1.0, 0.0);
+  });
+  const double roe_only = lowest([&](const Primitive& a, const Primitive& b) {
+    return rans::roe_flux(gas, a, b, 1.0, 0.0);
+  });
+  CHECK(with_fallback > 0.0);
+  CHECK(roe_only <= 0.0);
+}

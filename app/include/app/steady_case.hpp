@@ -28,6 +28,9 @@ struct SteadyCase {
   rans::FreestreamConditions freestream;
   rans::SpatialOptions spatial;
   rans::SteadyOptions solver;
+  /// [solver] start_ramp_length: start from Discretisation::ramped_state (in reference lengths;
+  /// 0: the uniform free stream).
+  double start_ramp_length = 0.0;
   rans::LoadReference reference;
   /// Time-accurate continuation ([unsteady]): after the steady iterations, `steps` dual-time
   /// steps; loads are averaged over the steps from `average_from_step` on.

@@ -68,6 +68,11 @@ class Discretisation {
   const PerfectGas& gas() const { return freestream_.gas; }
   const Primitive& freestream() const { return freestream_state_; }
   FlowState uniform_state() const;
+  /// Free-stream density and pressure, the velocity U_inf (1 - exp(-d / length)) with d the
+  /// distance to the nearest wall: the walls start in gas at rest and the free stream moves past
+  /// them further out. A gentler start than the impulsive uniform one, which opens a near vacuum
+  /// in the lee of a cup at Mach 2. length <= 0 or no walls: the uniform state.
+  FlowState ramped_state(double length) const;
 
   /// R(Q), 4 entries per cell (cell-major); dQ/dt = -R / area.
   void residual(const FlowState& state, BlockVector& r);
@@ -126,6 +131,12 @@ class Discretisation {
 
   /// Keeps the limiter values of the last residual evaluation (limiter freezing).
   void freeze_limiter(bool frozen) { limiter_frozen_ = frozen; }
+  /// Switches the reconstruction between first and second order (a first-order start).
+  void set_second_order(bool second_order) {
+    options_.second_order = second_order;
+    limiter_valid_ = nu_limiter_valid_ = false;
+  }
+  bool second_order() const { return options_.second_order; }
   bool limiter_frozen() const { return limiter_frozen_; }
 
  private:

@@ -20,6 +20,19 @@ Conserved euler_flux(const PerfectGas& gas, const Primitive& w, double nx, doubl
 Conserved roe_flux(const PerfectGas& gas, const Primitive& left, const Primitive& right, double nx,
                    double ny, double grid_speed = 0.0, double entropy_fix = 0.1);
 
+/// The HLLE flux (Harten, Lax, van Leer; signal speeds of Einfeldt, SIAM J. Numer. Anal. 25,
+/// 1988): positively conservative, so that a first-order explicit step under the CFL condition
+/// keeps density and pressure positive, but smearing contacts and shear layers.
+Conserved hlle_flux(const PerfectGas& gas, const Primitive& left, const Primitive& right, double nx,
+                    double ny, double grid_speed = 0.0);
+
+/// Roe's flux where its intermediate states (left + first wave, right - last wave) have positive
+/// density and pressure, HLLE's where they do not: Roe's accuracy in boundary layers and shocks,
+/// HLLE's positivity in the strong expansions where Roe's linearisation makes no physical state
+/// (Einfeldt, Munz, Roe, Sjogreen, J. Comput. Phys. 92, 1991).
+Conserved upwind_flux(const PerfectGas& gas, const Primitive& left, const Primitive& right,
+                      double nx, double ny, double grid_speed = 0.0, double entropy_fix = 0.1);
+
 /// d(F . n - grid_speed Q) / dQ at w (Blazek, Computational Fluid Dynamics, appendix A.9).
 Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, double ny,
                       double grid_speed = 0.0);

@@ -50,7 +50,8 @@ struct MeshStatistics {
 
 class Mesh {
  public:
-  /// Checks and builds, renumbering the cells by reverse Cuthill-McKee (cell_source() maps back);
+  /// Checks and builds, renumbering the cells along lines through stretched cells and by reverse
+  /// Cuthill-McKee over the lines (cell_source() maps back);
   /// throws MeshError on mixed orientation (inverted cells), degenerate cells,
   /// edges shared by more than two cells, boundary edges without a patch, or patches missing.
   static Mesh build(const MeshDescription& description);

@@ -31,6 +31,12 @@ struct SteadyOptions {
   /// How often one iteration may cut the CFL by 10 to keep density and pressure positive before
   /// the run is declared diverged.
   int max_cfl_reductions = 6;
+  /// With a second-order discretisation, march this many iterations at first order first (a
+  /// start for flows whose impulsive start defeats the second-order scheme; 0: none).
+  int first_order_iterations = 0;
+  /// Each cell's update is scaled so that its density and pressure change by at most this
+  /// fraction per iteration (positivity and robustness in strong transients).
+  double max_relative_change = 0.5;
   GmresOptions linear;
   std::optional<std::string> validate() const;
 };

@@ -20,6 +20,8 @@ struct DualTimeOptions {
   int sub_iterations = 10;                 ///< Newton sub-iterations per step (the paper's 10)
   double sub_iteration_drop_orders = 3.0;  ///< a step may end early once R* fell this far
   double cfl = 100.0;                      ///< pseudo-time CFL of the sub-iterations
+  /// Per-cell bound on the relative density and pressure change of one sub-iteration.
+  double max_relative_change = 0.5;
   GmresOptions linear;
   std::optional<std::string> validate() const;
 };
