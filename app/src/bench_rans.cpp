@@ -103,8 +103,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
     options.linear.relative_tolerance = o.linear_tolerance;
     options.linear.max_iterations = o.linear_iterations;
     options.linear.restart = o.restart;
-    options.linear.max_iterations = o.linear_iterations;
-    options.linear.restart = o.restart;
+    options.cfl_max = o.cfl_max;
     const auto start = std::chrono::steady_clock::now();
     summary = rans::solve_steady(disc, state, options);
     const double seconds =
@@ -140,6 +139,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   options.linear.relative_tolerance = o.linear_tolerance;
   options.linear.max_iterations = o.linear_iterations;
   options.linear.restart = o.restart;
+  options.cfl_max = o.cfl_max;
   const auto start = std::chrono::steady_clock::now();
   const auto drop = rans::solve_steady(disc, state, options);
   const double seconds =

@@ -87,6 +87,9 @@ int main(int argc, char** argv) {
   bench_rans->add_option("--restart", bench_rans_options.restart, "GMRES restart length")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  bench_rans->add_option("--cfl-max", bench_rans_options.cfl_max, "largest pseudo-time CFL")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   bench_rans->add_flag("--laminar", bench_rans_options.laminar, "laminar Navier-Stokes, Re 1e5");
   bench_rans
       ->add_option("--flow", bench_rans_options.flow,

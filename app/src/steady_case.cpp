@@ -32,14 +32,26 @@ rans::CanopyMeshOptions read_canopy_options(TableReader& mesh) {
                                             {0.05, 1.0, true, false}, "of D");
   o.capsule_distance =
       mesh.number_or("capsule_distance", o.capsule_distance, kPositive, "D, rim plane to shoulder");
+  o.wake_refinement = mesh.boolean("wake_refinement").value_or(false);
+  if (mesh.has("wake_length") && !o.wake_refinement) {
+    mesh.problem("wake_length", "only with wake_refinement = true");
+  }
+  o.wake_length = mesh.number_or("wake_length", o.wake_length, kPositive, "D downstream");
   if (auto p = o.validate()) mesh.problem(o.capsule ? "capsule_distance" : "level", *p);
   return o;
 }
 
-const std::vector<std::string_view> kCanopyKeys = {
-    "level",           "spill_hole_ratio",       "fabric_thickness_ratio",
-    "farfield_radius", "target_y_plus",          "boundary_layer_growth",
-    "capsule",         "capsule_diameter_ratio", "capsule_distance"};
+const std::vector<std::string_view> kCanopyKeys = {"level",
+                                                   "spill_hole_ratio",
+                                                   "fabric_thickness_ratio",
+                                                   "farfield_radius",
+                                                   "target_y_plus",
+                                                   "boundary_layer_growth",
+                                                   "capsule",
+                                                   "capsule_diameter_ratio",
+                                                   "capsule_distance",
+                                                   "wake_refinement",
+                                                   "wake_length"};
 const std::vector<std::string_view> kFlatPlateKeys = {"nx_front", "nx_plate", "ny", "x_stretching",
                                                       "y_stretching"};
 

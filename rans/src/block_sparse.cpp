@@ -71,48 +71,53 @@ void BlockMatrix::multiply(const BlockVector& x, BlockVector& y) const {
 }
 
 bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
-  lu_ = a;
-  const int n = lu_.rows();
+  pattern_ = a.pattern();
+  const int n = a.rows();
   partition_start_ = partition_rows(n, partitions);
   partitions = static_cast<int>(partition_start_.size()) - 1;
-  partition_of_row_.resize(n);
-  for (int p = 0; p < partitions; ++p) {
-    for (int i = partition_start_[p]; i < partition_start_[p + 1]; ++i) partition_of_row_[i] = p;
-  }
-  const auto& start = lu_.row_start();
-  const auto& cols = lu_.columns();
+  const auto& start = pattern_.row_start;
+  const auto& cols = pattern_.columns;
+  const auto& diagonal = pattern_.diagonal;
+  lu_.resize(cols.size());
   inverse_diagonal_.resize(n);
   bool ok = true;
-  // IKJ variant restricted to the pattern of A and to each partition's own rows and columns.
+  // IKJ variant restricted to the pattern of A and to each partition's own rows and columns, one
+  // row at a time in double precision, stored in single.
 #pragma omp parallel for schedule(static, 1) reduction(&& : ok)
   for (int part = 0; part < partitions; ++part) {
     const int lo = partition_start_[part], hi = partition_start_[part + 1];
+    std::vector<Block> row;
     for (int i = lo; i < hi && ok; ++i) {
-      for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
+      const int first = start[i];
+      row.assign(a.blocks_begin() + first, a.blocks_begin() + start[i + 1]);
+      for (int p = first; p < diagonal[i]; ++p) {
         const int k = cols[p];
         if (k < lo) continue;
-        lu_.block(p) = lu_.block(p) * inverse_diagonal_[k];  // L_ik
-        for (int q = start[k]; q < start[k + 1]; ++q) {
+        const Block l_ik = row[p - first] * inverse_diagonal_[k].cast<double>();
+        row[p - first] = l_ik;
+        for (int q = diagonal[k] + 1; q < start[k + 1]; ++q) {
           const int j = cols[q];
-          if (j <= k || j >= hi) continue;
-          const int ij = lu_.find(i, j);
-          if (ij >= 0) lu_.block(ij).noalias() -= lu_.block(p) * lu_.block(q);
+          if (j >= hi) continue;
+          const int ij = pattern_.find(i, j);
+          if (ij >= 0) row[ij - first].noalias() -= l_ik * lu_[q].cast<double>();
         }
       }
-      const Eigen::FullPivLU<Block> pivot(lu_.block(lu_.diagonal(i)));
+      const Eigen::FullPivLU<Block> pivot(row[diagonal[i] - first]);
       if (!pivot.isInvertible()) {
         ok = false;
       } else {
-        inverse_diagonal_[i] = pivot.inverse();
+        inverse_diagonal_[i] = pivot.inverse().cast<float>();
       }
+      for (int p = first; p < start[i + 1]; ++p) lu_[p] = row[p - first].cast<float>();
     }
   }
   return ok;
 }
 
 void BlockIlu0::solve(const BlockVector& b, BlockVector& x) const {
-  const auto& start = lu_.row_start();
-  const auto& cols = lu_.columns();
+  const auto& start = pattern_.row_start;
+  const auto& cols = pattern_.columns;
+  const auto& diagonal = pattern_.diagonal;
   const int partitions = static_cast<int>(partition_start_.size()) - 1;
   x = b;
 #pragma omp parallel for schedule(static, 1)
@@ -120,17 +125,17 @@ void BlockIlu0::solve(const BlockVector& b, BlockVector& x) const {
     const int lo = partition_start_[part], hi = partition_start_[part + 1];
     for (int i = lo; i < hi; ++i) {  // forward: unit lower triangle
       Eigen::Vector4d s = x.segment<4>(4 * i);
-      for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
-        if (cols[p] >= lo) s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+      for (int p = start[i]; p < diagonal[i]; ++p) {
+        if (cols[p] >= lo) s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
       }
       x.segment<4>(4 * i) = s;
     }
     for (int i = hi - 1; i >= lo; --i) {  // backward: upper triangle
       Eigen::Vector4d s = x.segment<4>(4 * i);
-      for (int p = lu_.diagonal(i) + 1; p < start[i + 1]; ++p) {
-        if (cols[p] < hi) s.noalias() -= lu_.block(p) * x.segment<4>(4 * cols[p]);
+      for (int p = diagonal[i] + 1; p < start[i + 1]; ++p) {
+        if (cols[p] < hi) s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
       }
-      x.segment<4>(4 * i) = inverse_diagonal_[i] * s;
+      x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
     }
   }
 }

@@ -17,6 +17,9 @@ std::optional<std::string> CanopyMeshOptions::validate() const {
   if (!(fabric_thickness_ratio > 0.0 && fabric_thickness_ratio < 0.05)) {
     return "fabric_thickness_ratio must be in (0, 0.05)";
   }
+  if (wake_refinement && !(wake_length > 0.5 && wake_length < 0.5 * farfield_radius)) {
+    return "wake_length must be between 0.5 D and half the far-field radius";
+  }
   if (!(farfield_radius >= 15.0)) return "farfield_radius must be >= 15 (diameters)";
   if (!(target_y_plus > 0.0)) return "target_y_plus must be > 0";
   if (!(reynolds > 0.0)) return "reynolds must be > 0";
@@ -132,7 +135,8 @@ Mesh generate_canopy_mesh(const CanopyMeshOptions& o, const std::filesystem::pat
     gmsh::model::add("canopy");
     const double radius = 0.5;  // D = 1
     const double h = o.surface_spacing();
-    const double h_far = o.farfield_radius * 0.15;
+    // With the wake refinement the far-field size scales with the level too (medium: unchanged).
+    const double h_far = o.farfield_radius * 0.15 * (o.wake_refinement ? h / 0.02 : 1.0);
     // Spill hole: the gap of width s D about the axis ends where y = +-s D / 2.
     const double hole_angle = std::asin(o.spill_hole_ratio);
     const auto upper = fabric_half(+1.0, radius, o.fabric_thickness_ratio, hole_angle, h);
@@ -191,7 +195,24 @@ Mesh generate_canopy_mesh(const CanopyMeshOptions& o, const std::filesystem::pat
     field::setNumber(grading, "SizeMax", h_far);
     field::setNumber(grading, "DistMin", 0.05);
     field::setNumber(grading, "DistMax", o.farfield_radius);
-    field::setAsBackgroundMesh(grading);
+    if (o.wake_refinement) {
+      const int wake = field::add("Box");
+      field::setNumber(wake, "VIn", 2.5 * h);
+      field::setNumber(wake, "VOut", h_far);
+      field::setNumber(wake, "XMin", -0.1);
+      field::setNumber(wake, "XMax", o.wake_length);
+      field::setNumber(wake, "YMin", -0.75);
+      field::setNumber(wake, "YMax", 0.75);
+      field::setNumber(wake, "ZMin", -1.0);
+      field::setNumber(wake, "ZMax", 1.0);
+      field::setNumber(wake, "Thickness", 1.0);  // blends to VOut over 1 D outside the box
+      const int smallest = field::add("Min");
+      field::setNumbers(smallest, "FieldsList",
+                        {static_cast<double>(grading), static_cast<double>(wake)});
+      field::setAsBackgroundMesh(smallest);
+    } else {
+      field::setAsBackgroundMesh(grading);
+    }
     gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
     gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
     gmsh::option::setNumber("Mesh.Algorithm", 6);

@@ -49,7 +49,9 @@ TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
   Eigen::VectorXd x;
   ilu.solve(b, x);
   const Eigen::VectorXd exact = dense(a).fullPivLu().solve(b);
-  CHECK((x - exact).norm() / exact.norm() < 1e-12);
+  // The factors are stored in single precision (unit round-off 6e-8): exact to that, times a
+  // small condition number; a wrong elimination would be off by order one.
+  CHECK((x - exact).norm() / exact.norm() < 1e-5);
 }
 
 TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tolerance") {

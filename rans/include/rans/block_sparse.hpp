@@ -41,6 +41,8 @@ class BlockMatrix {
 
   const std::vector<int>& row_start() const { return pattern_.row_start; }
   const std::vector<int>& columns() const { return pattern_.columns; }
+  const SparsePattern& pattern() const { return pattern_; }
+  std::vector<Block>::const_iterator blocks_begin() const { return blocks_.begin(); }
 
  private:
   SparsePattern pattern_;
@@ -50,7 +52,10 @@ class BlockMatrix {
 /// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3). With P
 /// partitions (contiguous row ranges; one per OpenMP thread by default) the couplings between
 /// partitions are dropped, giving a block-Jacobi preconditioner with ILU(0) inside each block
-/// that factorises and solves in parallel; P = 1 is the plain ILU(0).
+/// that factorises and solves in parallel; P = 1 is the plain ILU(0). Each row is factorised in
+/// double precision and its factors stored in single precision (mixed-precision
+/// preconditioning: half the memory and memory traffic; GMRES still converges to its double
+/// precision tolerance because the operator it inverts is A itself).
 class BlockIlu0 {
  public:
   /// Factorises a copy of A; returns false when a pivot block is singular. partitions <= 0: one
@@ -60,10 +65,10 @@ class BlockIlu0 {
   void solve(const BlockVector& b, BlockVector& x) const;
 
  private:
-  BlockMatrix lu_;
-  std::vector<Block> inverse_diagonal_;
+  using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::RowMajor>;
+  SparsePattern pattern_;
+  std::vector<StoredBlock> lu_, inverse_diagonal_;
   std::vector<int> partition_start_;  ///< P + 1 row boundaries
-  std::vector<int> partition_of_row_;
 };
 
 /// Scalar CSR matrix with the same kind of pattern (the turbulence model's implicit operator).

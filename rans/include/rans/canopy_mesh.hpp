@@ -32,6 +32,12 @@ struct CanopyMeshOptions {
   /// From the canopy's rim plane (x = 0) upstream to the capsule's shoulder plane, in D (the
   /// paper's system: L = 8.4 m for D = 4.4 m between the mass centres, about 1.9 D).
   double capsule_distance = 1.9;
+  /// Grid-convergence family: the triangles' far-field size and a refined wake box (from the rim
+  /// plane to `wake_length` D downstream, |y| <= 0.75 D, cells 2.5 times the surface spacing)
+  /// all scale with the level, so that each level has about twice the cells of the one before.
+  /// Off by default (the medium mesh of `pararom bench rans` and the tests stay as they were).
+  bool wake_refinement = false;
+  double wake_length = 5.0;
   std::optional<std::string> validate() const;
 
   /// Height of the first cell off the wall, in D.
