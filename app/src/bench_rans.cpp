@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <malloc.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -61,11 +62,14 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   const int threads = 1;
 #endif
   const bool canopy = o.flow == "canopy";
-  const double rss_before_kb = status_kb("VmRSS");
   rans::Mesh mesh = canopy ? canopy_mesh() : ramp_mesh(o);
   // The memory per cell counts the mesh and the solver, not gmsh's transient peak while meshing:
   // reset the high-water mark (Linux: "5" to clear_refs) once the mesh is built.
+  // The solver's memory is what the high-water mark rises above the resident size once the mesh
+  // is built and the memory gmsh freed is handed back (malloc_trim), plus the mesh's own arrays.
+  malloc_trim(0);
   std::ofstream("/proc/self/clear_refs") << "5";
+  const double rss_mesh_kb = status_kb("VmRSS");
   rans::FreestreamConditions conditions;
   conditions.mach = 2.0;
   if (o.laminar) {
@@ -122,12 +126,16 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
       "{:.3f} (us per cell per iteration, last repeat)\n"
       "    {:.1f} GMRES iterations per nonlinear iteration; residual fell {:.2f} orders in {} "
       "iterations\n"
-      "  peak memory {:.0f} bytes per cell (resident high-water mark above the start)\n",
+      "  peak memory {:.0f} bytes per cell: the solver's {:.0f} (resident high-water mark above "
+      "the size once the mesh was built) and the mesh's arrays {:.0f}\n",
       per_cell_us[per_cell_us.size() / 2], o.repeats, per_cell_us.front(), per_cell_us.back(),
       t.residual_s * scale, t.jacobian_s * scale, t.factorise_s * scale, t.krylov_s * scale,
       t.update_s * scale, static_cast<double>(t.linear_iterations) / summary.iterations,
       summary.orders_dropped, summary.iterations,
-      (peak_kb - rss_before_kb) * 1024.0 / mesh.cell_count());
+      ((peak_kb - rss_mesh_kb) * 1024.0 + static_cast<double>(mesh.memory_bytes())) /
+          mesh.cell_count(),
+      (peak_kb - rss_mesh_kb) * 1024.0 / mesh.cell_count(),
+      static_cast<double>(mesh.memory_bytes()) / mesh.cell_count());
 
   // Convergence: iterations and time to a 3-order drop from the uniform start.
   rans::Discretisation disc(mesh, conditions, spatial);

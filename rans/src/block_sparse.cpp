@@ -57,8 +57,7 @@ void BlockMatrix::set_zero() {
   for (auto& b : blocks_) b.setZero();
 }
 
-void BlockMatrix::multiply(const BlockVector& x, BlockVector& y) const {
-  y.resize(x.size());
+void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
   const int n = rows();
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
@@ -114,7 +113,7 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
   return ok;
 }
 
-void BlockIlu0::solve(const BlockVector& b, BlockVector& x) const {
+void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& start = pattern_.row_start;
   const auto& cols = pattern_.columns;
   const auto& diagonal = pattern_.diagonal;
@@ -145,8 +144,7 @@ ScalarMatrix::ScalarMatrix(const std::vector<std::vector<int>>& neighbours)
 
 void ScalarMatrix::set_zero() { std::fill(values_.begin(), values_.end(), 0.0); }
 
-void ScalarMatrix::multiply(const BlockVector& x, BlockVector& y) const {
-  y.resize(x.size());
+void ScalarMatrix::multiply(ConstVectorRef x, VectorRef y) const {
   const int n = rows();
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
@@ -193,7 +191,7 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
   return ok;
 }
 
-void ScalarIlu0::solve(const BlockVector& b, BlockVector& x) const {
+void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& start = lu_.row_start();
   const auto& cols = lu_.columns();
   const int parts = static_cast<int>(partition_start_.size()) - 1;
@@ -252,25 +250,21 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
     return summary;
   }
   const int m = options.restart;
-  if (v_.rows() != n || v_.cols() != m + 1) {
-    v_.resize(n, m + 1);
-    h_.resize(m + 1, m);
-    cs_.resize(m);
-    sn_.resize(m);
-    g_.resize(m + 1);
-    r_.resize(n);
-    w_.resize(n);
-    tmp_.resize(n);
-  }
+  const size_t rows = static_cast<size_t>(n);
+  if (basis_.size() < rows * (m + 1)) basis_.resize(rows * (m + 1));
+  if (work_.size() < 3 * rows) work_.resize(3 * rows);
+  h_.resize(m + 1, m);
+  cs_.resize(m);
+  sn_.resize(m);
+  g_.resize(m + 1);
   h_.setZero();
-  auto& v = v_;
+  Eigen::Map<Eigen::MatrixXd> v(basis_.data(), n, m + 1);
+  Eigen::Map<Eigen::VectorXd> r(work_.data(), n), w(work_.data() + rows, n),
+      tmp(work_.data() + 2 * rows, n);
   auto& h = h_;
   auto& cs = cs_;
   auto& sn = sn_;
   auto& g = g_;
-  auto& r = r_;
-  auto& w = w_;
-  auto& tmp = tmp_;
   while (summary.iterations < options.max_iterations) {
     apply_a(x, tmp);
     r = b - tmp;
@@ -331,8 +325,7 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
   return summary;
 }
 
-GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
-                   const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,
+GmresSummary gmres(const Gmres::Operator& apply_a, const Gmres::Operator& apply_m_inverse,
                    const BlockVector& b, BlockVector& x, const GmresOptions& options) {
   Gmres solver;
   return solver.solve(apply_a, apply_m_inverse, b, x, options);

@@ -184,6 +184,20 @@ std::optional<PatchKind> patch_kind_from_name(const std::string& name) {
   return std::nullopt;
 }
 
+size_t Mesh::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  size_t total = 0;
+  for (const auto* v : {&node_x_, &node_y_, &cell_area_, &cell_x_, &cell_y_, &face_nx_, &face_ny_,
+                        &face_length_, &face_x_, &face_y_}) {
+    total += bytes(*v);
+  }
+  for (const auto* v : {&cell_node_offsets_, &cell_nodes_, &cell_source_, &face_left_, &face_right_,
+                        &face_patch_, &cell_face_offsets_, &cell_faces_}) {
+    total += bytes(*v);
+  }
+  return total + bytes(face_nodes_);
+}
+
 std::optional<int> Mesh::find_patch(PatchKind kind) const {
   for (size_t i = 0; i < patches_.size(); ++i) {
     if (patches_[i].kind == kind) return static_cast<int>(i);

@@ -167,8 +167,8 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         return summary;
       }
       rhs = -r;
-      linear = krylov.solve([&](const BlockVector& x, BlockVector& y) { lhs.multiply(x, y); },
-                            [&](const BlockVector& x, BlockVector& y) { ilu.solve(x, y); }, rhs, dq,
+      linear = krylov.solve([&](ConstVectorRef x, VectorRef y) { lhs.multiply(x, y); },
+                            [&](ConstVectorRef x, VectorRef y) { ilu.solve(x, y); }, rhs, dq,
                             options.linear);
       lap(clock, timing.krylov_s);
       timing.linear_iterations += linear.iterations;
@@ -176,7 +176,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       add_relaxed_update(trial, dq, disc.gas(), options.max_relative_change);
       if (turbulent) {
         const bool solved = turbulence->solve(
-            disc, [&](int c) { return wave_sums[c] / cfl; }, disc.turbulence_residual(), dt,
+            disc, [&](int c) { return wave_sums[c] / cfl; }, disc.turbulence_residual(), dt, krylov,
             options.linear);
         if (!solved) {
           summary.status = SolveStatus::diverged;

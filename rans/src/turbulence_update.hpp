@@ -17,15 +17,17 @@ class TurbulenceUpdate {
   /// The update of rho nu~ for residual `residual` (R_t, or R_t* in dual time) with
   /// `diagonal(c)` (area / dtau, plus the physical-time term) added to the Jacobian of the last
   /// residual evaluation. False when the operator is singular.
+  /// `krylov` is the mean-flow solve's: its workspace serves both, one after the other.
   bool solve(const Discretisation& disc, const std::function<double(int)>& diagonal,
-             const BlockVector& residual, BlockVector& delta, const GmresOptions& options) {
+             const BlockVector& residual, BlockVector& delta, Gmres& krylov,
+             const GmresOptions& options) {
     disc.turbulence_jacobian(matrix_);
     for (int c = 0; c < matrix_.rows(); ++c) matrix_.value(matrix_.diagonal(c)) += diagonal(c);
     if (!ilu_.factorise(matrix_)) return false;
     rhs_ = -residual;
-    last_ = krylov_.solve([&](const BlockVector& x, BlockVector& y) { matrix_.multiply(x, y); },
-                          [&](const BlockVector& x, BlockVector& y) { ilu_.solve(x, y); }, rhs_,
-                          delta, options);
+    last_ = krylov.solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
+                         [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, rhs_, delta,
+                         options);
     return true;
   }
   const GmresSummary& last() const { return last_; }
@@ -33,7 +35,6 @@ class TurbulenceUpdate {
  private:
   ScalarMatrix matrix_;
   ScalarIlu0 ilu_;
-  Gmres krylov_;
   BlockVector rhs_;
   GmresSummary last_;
 };

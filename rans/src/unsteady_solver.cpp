@@ -89,15 +89,15 @@ StepReport DualTimeIntegrator::step() {
       return report;
     }
     rhs_ = -residual_;
-    krylov_.solve([&](const BlockVector& x, BlockVector& y) { matrix_.multiply(x, y); },
-                  [&](const BlockVector& x, BlockVector& y) { ilu_.solve(x, y); }, rhs_, dq_,
+    krylov_.solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
+                  [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, rhs_, dq_,
                   options_.linear);
     add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
     if (turbulence_) {
       const bool solved = turbulence_->solve(
           disc_,
           [&](int c) { return wave_sums_[c] / options_.cfl + a0 * mesh.cell_area()[c] / dt; },
-          turbulence_residual_, d_turbulence_, options_.linear);
+          turbulence_residual_, d_turbulence_, krylov_, options_.linear);
       if (!solved) {
         report.admissible = false;
         report.message = "singular turbulence operator in step " + std::to_string(report.step);

@@ -189,9 +189,8 @@ TEST_CASE("Roe's flux with the HLLE fallback keeps the 1-2-3 expansion positive"
   const double with_fallback = lowest([&](const Primitive& a, const Primitive& b) {
     return rans::upwind_flux(gas, a, b, 1.0, 0.0);
   });
-  const double roe_only = lowest([&](const Primitive& a, const Primitive& b) {
-    return rans::roe_flux(gas, a, b, 1.0, 0.0);
-  });
+  const double roe_only = lowest(
+      [&](const Primitive& a, const Primitive& b) { return rans::roe_flux(gas, a, b, 1.0, 0.0); });
   CHECK(with_fallback > 0.0);
   CHECK(roe_only <= 0.0);
 }

@@ -46,7 +46,7 @@ TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
   rans::BlockIlu0 ilu;
   REQUIRE(ilu.factorise(a, 1));  // one partition: the plain ILU(0)
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(4 * a.rows(), -1.0, 2.0);
-  Eigen::VectorXd x;
+  Eigen::VectorXd x(b.size());
   ilu.solve(b, x);
   const Eigen::VectorXd exact = dense(a).fullPivLu().solve(b);
   // The factors are stored in single precision (unit round-off 6e-8): exact to that, times a
@@ -66,8 +66,9 @@ TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tol
   options.relative_tolerance = 1e-10;
   options.max_iterations = 200;
   options.restart = 20;  // forces restarts
-  const auto summary = rans::gmres([&](const auto& v, auto& y) { a.multiply(v, y); },
-                                   [&](const auto& v, auto& y) { ilu.solve(v, y); }, b, x, options);
+  const auto summary = rans::gmres(
+      [&](rans::ConstVectorRef v, rans::VectorRef y) { a.multiply(v, y); },
+      [&](rans::ConstVectorRef v, rans::VectorRef y) { ilu.solve(v, y); }, b, x, options);
   CHECK(summary.converged);
   const Eigen::VectorXd exact = dense(a).fullPivLu().solve(b);
   // Relative error bounded by the condition number times the tolerance.

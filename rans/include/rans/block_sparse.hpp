@@ -11,6 +11,10 @@ namespace rans {
 
 using Block = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
 using BlockVector = Eigen::VectorXd;  ///< 4 entries per row, row-major
+/// Vector arguments of the matrix, preconditioner and Krylov operators: any contiguous vector
+/// (a BlockVector, or a column of the Krylov basis) without a copy. Outputs must have their size.
+using ConstVectorRef = Eigen::Ref<const Eigen::VectorXd>;
+using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 
 /// The CSR pattern of a matrix on the mesh's face graph, every row holding its diagonal: from
 /// the off-diagonal columns of each row, sorted.
@@ -36,8 +40,8 @@ class BlockMatrix {
   int diagonal(int i) const { return pattern_.diagonal[i]; }
   Block& block(int position) { return blocks_[position]; }
   const Block& block(int position) const { return blocks_[position]; }
-  /// y = A x.
-  void multiply(const BlockVector& x, BlockVector& y) const;
+  /// y = A x (y of the size of x).
+  void multiply(ConstVectorRef x, VectorRef y) const;
 
   const std::vector<int>& row_start() const { return pattern_.row_start; }
   const std::vector<int>& columns() const { return pattern_.columns; }
@@ -61,8 +65,8 @@ class BlockIlu0 {
   /// Factorises a copy of A; returns false when a pivot block is singular. partitions <= 0: one
   /// per OpenMP thread.
   bool factorise(const BlockMatrix& a, int partitions = 0);
-  /// x = (L U)^-1 b.
-  void solve(const BlockVector& b, BlockVector& x) const;
+  /// x = (L U)^-1 b (x of the size of b).
+  void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
   using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::RowMajor>;
@@ -83,7 +87,7 @@ class ScalarMatrix {
   int diagonal(int i) const { return pattern_.diagonal[i]; }
   double& value(int position) { return values_[position]; }
   double value(int position) const { return values_[position]; }
-  void multiply(const BlockVector& x, BlockVector& y) const;
+  void multiply(ConstVectorRef x, VectorRef y) const;
 
   const std::vector<int>& row_start() const { return pattern_.row_start; }
   const std::vector<int>& columns() const { return pattern_.columns; }
@@ -97,7 +101,7 @@ class ScalarMatrix {
 class ScalarIlu0 {
  public:
   bool factorise(const ScalarMatrix& a, int partitions = 0);
-  void solve(const BlockVector& b, BlockVector& x) const;
+  void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
   ScalarMatrix lu_;
@@ -119,23 +123,24 @@ struct GmresSummary {
   bool converged = false;
 };
 
-/// Restarted GMRES that keeps its Krylov workspace between solves of the same size.
+/// Restarted GMRES that keeps its Krylov workspace between solves: the workspace only grows, so
+/// one solver can serve systems of different sizes (the mean flow's 4 n and the turbulence
+/// model's n unknowns) with the memory of the largest.
 class Gmres {
  public:
-  using Operator = std::function<void(const BlockVector&, BlockVector&)>;
+  using Operator = std::function<void(ConstVectorRef, VectorRef)>;
   /// Solves A x = b from x = 0 with right preconditioning M^-1.
   GmresSummary solve(const Operator& apply_a, const Operator& apply_m_inverse, const BlockVector& b,
                      BlockVector& x, const GmresOptions& options);
 
  private:
-  Eigen::MatrixXd v_, h_;
+  std::vector<double> basis_, work_;  ///< Krylov basis (n x (restart + 1)), three n-vectors
+  Eigen::MatrixXd h_;
   Eigen::VectorXd cs_, sn_, g_;
-  BlockVector r_, w_, tmp_;
 };
 
 /// Solves A x = b from x = 0 with right preconditioning M^-1; A and M^-1 given as operators.
-GmresSummary gmres(const std::function<void(const BlockVector&, BlockVector&)>& apply_a,
-                   const std::function<void(const BlockVector&, BlockVector&)>& apply_m_inverse,
+GmresSummary gmres(const Gmres::Operator& apply_a, const Gmres::Operator& apply_m_inverse,
                    const BlockVector& b, BlockVector& x, const GmresOptions& options);
 
 }  // namespace rans

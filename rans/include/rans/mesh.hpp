@@ -94,6 +94,8 @@ class Mesh {
   std::optional<int> find_patch(PatchKind kind) const;
 
   MeshStatistics statistics() const;
+  /// Bytes held by the mesh's arrays (for memory reports).
+  size_t memory_bytes() const;
 
  private:
   std::vector<double> node_x_, node_y_;
