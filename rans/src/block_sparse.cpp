@@ -51,7 +51,7 @@ int SparsePattern::find(int i, int j) const {
 }
 
 BlockMatrix::BlockMatrix(const std::vector<std::vector<int>>& neighbours)
-    : pattern_(neighbours), blocks_(pattern_.columns.size(), Block::Zero()) {}
+    : pattern_(neighbours), blocks_(pattern_.columns.size(), StoredBlock::Zero()) {}
 
 void BlockMatrix::set_zero() {
   for (auto& b : blocks_) b.setZero();
@@ -63,7 +63,7 @@ void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
   for (int i = 0; i < n; ++i) {
     Eigen::Vector4d sum = Eigen::Vector4d::Zero();
     for (int k = pattern_.row_start[i]; k < pattern_.row_start[i + 1]; ++k) {
-      sum.noalias() += blocks_[k] * x.segment<4>(4 * pattern_.columns[k]);
+      sum.noalias() += blocks_[k].cast<double>() * x.segment<4>(4 * pattern_.columns[k]);
     }
     y.segment<4>(4 * i) = sum;
   }
@@ -88,7 +88,8 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
     std::vector<Block> row;
     for (int i = lo; i < hi && ok; ++i) {
       const int first = start[i];
-      row.assign(a.blocks_begin() + first, a.blocks_begin() + start[i + 1]);
+      row.resize(start[i + 1] - first);
+      for (int p = first; p < start[i + 1]; ++p) row[p - first] = a.block(p).cast<double>();
       for (int p = first; p < diagonal[i]; ++p) {
         const int k = cols[p];
         if (k < lo) continue;

@@ -512,63 +512,70 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
   const int n = mesh_.cell_count();
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
-  // Row by row (each thread owns its rows); a face's blocks are computed once from each side.
-#pragma omp parallel for schedule(static)
-  for (int c = 0; c < n; ++c) {
-    for (int p = matrix.row_start()[c]; p < matrix.row_start()[c + 1]; ++p) {
-      matrix.block(p).setZero();
-    }
-    Block& diagonal = matrix.block(matrix.diagonal(c));
-    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
-      const int f = faces[k];
-      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
-      const Primitive wl = gas.primitive(state.at(l));
-      const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
-      // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
-      // dF/dQ_R = (A_R - lambda)/2; viscous terms as a scalar diffusion with the viscous
-      // spectral radius (thin-layer style).
-      const double lambda_v =
-          viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
-      Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
-      Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
-      if (options_.roe_jacobian) {
-        const Matrix4 dissipation =
-            roe_dissipation_matrix(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
-        dl.noalias() += 0.5 * dissipation;
-        dr.noalias() -= 0.5 * dissipation;
-      } else {
-        const double lambda =
-            std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
-        dl.diagonal().array() += 0.5 * lambda;
-        dr.diagonal().array() -= 0.5 * lambda;
+  // Row by row (each thread owns its rows), assembled in double and stored in single precision;
+  // a face's blocks are computed once from each side.
+#pragma omp parallel
+  {
+    std::vector<Block> row;
+#pragma omp for schedule(static)
+    for (int c = 0; c < n; ++c) {
+      const int first = matrix.row_start()[c];
+      row.assign(matrix.row_start()[c + 1] - first, Block::Zero());
+      Block& diagonal = row[matrix.diagonal(c) - first];
+      for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+        const int f = faces[k];
+        const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+        const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
+        const Primitive wl = gas.primitive(state.at(l));
+        const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
+        // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
+        // dF/dQ_R = (A_R - lambda)/2; viscous terms as a scalar diffusion with the viscous
+        // spectral radius (thin-layer style).
+        const double lambda_v =
+            viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
+        Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
+        Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
+        if (options_.roe_jacobian) {
+          const Matrix4 dissipation =
+              roe_dissipation_matrix(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+          dl.noalias() += 0.5 * dissipation;
+          dr.noalias() -= 0.5 * dissipation;
+        } else {
+          const double lambda =
+              std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
+          dl.diagonal().array() += 0.5 * lambda;
+          dr.diagonal().array() -= 0.5 * lambda;
+        }
+        dl.diagonal().array() += lambda_v;
+        dr.diagonal().array() -= lambda_v;
+        if (r >= 0) {
+          if (c == l) {
+            diagonal += len * dl;
+            row[matrix.find(c, r) - first] += len * dr;
+          } else {
+            diagonal -= len * dr;
+            row[matrix.find(c, l) - first] -= len * dl;
+          }
+        } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
+          diagonal += len * dl;  // the ghost is fixed
+        } else {
+          // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
+          // (no-slip, about the wall velocity; its dependence on Q_L is the same).
+          Block mirror = Block::Identity();
+          if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
+            mirror(1, 1) = -1.0;
+            mirror(2, 2) = -1.0;
+          } else {
+            mirror(1, 1) = 1.0 - 2.0 * nx * nx;
+            mirror(1, 2) = -2.0 * nx * ny;
+            mirror(2, 1) = -2.0 * nx * ny;
+            mirror(2, 2) = 1.0 - 2.0 * ny * ny;
+          }
+          diagonal += len * (dl + dr * mirror);
+        }
       }
-      dl.diagonal().array() += lambda_v;
-      dr.diagonal().array() -= lambda_v;
-      if (r >= 0) {
-        if (c == l) {
-          diagonal += len * dl;
-          matrix.block(matrix.find(c, r)) += len * dr;
-        } else {
-          diagonal -= len * dr;
-          matrix.block(matrix.find(c, l)) -= len * dl;
-        }
-      } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
-        diagonal += len * dl;  // the ghost is fixed
-      } else {
-        // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
-        // (no-slip, about the wall velocity; its dependence on Q_L is the same).
-        Block mirror = Block::Identity();
-        if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
-          mirror(1, 1) = -1.0;
-          mirror(2, 2) = -1.0;
-        } else {
-          mirror(1, 1) = 1.0 - 2.0 * nx * nx;
-          mirror(1, 2) = -2.0 * nx * ny;
-          mirror(2, 1) = -2.0 * nx * ny;
-          mirror(2, 2) = 1.0 - 2.0 * ny * ny;
-        }
-        diagonal += len * (dl + dr * mirror);
+      for (int p = first; p < matrix.row_start()[c + 1]; ++p) {
+        matrix.block(p) = row[p - first].cast<float>();
       }
     }
   }

@@ -156,7 +156,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         // area / dtau with dtau = CFL area / sum(lambda length).
         const double add =
             wave_sums[c] / cfl - (cfl_in_matrix > 0.0 ? wave_sums[c] / cfl_in_matrix : 0.0);
-        lhs.block(lhs.diagonal(c)).diagonal().array() += add;
+        lhs.block(lhs.diagonal(c)).diagonal().array() += static_cast<float>(add);
       }
       cfl_in_matrix = cfl;
       const bool factorised = ilu.factorise(lhs);

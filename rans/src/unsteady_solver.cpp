@@ -81,7 +81,7 @@ StepReport DualTimeIntegrator::step() {
     disc_.wave_speed_sums(iterate, wave_sums_);
     for (int c = 0; c < n; ++c) {
       const double diagonal = wave_sums_[c] / options_.cfl + a0 * mesh.cell_area()[c] / dt;
-      matrix_.block(matrix_.diagonal(c)).diagonal().array() += diagonal;
+      matrix_.block(matrix_.diagonal(c)).diagonal().array() += static_cast<float>(diagonal);
     }
     if (!ilu_.factorise(matrix_)) {
       report.admissible = false;

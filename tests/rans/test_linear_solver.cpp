@@ -20,10 +20,10 @@ rans::BlockMatrix random_matrix(const rans::Mesh& mesh, double dominance) {
   for (int i = 0; i < a.rows(); ++i) {
     for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
       for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 4; ++c) a.block(p)(r, c) = u(rng);
+        for (int c = 0; c < 4; ++c) a.block(p)(r, c) = static_cast<float>(u(rng));
       }
     }
-    a.block(a.diagonal(i)).diagonal().array() += dominance;
+    a.block(a.diagonal(i)).diagonal().array() += static_cast<float>(dominance);
   }
   return a;
 }
@@ -32,7 +32,7 @@ Eigen::MatrixXd dense(const rans::BlockMatrix& a) {
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(4 * a.rows(), 4 * a.rows());
   for (int i = 0; i < a.rows(); ++i) {
     for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
-      d.block<4, 4>(4 * i, 4 * a.columns()[p]) = a.block(p);
+      d.block<4, 4>(4 * i, 4 * a.columns()[p]) = a.block(p).cast<double>();
     }
   }
   return d;

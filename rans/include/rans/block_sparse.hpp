@@ -10,6 +10,11 @@
 namespace rans {
 
 using Block = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+/// How the implicit operator and its factors are stored: single precision. They are approximate
+/// operators (the first-order Jacobian and its ILU) of a defect-correction or Newton iteration
+/// whose converged state the double-precision residual alone decides; single precision halves
+/// their memory and memory traffic. Assembly and factorisation compute in double.
+using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::RowMajor>;
 using BlockVector = Eigen::VectorXd;  ///< 4 entries per row, row-major
 /// Vector arguments of the matrix, preconditioner and Krylov operators: any contiguous vector
 /// (a BlockVector, or a column of the Krylov basis) without a copy. Outputs must have their size.
@@ -26,7 +31,7 @@ struct SparsePattern {
   std::vector<int> row_start, columns, diagonal;
 };
 
-/// Block CSR matrix; every row holds its diagonal block.
+/// Block CSR matrix; every row holds its diagonal block. Blocks are stored in single precision.
 class BlockMatrix {
  public:
   BlockMatrix() = default;
@@ -38,19 +43,18 @@ class BlockMatrix {
   /// Position of block (i, j) in blocks(); -1 when it is not in the pattern.
   int find(int i, int j) const { return pattern_.find(i, j); }
   int diagonal(int i) const { return pattern_.diagonal[i]; }
-  Block& block(int position) { return blocks_[position]; }
-  const Block& block(int position) const { return blocks_[position]; }
+  StoredBlock& block(int position) { return blocks_[position]; }
+  const StoredBlock& block(int position) const { return blocks_[position]; }
   /// y = A x (y of the size of x).
   void multiply(ConstVectorRef x, VectorRef y) const;
 
   const std::vector<int>& row_start() const { return pattern_.row_start; }
   const std::vector<int>& columns() const { return pattern_.columns; }
   const SparsePattern& pattern() const { return pattern_; }
-  std::vector<Block>::const_iterator blocks_begin() const { return blocks_.begin(); }
 
  private:
   SparsePattern pattern_;
-  std::vector<Block> blocks_;
+  std::vector<StoredBlock> blocks_;
 };
 
 /// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3). With P
@@ -69,7 +73,6 @@ class BlockIlu0 {
   void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
-  using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::RowMajor>;
   SparsePattern pattern_;
   std::vector<StoredBlock> lu_, inverse_diagonal_;
   std::vector<int> partition_start_;  ///< P + 1 row boundaries
