@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -219,28 +220,60 @@ void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
 
 namespace {
 
-// Vector kernels of GMRES, parallel over entries.
-double parallel_dot(const double* a, const double* b, Eigen::Index n) {
+// Vector kernels of GMRES, parallel over entries; the basis may be stored in single precision,
+// the arithmetic is double.
+template <typename A, typename B>
+double parallel_dot(const A* a, const B* b, Eigen::Index n) {
   double sum = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : sum)
-  for (Eigen::Index i = 0; i < n; ++i) sum += a[i] * b[i];
+  // Four partial sums per thread: a single running sum is one long chain of dependent additions
+  // that the compiler may not reorder (no -ffast-math), and Gram-Schmidt is mostly dot products.
+#pragma omp parallel reduction(+ : sum)
+  {
+#ifdef _OPENMP
+    const Eigen::Index threads = omp_get_num_threads(), thread = omp_get_thread_num();
+#else
+    const Eigen::Index threads = 1, thread = 0;
+#endif
+    const Eigen::Index lo = n * thread / threads, hi = n * (thread + 1) / threads;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    Eigen::Index i = lo;
+    for (; i + 4 <= hi; i += 4) {
+      s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
+      s1 += static_cast<double>(a[i + 1]) * static_cast<double>(b[i + 1]);
+      s2 += static_cast<double>(a[i + 2]) * static_cast<double>(b[i + 2]);
+      s3 += static_cast<double>(a[i + 3]) * static_cast<double>(b[i + 3]);
+    }
+    for (; i < hi; ++i) s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
+    sum += (s0 + s1) + (s2 + s3);
+  }
   return sum;
 }
 
-void parallel_axpy(double alpha, const double* x, double* y, Eigen::Index n) {
+template <typename X>
+void parallel_axpy(double alpha, const X* x, double* y, Eigen::Index n) {
 #pragma omp parallel for schedule(static)
-  for (Eigen::Index i = 0; i < n; ++i) y[i] += alpha * x[i];
+  for (Eigen::Index i = 0; i < n; ++i) y[i] += alpha * static_cast<double>(x[i]);
 }
 
-void parallel_scale(double alpha, const double* x, double* y, Eigen::Index n) {
+template <typename Y>
+void parallel_scale(double alpha, const double* x, Y* y, Eigen::Index n) {
 #pragma omp parallel for schedule(static)
-  for (Eigen::Index i = 0; i < n; ++i) y[i] = alpha * x[i];
+  for (Eigen::Index i = 0; i < n; ++i) y[i] = static_cast<Y>(alpha * x[i]);
 }
 
 }  // namespace
 
 GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inverse,
                           const BlockVector& b, BlockVector& x, const GmresOptions& options) {
+  return options.single_precision_basis
+             ? solve_with_basis<float>(apply_a, apply_m_inverse, b, x, options)
+             : solve_with_basis<double>(apply_a, apply_m_inverse, b, x, options);
+}
+
+template <typename Scalar>
+GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& apply_m_inverse,
+                                     const BlockVector& b, BlockVector& x,
+                                     const GmresOptions& options) {
   GmresSummary summary;
   const Eigen::Index n = b.size();
   x = BlockVector::Zero(n);
@@ -252,16 +285,18 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
   }
   const int m = options.restart;
   const size_t rows = static_cast<size_t>(n);
-  if (basis_.size() < rows * (m + 1)) basis_.resize(rows * (m + 1));
-  if (work_.size() < 3 * rows) work_.resize(3 * rows);
+  std::vector<Scalar>& storage = basis<Scalar>();
+  if (storage.size() < rows * (m + 1)) storage.resize(rows * (m + 1));
+  if (work_.size() < 4 * rows) work_.resize(4 * rows);
   h_.resize(m + 1, m);
   cs_.resize(m);
   sn_.resize(m);
   g_.resize(m + 1);
   h_.setZero();
-  Eigen::Map<Eigen::MatrixXd> v(basis_.data(), n, m + 1);
+  using Basis = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  Eigen::Map<Basis> v(storage.data(), n, m + 1);
   Eigen::Map<Eigen::VectorXd> r(work_.data(), n), w(work_.data() + rows, n),
-      tmp(work_.data() + 2 * rows, n);
+      tmp(work_.data() + 2 * rows, n), column(work_.data() + 3 * rows, n);
   auto& h = h_;
   auto& cs = cs_;
   auto& sn = sn_;
@@ -272,13 +307,18 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
     double beta = r.norm();
     summary.relative_residual = beta / b_norm;
     if (summary.relative_residual <= options.relative_tolerance) break;
-    v.col(0) = r / beta;
+    parallel_scale(1.0 / beta, r.data(), v.col(0).data(), n);
     g.setZero();
     g(0) = beta;
     int j = 0;
     for (; j < m && summary.iterations < options.max_iterations; ++j) {
       ++summary.iterations;
-      apply_m_inverse(v.col(j), tmp);
+      if constexpr (std::is_same_v<Scalar, double>) {
+        apply_m_inverse(v.col(j), tmp);
+      } else {
+        column = v.col(j).template cast<double>();
+        apply_m_inverse(column, tmp);
+      }
       apply_a(tmp, w);
       for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
         h(i, j) = parallel_dot(w.data(), v.col(i).data(), n);
@@ -315,7 +355,7 @@ GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inver
 #pragma omp parallel for schedule(static)
     for (Eigen::Index row = 0; row < n; ++row) {
       double sum = 0.0;
-      for (int k = 0; k < j; ++k) sum += v(row, k) * y(k);
+      for (int k = 0; k < j; ++k) sum += static_cast<double>(v(row, k)) * y(k);
       w(row) = sum;
     }
     apply_m_inverse(w, tmp);

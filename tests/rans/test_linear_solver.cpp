@@ -64,6 +64,7 @@ TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tol
   Eigen::VectorXd x;
   rans::GmresOptions options;
   options.relative_tolerance = 1e-10;
+  options.single_precision_basis = false;  // orthogonality to 1e-7 could not reach 1e-10
   options.max_iterations = 200;
   options.restart = 20;  // forces restarts
   const auto summary = rans::gmres(
@@ -74,4 +75,29 @@ TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tol
   // Relative error bounded by the condition number times the tolerance.
   CHECK((x - exact).norm() / exact.norm() < 1e-8);
   CHECK(summary.iterations < 200);
+}
+
+TEST_CASE("GMRES with a single-precision Krylov basis solves to the solvers' tolerances") {
+  // The default basis is stored in float: orthogonality to about 1e-7, so tolerances down to
+  // 1e-5 (the nonlinear solvers use 1e-2) must be met with the true residual, not only the
+  // recurrence's estimate.
+  const auto mesh = support::box_mesh(10, 8, true, 0.2);
+  const auto a = random_matrix(mesh, 8.0);
+  rans::BlockIlu0 ilu;
+  REQUIRE(ilu.factorise(a, 2));
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(4 * a.rows());
+  Eigen::VectorXd x;
+  rans::GmresOptions options;
+  REQUIRE(options.single_precision_basis);
+  options.relative_tolerance = 1e-5;
+  options.max_iterations = 200;
+  options.restart = 10;
+  const auto summary =
+      rans::gmres([&](rans::ConstVectorRef v, rans::VectorRef y) { a.multiply(v, y); },
+                  [&](rans::ConstVectorRef v, rans::VectorRef y) { ilu.solve(v, y); }, b, x,
+                  options);
+  CHECK(summary.converged);
+  Eigen::VectorXd ax(b.size());
+  a.multiply(x, ax);
+  CHECK((b - ax).norm() / b.norm() < 1.5e-5);
 }

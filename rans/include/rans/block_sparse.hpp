@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <type_traits>
 #include <vector>
 
 namespace rans {
@@ -118,6 +119,10 @@ struct GmresOptions {
   // 1e-2: on the Mach 2 ramp (bench rans) the nonlinear iterations to a 3-order drop are the same
   // as with 1e-4 (57) at less than half the cost.
   double relative_tolerance = 1e-2;
+  /// Store the Krylov basis in single precision (half its memory; the arithmetic stays double).
+  /// Orthogonality then holds to about 1e-7, ample for the tolerances of the nonlinear solvers;
+  /// switch it off to solve below about 1e-6.
+  bool single_precision_basis = true;
 };
 
 struct GmresSummary {
@@ -137,7 +142,19 @@ class Gmres {
                      BlockVector& x, const GmresOptions& options);
 
  private:
-  std::vector<double> basis_, work_;  ///< Krylov basis (n x (restart + 1)), three n-vectors
+  template <typename Scalar>
+  GmresSummary solve_with_basis(const Operator& apply_a, const Operator& apply_m_inverse,
+                                const BlockVector& b, BlockVector& x, const GmresOptions& options);
+  template <typename Scalar>
+  std::vector<Scalar>& basis() {
+    if constexpr (std::is_same_v<Scalar, float>) {
+      return basis_single_;
+    } else {
+      return basis_;
+    }
+  }
+  std::vector<double> basis_, work_;  ///< Krylov basis (n x (restart + 1)), four n-vectors
+  std::vector<float> basis_single_;
   Eigen::MatrixXd h_;
   Eigen::VectorXd cs_, sn_, g_;
 };
