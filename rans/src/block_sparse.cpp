@@ -71,13 +71,14 @@ void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
 }
 
 bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
-  pattern_ = a.pattern();
+  pattern_ = &a.pattern();
+  const SparsePattern& pattern = *pattern_;
   const int n = a.rows();
   partition_start_ = partition_rows(n, partitions);
   partitions = static_cast<int>(partition_start_.size()) - 1;
-  const auto& start = pattern_.row_start;
-  const auto& cols = pattern_.columns;
-  const auto& diagonal = pattern_.diagonal;
+  const auto& start = pattern.row_start;
+  const auto& cols = pattern.columns;
+  const auto& diagonal = pattern.diagonal;
   lu_.resize(cols.size());
   inverse_diagonal_.resize(n);
   bool ok = true;
@@ -99,7 +100,7 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
         for (int q = diagonal[k] + 1; q < start[k + 1]; ++q) {
           const int j = cols[q];
           if (j >= hi) continue;
-          const int ij = pattern_.find(i, j);
+          const int ij = pattern.find(i, j);
           if (ij >= 0) row[ij - first].noalias() -= l_ik * lu_[q].cast<double>();
         }
       }
@@ -116,9 +117,9 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
 }
 
 void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
-  const auto& start = pattern_.row_start;
-  const auto& cols = pattern_.columns;
-  const auto& diagonal = pattern_.diagonal;
+  const auto& start = pattern_->row_start;
+  const auto& cols = pattern_->columns;
+  const auto& diagonal = pattern_->diagonal;
   const int partitions = static_cast<int>(partition_start_.size()) - 1;
   x = b;
 #pragma omp parallel for schedule(static, 1)
@@ -159,30 +160,33 @@ void ScalarMatrix::multiply(ConstVectorRef x, VectorRef y) const {
 }
 
 bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
-  lu_ = a;
-  const int n = lu_.rows();
+  pattern_ = &a.pattern();
+  const SparsePattern& pattern = *pattern_;
+  const int n = a.rows();
+  lu_.resize(pattern.columns.size());
+  for (size_t p = 0; p < lu_.size(); ++p) lu_[p] = a.value(static_cast<int>(p));
   partition_start_ = partition_rows(n, partitions);
   const int parts = static_cast<int>(partition_start_.size()) - 1;
-  const auto& start = lu_.row_start();
-  const auto& cols = lu_.columns();
+  const auto& start = pattern.row_start;
+  const auto& cols = pattern.columns;
   inverse_diagonal_.resize(n);
   bool ok = true;
 #pragma omp parallel for schedule(static, 1) reduction(&& : ok)
   for (int part = 0; part < parts; ++part) {
     const int lo = partition_start_[part], hi = partition_start_[part + 1];
     for (int i = lo; i < hi && ok; ++i) {
-      for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
+      for (int p = start[i]; p < pattern.diagonal[i]; ++p) {
         const int k = cols[p];
         if (k < lo) continue;
-        lu_.value(p) *= inverse_diagonal_[k];
-        for (int q = start[k]; q < start[k + 1]; ++q) {
+        lu_[p] *= inverse_diagonal_[k];
+        for (int q = pattern.diagonal[k] + 1; q < start[k + 1]; ++q) {
           const int j = cols[q];
-          if (j <= k || j >= hi) continue;
-          const int ij = lu_.find(i, j);
-          if (ij >= 0) lu_.value(ij) -= lu_.value(p) * lu_.value(q);
+          if (j >= hi) continue;
+          const int ij = pattern.find(i, j);
+          if (ij >= 0) lu_[ij] -= lu_[p] * lu_[q];
         }
       }
-      const double pivot = lu_.value(lu_.diagonal(i));
+      const double pivot = lu_[pattern.diagonal[i]];
       if (pivot == 0.0 || !std::isfinite(pivot)) {
         ok = false;
       } else {
@@ -194,8 +198,9 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
 }
 
 void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
-  const auto& start = lu_.row_start();
-  const auto& cols = lu_.columns();
+  const auto& start = pattern_->row_start;
+  const auto& cols = pattern_->columns;
+  const auto& diagonal = pattern_->diagonal;
   const int parts = static_cast<int>(partition_start_.size()) - 1;
   x = b;
 #pragma omp parallel for schedule(static, 1)
@@ -203,15 +208,15 @@ void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
     const int lo = partition_start_[part], hi = partition_start_[part + 1];
     for (int i = lo; i < hi; ++i) {
       double s = x(i);
-      for (int p = start[i]; p < start[i + 1] && cols[p] < i; ++p) {
-        if (cols[p] >= lo) s -= lu_.value(p) * x(cols[p]);
+      for (int p = start[i]; p < diagonal[i]; ++p) {
+        if (cols[p] >= lo) s -= lu_[p] * x(cols[p]);
       }
       x(i) = s;
     }
     for (int i = hi - 1; i >= lo; --i) {
       double s = x(i);
-      for (int p = lu_.diagonal(i) + 1; p < start[i + 1]; ++p) {
-        if (cols[p] < hi) s -= lu_.value(p) * x(cols[p]);
+      for (int p = diagonal[i] + 1; p < start[i + 1]; ++p) {
+        if (cols[p] < hi) s -= lu_[p] * x(cols[p]);
       }
       x(i) = inverse_diagonal_[i] * s;
     }

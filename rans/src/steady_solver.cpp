@@ -64,7 +64,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   if (turbulent) turbulence.emplace(disc);
   double turbulence_peak = 0.0;
   FlowState trial;
-  BlockVector r, dq, rhs, dt;
+  BlockVector r, dq, dt;
   std::vector<double> wave_sums;
   double cfl = options.cfl_start;
   double peak_rms = 0.0;
@@ -144,6 +144,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       disc.freeze_limiter(true);
     }
 
+    r *= -1.0;  // the right-hand side from here on
     disc.jacobian(state, matrix);
     disc.wave_speed_sums(state, wave_sums);
     lap(clock, timing.jacobian_s);
@@ -166,9 +167,8 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         summary.message = "singular implicit operator at iteration " + std::to_string(it);
         return summary;
       }
-      rhs = -r;
       linear = krylov.solve([&](ConstVectorRef x, VectorRef y) { lhs.multiply(x, y); },
-                            [&](ConstVectorRef x, VectorRef y) { ilu.solve(x, y); }, rhs, dq,
+                            [&](ConstVectorRef x, VectorRef y) { ilu.solve(x, y); }, r, dq,
                             options.linear);
       lap(clock, timing.krylov_s);
       timing.linear_iterations += linear.iterations;

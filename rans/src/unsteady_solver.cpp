@@ -88,9 +88,9 @@ StepReport DualTimeIntegrator::step() {
       report.message = "singular implicit operator in step " + std::to_string(report.step);
       return report;
     }
-    rhs_ = -residual_;
+    residual_ *= -1.0;  // the right-hand side
     krylov_.solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
-                  [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, rhs_, dq_,
+                  [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
                   options_.linear);
     add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
     if (turbulence_) {

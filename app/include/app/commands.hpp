@@ -42,7 +42,7 @@ struct BenchRansOptions {
   bool laminar = false;
   double linear_tolerance = 1e-2;  ///< GMRES relative tolerance per nonlinear iteration
   int linear_iterations = 60;      ///< most GMRES iterations per nonlinear iteration
-  int restart = 30;                ///< GMRES restart length
+  int restart = 20;                ///< GMRES restart length
   double cfl_max = 1000.0;         ///< largest pseudo-time CFL of the ramp
   /// "ramp" (M 2 ramp of nx x ny quadrilaterals, Euler or laminar) or "canopy" (the generated
   /// medium canopy mesh, RANS SA at M 0.3, Re_D 2e6).

@@ -74,7 +74,7 @@ class BlockIlu0 {
   void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
-  SparsePattern pattern_;
+  const SparsePattern* pattern_ = nullptr;  ///< the factorised matrix's (it must outlive solves)
   std::vector<StoredBlock> lu_, inverse_diagonal_;
   std::vector<int> partition_start_;  ///< P + 1 row boundaries
 };
@@ -95,6 +95,7 @@ class ScalarMatrix {
 
   const std::vector<int>& row_start() const { return pattern_.row_start; }
   const std::vector<int>& columns() const { return pattern_.columns; }
+  const SparsePattern& pattern() const { return pattern_; }
 
  private:
   SparsePattern pattern_;
@@ -108,13 +109,13 @@ class ScalarIlu0 {
   void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
-  ScalarMatrix lu_;
-  std::vector<double> inverse_diagonal_;
+  const SparsePattern* pattern_ = nullptr;  ///< the factorised matrix's (it must outlive solves)
+  std::vector<double> lu_, inverse_diagonal_;
   std::vector<int> partition_start_;
 };
 
 struct GmresOptions {
-  int restart = 30;
+  int restart = 20;
   int max_iterations = 60;
   // 1e-2: on the Mach 2 ramp (bench rans) the nonlinear iterations to a 3-order drop are the same
   // as with 1e-4 (57) at less than half the cost.

@@ -61,7 +61,7 @@ class DualTimeIntegrator {
   BlockMatrix matrix_;
   BlockIlu0 ilu_;
   Gmres krylov_;
-  BlockVector residual_, dq_, rhs_, turbulence_residual_, d_turbulence_;
+  BlockVector residual_, dq_, turbulence_residual_, d_turbulence_;
   std::vector<double> wave_sums_;
   std::shared_ptr<TurbulenceUpdate> turbulence_;  ///< segregated model update (SA only)
 };
