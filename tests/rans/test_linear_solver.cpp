@@ -92,10 +92,9 @@ TEST_CASE("GMRES with a single-precision Krylov basis solves to the solvers' tol
   options.relative_tolerance = 1e-5;
   options.max_iterations = 200;
   options.restart = 10;
-  const auto summary =
-      rans::gmres([&](rans::ConstVectorRef v, rans::VectorRef y) { a.multiply(v, y); },
-                  [&](rans::ConstVectorRef v, rans::VectorRef y) { ilu.solve(v, y); }, b, x,
-                  options);
+  const auto summary = rans::gmres(
+      [&](rans::ConstVectorRef v, rans::VectorRef y) { a.multiply(v, y); },
+      [&](rans::ConstVectorRef v, rans::VectorRef y) { ilu.solve(v, y); }, b, x, options);
   CHECK(summary.converged);
   Eigen::VectorXd ax(b.size());
   a.multiply(x, ax);
