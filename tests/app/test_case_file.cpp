@@ -173,3 +173,44 @@ TEST_CASE("The dominant frequency of a sampled sinusoid is found to a fraction o
   CHECK(d->cycles > 7.0);
   CHECK_FALSE(app::dominant_frequency({0, 1, 2}, {1, 2, 3}));
 }
+
+TEST_CASE("Canopy mesh and start-up keys of a steady case parse, and contradictions are errors") {
+  const std::string text = R"(
+[case]
+name = "wake"
+[mesh]
+generator = "canopy"
+level = "coarse"
+wake_refinement = true
+wake_length = 4.0
+[flow]
+model = "sa"
+mach = 2.0
+reynolds = 1e6
+[solver]
+first_order_iterations = 50
+start_ramp_length = 0.5
+max_relative_change = 0.3
+)";
+  const app::SteadyCase c = app::parse_steady_case(text, "wake.toml", ".");
+  REQUIRE(c.canopy);
+  CHECK(c.canopy->wake_refinement);
+  CHECK(c.canopy->wake_length == 4.0);
+  CHECK(c.solver.first_order_iterations == 50);
+  CHECK(c.start_ramp_length == 0.5);
+  CHECK(c.solver.max_relative_change == 0.3);
+  auto message = [&](const std::string& old_line, const std::string& new_line) {
+    std::string t = text;
+    t.replace(t.find(old_line), old_line.size(), new_line);
+    try {
+      (void)app::parse_steady_case(t, "wake.toml", ".");
+    } catch (const app::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("parsed");
+  };
+  CHECK_THAT(message("wake_refinement = true\n", ""), Contains("only with wake_refinement"));
+  CHECK_THAT(message("wake_length = 4.0", "wake_length = 30.0"), Contains("wake_length"));
+  CHECK_THAT(message("max_relative_change = 0.3", "max_relative_change = 0.0"),
+             Contains("max_relative_change"));
+}
