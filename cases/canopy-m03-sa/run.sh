@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Canopy alone at M 0.3, Re_D 2e6 (RANS SA-neg): steady loads at 0 and 10 deg on the coarse,
 # medium and fine canopy meshes, with the observed order and a Richardson estimate from the three
-# levels (spacing ratio sqrt 2), then one time-accurate run (unsteady-0deg.toml) on the medium
-# level. Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|all]   (default: all)
+# levels of the wake-refined family (spacing ratio sqrt 2), then the same time-accurate run at
+# 0 deg on the coarse, medium (unsteady-0deg.toml) and fine (unsteady-fine.toml) levels.
+# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 pararom="${PARAROM:-$here/../../build/release/app/pararom}"
@@ -36,5 +37,11 @@ if [ "$what" != unsteady ]; then
   done
 fi
 if [ "$what" != steady ]; then
-  "$pararom" steady "$here/unsteady-0deg.toml" -o "$out/unsteady-0deg" | tail -n 6
+  # The same time-accurate treatment on all three levels at 0 deg (coarse from the medium file).
+  sed -e 's/^level = .*/level = "coarse"/' -e 's/^name = .*/name = "canopy-m03-sa-0deg-coarse"/' \
+      "$here/unsteady-0deg.toml" > "$out/unsteady-0deg-coarse.toml"
+  for case_file in "$out/unsteady-0deg-coarse.toml" "$here/unsteady-0deg.toml" "$here/unsteady-fine.toml"; do
+    name="$(basename "$case_file" .toml)"
+    "$pararom" steady "$case_file" -o "$out/$name" | tail -n 4
+  done
 fi
