@@ -2,7 +2,8 @@
 # Canopy alone at M 0.3, Re_D 2e6 (RANS SA-neg): steady loads at 0 and 10 deg on the coarse,
 # medium and fine canopy meshes, with the observed order and a Richardson estimate from the three
 # levels of the wake-refined family (spacing ratio sqrt 2), then the same time-accurate run at
-# 0 deg on the coarse, medium (unsteady-0deg.toml) and fine (unsteady-fine.toml) levels.
+# 0 deg on the coarse, medium (unsteady-0deg.toml) and fine (unsteady-fine.toml) levels, and on
+# the fine level at 10 deg.
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -40,7 +41,11 @@ if [ "$what" != steady ]; then
   # The same time-accurate treatment on all three levels at 0 deg (coarse from the medium file).
   sed -e 's/^level = .*/level = "coarse"/' -e 's/^name = .*/name = "canopy-m03-sa-0deg-coarse"/' \
       "$here/unsteady-0deg.toml" > "$out/unsteady-0deg-coarse.toml"
-  for case_file in "$out/unsteady-0deg-coarse.toml" "$here/unsteady-0deg.toml" "$here/unsteady-fine.toml"; do
+  # and the fine level at 10 deg, whose steady iterations do not converge either.
+  sed -e 's/^alpha_deg = .*/alpha_deg = 10.0/' -e 's/^name = .*/name = "canopy-m03-sa-unsteady-fine-10"/' \
+      "$here/unsteady-fine.toml" > "$out/unsteady-fine-10.toml"
+  for case_file in "$out/unsteady-0deg-coarse.toml" "$here/unsteady-0deg.toml" "$here/unsteady-fine.toml" \
+                   "$out/unsteady-fine-10.toml"; do
     name="$(basename "$case_file" .toml)"
     "$pararom" steady "$case_file" -o "$out/$name" | tail -n 4
   done
