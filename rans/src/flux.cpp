@@ -4,6 +4,35 @@
 #include <cmath>
 
 namespace rans {
+namespace {
+
+/// Roe's average of two states; a2 is the squared sound speed, not positive for some strong
+/// expansions (where Roe's linearisation has no physical state).
+struct RoeAverage {
+  double rho, u, v, h, q2, a2;
+  double a() const { return std::sqrt(std::max(a2, 1e-300)); }
+};
+
+RoeAverage roe_average(const PerfectGas& gas, const Primitive& l, const Primitive& r) {
+  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
+  const double wl = sl / (sl + sr), wr = 1.0 - wl;
+  RoeAverage m;
+  m.rho = sl * sr;
+  m.u = wl * l.u + wr * r.u;
+  m.v = wl * l.v + wr * r.v;
+  m.h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
+  m.q2 = m.u * m.u + m.v * m.v;
+  m.a2 = (gas.gamma - 1.0) * (m.h - 0.5 * m.q2);
+  return m;
+}
+
+/// Harten's entropy fix: |lambda|, smoothed to a parabola below delta.
+double harten(double lambda, double delta) {
+  const double m = std::abs(lambda);
+  return m >= delta ? m : 0.5 * (lambda * lambda + delta * delta) / delta;
+}
+
+}  // namespace
 
 Conserved euler_flux(const PerfectGas& gas, const Primitive& w, double nx, double ny,
                      double grid_speed) {
@@ -17,13 +46,8 @@ Conserved euler_flux(const PerfectGas& gas, const Primitive& w, double nx, doubl
 Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
                    double ny, double grid_speed, double entropy_fix) {
   // Roe averages.
-  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
-  const double wl = sl / (sl + sr), wr = 1.0 - wl;
-  const double rho = sl * sr;
-  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
-  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
-  const double q2 = u * u + v * v;
-  const double a = std::sqrt(std::max((gas.gamma - 1.0) * (h - 0.5 * q2), 1e-300));
+  const RoeAverage m = roe_average(gas, l, r);
+  const double rho = m.rho, u = m.u, v = m.v, h = m.h, q2 = m.q2, a = m.a();
   const double un = u * nx + v * ny, ut = -u * ny + v * nx;
 
   // Wave strengths (acoustic -, entropy, shear, acoustic +).
@@ -39,11 +63,7 @@ Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r
   // (no expansion shocks at sonic points).
   const double rel = un - grid_speed;
   const double delta = entropy_fix * a;
-  auto fix = [delta](double lambda) {
-    const double m = std::abs(lambda);
-    return m >= delta ? m : 0.5 * (lambda * lambda + delta * delta) / delta;
-  };
-  const double l1 = fix(rel - a), l2 = std::abs(rel), l4 = fix(rel + a);
+  const double l1 = harten(rel - a, delta), l2 = std::abs(rel), l4 = harten(rel + a, delta);
 
   const Conserved fl = euler_flux(gas, l, nx, ny, grid_speed);
   const Conserved fr = euler_flux(gas, r, nx, ny, grid_speed);
@@ -59,12 +79,9 @@ Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r
 
 Conserved hlle_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
                     double ny, double grid_speed) {
-  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
-  const double wl = sl / (sl + sr), wr = 1.0 - wl;
-  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
-  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
-  const double a = std::sqrt(std::max((gas.gamma - 1.0) * (h - 0.5 * (u * u + v * v)), 1e-300));
-  const double un = u * nx + v * ny - grid_speed;
+  const RoeAverage m = roe_average(gas, l, r);
+  const double a = m.a();
+  const double un = m.u * nx + m.v * ny - grid_speed;
   const double unl = l.u * nx + l.v * ny - grid_speed, unr = r.u * nx + r.v * ny - grid_speed;
   // Einfeldt's speeds: the slowest and fastest of the two sides' and the Roe average's waves,
   // and never on the wrong side of the face.
@@ -84,12 +101,8 @@ Conserved hlle_flux(const PerfectGas& gas, const Primitive& l, const Primitive& 
 Conserved upwind_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
                       double ny, double grid_speed, double entropy_fix) {
   // Roe's intermediate states from its first and last acoustic waves.
-  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
-  const double wl = sl / (sl + sr), wr = 1.0 - wl;
-  const double rho = sl * sr;
-  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
-  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
-  const double a2 = (gas.gamma - 1.0) * (h - 0.5 * (u * u + v * v));
+  const RoeAverage m = roe_average(gas, l, r);
+  const double rho = m.rho, u = m.u, v = m.v, h = m.h, a2 = m.a2;
   bool physical = a2 > 0.0;
   if (physical) {
     const double a = std::sqrt(a2);
@@ -134,20 +147,13 @@ Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, doub
 
 Matrix4 roe_dissipation_matrix(const PerfectGas& gas, const Primitive& l, const Primitive& r,
                                double nx, double ny, double grid_speed, double entropy_fix) {
-  const double sl = std::sqrt(l.rho), sr = std::sqrt(r.rho);
-  const double wl = sl / (sl + sr), wr = 1.0 - wl;
-  const double u = wl * l.u + wr * r.u, v = wl * l.v + wr * r.v;
-  const double h = wl * gas.total_enthalpy(l) + wr * gas.total_enthalpy(r);
-  const double q2 = u * u + v * v;
-  const double a = std::sqrt(std::max((gas.gamma - 1.0) * (h - 0.5 * q2), 1e-300));
+  const RoeAverage avg = roe_average(gas, l, r);
+  const double u = avg.u, v = avg.v, h = avg.h, q2 = avg.q2, a = avg.a();
   const double un = u * nx + v * ny;
   const double rel = un - grid_speed;
   const double delta = entropy_fix * a;
-  auto fix = [delta](double lambda) {
-    const double m = std::abs(lambda);
-    return m >= delta ? m : 0.5 * (lambda * lambda + delta * delta) / delta;
-  };
-  const double l_minus = fix(rel - a), l_zero = std::abs(rel), l_plus = fix(rel + a);
+  const double l_minus = harten(rel - a, delta), l_zero = std::abs(rel),
+               l_plus = harten(rel + a, delta);
   const double mean = 0.5 * (l_plus + l_minus) - l_zero, half = 0.5 * (l_plus - l_minus);
   // |A| dQ = |u_n| dQ + d1 [1, u, v, H] + d2 [0, nx, ny, u_n] with
   // d1 = mean dp / a^2 + half rho du_n / a, d2 = half dp / a + mean rho du_n, where dp and
