@@ -1,8 +1,10 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <numeric>
 #include <ostream>
 
 #include "app/build_info.hpp"
@@ -19,6 +21,12 @@ namespace app {
 namespace fs = std::filesystem;
 
 namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -103,6 +111,9 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
   // and fluctuation over the averaging window.
   datasets::Series hist_t{"t_convective", "1 (t U / L)", {}}, hist_cd{"c_d", "1", {}},
       hist_cl{"c_l", "1", {}}, hist_cm{"c_m", "1", {}};
+  // Per-step convergence of the sub-iterations: how many ran and how far they took R*.
+  datasets::Series hist_sub{"sub_iterations", "1", {}},
+      hist_drop{"sub_iteration_drop", "decades (log10 of first over last R*)", {}};
   std::string unsteady_failure;
   if (c.unsteady && summary.status != rans::SolveStatus::diverged) {
     const auto& u = *c.unsteady;
@@ -125,13 +136,15 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
       hist_cd.values.push_back(all.c_d);
       hist_cl.values.push_back(all.c_l);
       hist_cm.values.push_back(all.c_m);
+      const double drop = step.final_residual > 0.0
+                              ? std::log10(step.initial_residual / step.final_residual)
+                              : 16.0;
+      hist_sub.values.push_back(step.sub_iterations);
+      hist_drop.values.push_back(drop);
       const auto now = Clock::now();
       if (k == 1 || k == u.steps || now - last_print >= std::chrono::seconds(2)) {
         last_print = now;
         const double elapsed = std::chrono::duration<double>(now - unsteady_start).count();
-        const double drop = step.final_residual > 0.0
-                                ? std::log10(step.initial_residual / step.final_residual)
-                                : 16.0;
         fmt::print(
             out,
             "  step {:5d}/{}  t U/L {:.4f}  sub-iterations {:2d} ({:.1f} orders)  c_d {:+.5f}  "
@@ -268,6 +281,9 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     run.series.push_back(hist_cd);
     run.series.push_back(hist_cl);
     run.series.push_back(hist_cm);
+    run.series.push_back(hist_sub);
+    run.series.push_back(hist_drop);
+    run.numbers["sub_iteration_drop.median"] = median(hist_drop.values);
   }
   datasets::write_run(h5, run);
 
@@ -301,6 +317,14 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                "{:+.6f} +- {:.6f} (mean +- rms fluctuation)\n",
                c.unsteady->average_from_step, mean_cd.mean, mean_cd.rms, mean_cl.mean, mean_cl.rms,
                mean_cm.mean, mean_cm.rms);
+    const auto [drop_min, drop_max] =
+        std::minmax_element(hist_drop.values.begin(), hist_drop.values.end());
+    fmt::print(out,
+               "  sub-iterations: R* fell {:.2f} decades per step (median; {:.2f} to {:.2f}), "
+               "{} sub-iterations per step on average\n",
+               median(hist_drop.values), *drop_min, *drop_max,
+               std::accumulate(hist_sub.values.begin(), hist_sub.values.end(), 0.0) /
+                   static_cast<double>(hist_sub.values.size()));
     if (shedding) {
       fmt::print(out,
                  "  side-force spectrum: Strouhal number f L/U = {:.4f} (c_l amplitude {:.4f}, "

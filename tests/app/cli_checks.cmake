@@ -102,6 +102,12 @@ elseif(CHECK STREQUAL "unsteady")
   endif()
   expect_h5dump("${dir}/steady.h5" "SIMPLE { \\( 12 \\)"
                 "the run record lacks the 12-step load history" -H -d /runs/steady/c_d)
+  expect_h5dump("${dir}/steady.h5" "SIMPLE { \\( 12 \\)"
+                "the run record lacks the per-step sub-iteration report" -H
+                -d /runs/steady/sub_iteration_drop)
+  if(NOT out MATCHES "sub-iterations: R\\* fell [0-9.]+ decades per step")
+    message(FATAL_ERROR "no per-step convergence summary: ${out}")
+  endif()
 elseif(CHECK STREQUAL "mesh")
   set(dir "${WORK_DIR}/mesh")
   file(REMOVE_RECURSE "${dir}")
