@@ -26,10 +26,9 @@ inline int first_inadmissible(const FlowState& s, const PerfectGas& gas) {
 /// density nor the (linearised) pressure changes by more than `max_relative_change` of its value:
 /// an implicit step at a large CFL can otherwise empty a cell of internal energy without making
 /// its pressure negative (seen in the Mach 2 canopy start: p -> 1e-6 p_inf at Mach 1600). Steps
-/// near convergence are far below the bound and go through unscaled. Returns the smallest scale.
-inline double add_relaxed_update(FlowState& state, const BlockVector& dq, const PerfectGas& gas,
-                                 double max_relative_change) {
-  double smallest = 1.0;
+/// near convergence are far below the bound and go through unscaled.
+inline void add_relaxed_update(FlowState& state, const BlockVector& dq, const PerfectGas& gas,
+                               double max_relative_change) {
   for (int c = 0; c < state.cell_count(); ++c) {
     const Conserved q = state.at(c);
     const double rho = q[0], u = q[1] / rho, v = q[2] / rho;
@@ -39,10 +38,8 @@ inline double add_relaxed_update(FlowState& state, const BlockVector& dq, const 
                                             0.5 * (u * u + v * v) * d_rho);
     const double change = std::max(std::abs(d_rho) / rho, std::abs(d_p) / p);
     const double scale = change > max_relative_change ? max_relative_change / change : 1.0;
-    smallest = std::min(smallest, scale);
     for (int k = 0; k < kFlowVariables; ++k) state.q[k][c] += scale * dq(4 * c + k);
   }
-  return smallest;
 }
 
 /// "cell 12 (x = 0.1, y = 0.2)" for messages; empty for c < 0.

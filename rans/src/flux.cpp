@@ -43,8 +43,13 @@ Conserved euler_flux(const PerfectGas& gas, const Primitive& w, double nx, doubl
           rho_e * rel + w.p * un};
 }
 
-Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
-                   double ny, double grid_speed, double entropy_fix) {
+namespace {
+
+// Roe's flux, and whether its intermediate states (left state plus the first wave, right state
+// minus the last) have positive density and pressure: one Roe average and one set of wave
+// strengths serve both.
+Conserved roe_flux_checked(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
+                           double ny, double grid_speed, double entropy_fix, bool& physical) {
   // Roe averages.
   const RoeAverage m = roe_average(gas, l, r);
   const double rho = m.rho, u = m.u, v = m.v, h = m.h, q2 = m.q2, a = m.a();
@@ -58,6 +63,21 @@ Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r
   const double a2 = drho - dp / (a * a);
   const double a3 = rho * dut;
   const double a4 = (dp + rho * a * dun) / (2.0 * a * a);
+
+  physical = m.a2 > 0.0;
+  if (physical) {
+    const Conserved ql = gas.conserved(l), qr = gas.conserved(r);
+    const Conserved k_first{1.0, u - a * nx, v - a * ny, h - a * un};
+    const Conserved k_last{1.0, u + a * nx, v + a * ny, h + a * un};
+    Conserved star_left, star_right;
+    for (int k = 0; k < kFlowVariables; ++k) {
+      star_left[k] = ql[k] + a1 * k_first[k];
+      star_right[k] = qr[k] - a4 * k_last[k];
+    }
+    for (const Conserved& q : {star_left, star_right}) {
+      physical = physical && q[0] > 0.0 && gas.primitive(q).p > 0.0;
+    }
+  }
 
   // Eigenvalues relative to the moving face; Harten's fix keeps the acoustic ones away from 0
   // (no expansion shocks at sonic points).
@@ -75,6 +95,14 @@ Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r
   f[3] = 0.5 * (fl[3] + fr[3]) -
          0.5 * (k1 * (h - a * un) + k2 * 0.5 * q2 + k3 * ut + k4 * (h + a * un));
   return f;
+}
+
+}  // namespace
+
+Conserved roe_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
+                   double ny, double grid_speed, double entropy_fix) {
+  bool physical = true;
+  return roe_flux_checked(gas, l, r, nx, ny, grid_speed, entropy_fix, physical);
 }
 
 Conserved hlle_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
@@ -100,31 +128,9 @@ Conserved hlle_flux(const PerfectGas& gas, const Primitive& l, const Primitive& 
 
 Conserved upwind_flux(const PerfectGas& gas, const Primitive& l, const Primitive& r, double nx,
                       double ny, double grid_speed, double entropy_fix) {
-  // Roe's intermediate states from its first and last acoustic waves.
-  const RoeAverage m = roe_average(gas, l, r);
-  const double rho = m.rho, u = m.u, v = m.v, h = m.h, a2 = m.a2;
-  bool physical = a2 > 0.0;
-  if (physical) {
-    const double a = std::sqrt(a2);
-    const double un = u * nx + v * ny;
-    const double dp = r.p - l.p;
-    const double dun = (r.u - l.u) * nx + (r.v - l.v) * ny;
-    const double first = (dp - rho * a * dun) / (2.0 * a2),
-                 last = (dp + rho * a * dun) / (2.0 * a2);
-    const Conserved ql = gas.conserved(l), qr = gas.conserved(r);
-    const Conserved k_first{1.0, u - a * nx, v - a * ny, h - a * un};
-    const Conserved k_last{1.0, u + a * nx, v + a * ny, h + a * un};
-    Conserved star_left, star_right;
-    for (int k = 0; k < kFlowVariables; ++k) {
-      star_left[k] = ql[k] + first * k_first[k];
-      star_right[k] = qr[k] - last * k_last[k];
-    }
-    for (const Conserved& q : {star_left, star_right}) {
-      physical = physical && q[0] > 0.0 && gas.primitive(q).p > 0.0;
-    }
-  }
-  return physical ? roe_flux(gas, l, r, nx, ny, grid_speed, entropy_fix)
-                  : hlle_flux(gas, l, r, nx, ny, grid_speed);
+  bool physical = true;
+  const Conserved roe = roe_flux_checked(gas, l, r, nx, ny, grid_speed, entropy_fix, physical);
+  return physical ? roe : hlle_flux(gas, l, r, nx, ny, grid_speed);
 }
 
 Matrix4 flux_jacobian(const PerfectGas& gas, const Primitive& w, double nx, double ny,
