@@ -6,6 +6,7 @@ add_library(rans
   src/gmsh_io.cpp
   src/loads.cpp
   src/mesh.cpp
+  src/mesh_motion.cpp
   src/steady_solver.cpp
   src/structured_meshes.cpp
   src/unsteady_solver.cpp

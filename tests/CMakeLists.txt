@@ -18,6 +18,7 @@ add_executable(pararom_tests
   rans/test_linear_solver.cpp
   rans/test_manufactured.cpp
   rans/test_mesh.cpp
+  rans/test_moving_mesh.cpp
   rans/test_spalart_allmaras.cpp
   rans/test_unsteady.cpp)
 target_include_directories(pararom_tests PRIVATE .)

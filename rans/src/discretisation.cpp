@@ -120,6 +120,12 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
     grad_y_[k].assign(n, 0.0);
     limiter_[k].assign(n, 1.0);
   }
+  compute_least_squares_geometry();
+}
+
+void Discretisation::compute_least_squares_geometry() {
+  const Mesh& mesh = mesh_;
+  const int n = mesh.cell_count();
   // Least-squares normal matrices from face neighbours and, on the boundary, the ghost point
   // mirrored across the face.
   std::vector<std::array<double, 3>> normal(n, {0.0, 0.0, 0.0});
@@ -146,6 +152,32 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
     const double det = normal[c][0] * normal[c][2] - normal[c][1] * normal[c][1];
     lsq_inverse_[c] = {normal[c][2] / det, -normal[c][1] / det, normal[c][0] / det};
   }
+}
+
+void Discretisation::update_geometry(bool wall_distance) {
+  compute_least_squares_geometry();
+  if (wall_distance && turbulent()) wall_distance_ = wall_distances(mesh_);
+  limiter_valid_ = nu_limiter_valid_ = false;
+}
+
+void Discretisation::set_grid_motion(std::vector<double> face_volume_rate,
+                                     std::vector<double> boundary_velocity) {
+  const int n_faces = mesh_.face_count();
+  const int n_boundary = n_faces - mesh_.interior_face_count();
+  if (static_cast<int>(face_volume_rate.size()) != n_faces ||
+      static_cast<int>(boundary_velocity.size()) != 2 * n_boundary) {
+    throw std::invalid_argument(
+        "grid motion needs a volume rate per face and a velocity per "
+        "boundary face");
+  }
+  grid_speed_ = std::move(face_volume_rate);
+  for (int f = 0; f < n_faces; ++f) grid_speed_[f] /= mesh_.face_length()[f];
+  boundary_grid_velocity_ = std::move(boundary_velocity);
+}
+
+void Discretisation::clear_grid_motion() {
+  grid_speed_.clear();
+  boundary_grid_velocity_.clear();
 }
 
 FlowState Discretisation::uniform_state() const {
@@ -225,14 +257,25 @@ Primitive Discretisation::ghost(int face, const Primitive& w) const {
                            : freestream_state_;
   }
   const double nx = mesh_.face_nx()[face], ny = mesh_.face_ny()[face];
+  const double grid_normal = grid_speed(face);
   if (viscous() && mesh_.patches()[patch].kind == PatchKind::wall) {
     // No-slip adiabatic wall: the face velocity is the wall's, the face temperature gradient 0.
+    // On a moving mesh the wall moves with the grid, its normal speed that of the face's swept
+    // area so that no mass crosses it.
     std::array<double, 2> wall{0.0, 0.0};
-    if (wall_velocity_) wall = wall_velocity_(patch, mesh_.face_x()[face], mesh_.face_y()[face]);
+    if (wall_velocity_) {
+      wall = wall_velocity_(patch, mesh_.face_x()[face], mesh_.face_y()[face]);
+    } else if (!boundary_grid_velocity_.empty()) {
+      const size_t b = 2 * static_cast<size_t>(face - mesh_.interior_face_count());
+      wall = {boundary_grid_velocity_[b], boundary_grid_velocity_[b + 1]};
+      const double correction = grid_normal - (wall[0] * nx + wall[1] * ny);
+      wall[0] += correction * nx;
+      wall[1] += correction * ny;
+    }
     return {w.rho, 2.0 * wall[0] - w.u, 2.0 * wall[1] - w.v, w.p};
   }
-  // Slip wall and symmetry: mirror the normal velocity.
-  const double un = w.u * nx + w.v * ny;
+  // Slip wall and symmetry: mirror the normal velocity relative to the (moving) face.
+  const double un = w.u * nx + w.v * ny - grid_normal;
   return {w.rho, w.u - 2.0 * un * nx, w.v - 2.0 * un * ny, w.p};
 }
 
@@ -422,7 +465,7 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     const Primitive wl = reconstruct(l, f);
     if (rc < 0) boundary_pressure_[f - n_interior] = wl.p;
     const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
-    Conserved flux = upwind_flux(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+    Conserved flux = upwind_flux(gas, wl, wr, nx, ny, grid_speed(f), options_.entropy_fix);
     if (viscous()) {
       const Conserved fv = viscous_face_flux(f);
       for (int k = 0; k < 4; ++k) flux[k] -= fv[k];
@@ -496,9 +539,9 @@ void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>
       const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
       const Primitive wl = gas.primitive(state.at(l));
       const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
-      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f];
+      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], gs = grid_speed(f);
       const double lambda =
-          std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny)) +
+          std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs)) +
           2.0 *
               viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
       sum += lambda * mesh_.face_length()[f];
@@ -533,16 +576,17 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
         // spectral radius (thin-layer style).
         const double lambda_v =
             viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
-        Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny);
-        Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny);
+        const double gs = grid_speed(f);
+        Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny, gs);
+        Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny, gs);
         if (options_.roe_jacobian) {
           const Matrix4 dissipation =
-              roe_dissipation_matrix(gas, wl, wr, nx, ny, 0.0, options_.entropy_fix);
+              roe_dissipation_matrix(gas, wl, wr, nx, ny, gs, options_.entropy_fix);
           dl.noalias() += 0.5 * dissipation;
           dr.noalias() -= 0.5 * dissipation;
         } else {
           const double lambda =
-              std::max(spectral_radius(gas, wl, nx, ny), spectral_radius(gas, wr, nx, ny));
+              std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs));
           dl.diagonal().array() += 0.5 * lambda;
           dr.diagonal().array() -= 0.5 * lambda;
         }

@@ -395,7 +395,64 @@ Mesh Mesh::build(const MeshDescription& d) {
     m.cell_faces_[count[m.face_left_[f]]++] = f;
     if (m.face_right_[f] >= 0) m.cell_faces_[count[m.face_right_[f]]++] = f;
   }
+  m.compute_geometry();  // in each cell's local coordinates, as after a motion
   return m;
+}
+
+int Mesh::compute_geometry() {
+  const int n = cell_count();
+  int inverted = -1;
+  for (int c = 0; c < n; ++c) {
+    // Shoelace and centroid about the cell's first node: the round-off then scales with the
+    // cell's size, not with its distance from the origin (the geometric conservation law of a
+    // moving mesh is checked against these areas).
+    const int begin = cell_node_offsets_[c], end = cell_node_offsets_[c + 1];
+    const double x0 = node_x_[cell_nodes_[begin]], y0 = node_y_[cell_nodes_[begin]];
+    double area = 0.0, cx = 0.0, cy = 0.0;
+    for (int k = begin + 1; k + 1 < end; ++k) {
+      const double ax = node_x_[cell_nodes_[k]] - x0, ay = node_y_[cell_nodes_[k]] - y0;
+      const double bx = node_x_[cell_nodes_[k + 1]] - x0, by = node_y_[cell_nodes_[k + 1]] - y0;
+      const double cross = ax * by - bx * ay;
+      area += cross;
+      cx += (ax + bx) * cross;
+      cy += (ay + by) * cross;
+    }
+    area *= 0.5;
+    if (!(area > 0.0) && inverted < 0) inverted = c;
+    cell_area_[c] = area;
+    cell_x_[c] = x0 + cx / (6.0 * area);
+    cell_y_[c] = y0 + cy / (6.0 * area);
+  }
+  for (int f = 0; f < face_count(); ++f) {
+    const auto [a, b] = face_nodes_[f];
+    const double dx = node_x_[b] - node_x_[a], dy = node_y_[b] - node_y_[a];
+    const double length = std::hypot(dx, dy);
+    face_length_[f] = length;
+    face_nx_[f] = dy / length;
+    face_ny_[f] = -dx / length;
+    face_x_[f] = 0.5 * (node_x_[a] + node_x_[b]);
+    face_y_[f] = 0.5 * (node_y_[a] + node_y_[b]);
+  }
+  return inverted;
+}
+
+void Mesh::move_nodes(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() != node_x_.size() || y.size() != node_y_.size()) {
+    throw std::invalid_argument("move_nodes needs one position per node");
+  }
+  node_x_ = x;
+  node_y_ = y;
+  if (const int c = compute_geometry(); c >= 0) {
+    throw MeshError("the mesh motion inverts the cell at (" + std::to_string(cell_x_[c]) + ", " +
+                    std::to_string(cell_y_[c]) + ")");
+  }
+}
+
+double swept_area(double ax0, double ay0, double bx0, double by0, double ax1, double ay1,
+                  double bx1, double by1) {
+  // The quadrilateral a0, a1, b1, b0 has the area (b1 - a0) x (b0 - a1) / 2 (half the cross
+  // product of its diagonals); positive when the face moves out of its left cell.
+  return 0.5 * ((bx1 - ax0) * (by0 - ay1) - (by1 - ay0) * (bx0 - ax1));
 }
 
 MeshStatistics Mesh::statistics() const {

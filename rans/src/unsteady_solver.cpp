@@ -28,9 +28,83 @@ void DualTimeIntegrator::start(const FlowState& state, double t0) {
   previous_ = state;
   time_ = t0;
   steps_ = 0;
+  if (mesh_) {
+    x_current_ = x_previous_ = mesh_->node_x();
+    y_current_ = y_previous_ = mesh_->node_y();
+    area_current_ = area_previous_ = mesh_->cell_area();
+    grid_motion_stale_ = true;
+  }
 }
 
-StepReport DualTimeIntegrator::step() {
+void DualTimeIntegrator::restart(const FlowState& state, const FlowState& previous, double t,
+                                 int steps, const std::vector<double>& previous_x,
+                                 const std::vector<double>& previous_y) {
+  start(state, t);
+  previous_ = previous;
+  steps_ = steps;
+  if (mesh_ && !previous_x.empty()) {
+    // The areas of level n-1 from its node positions (the mesh is moved there and back).
+    x_previous_ = previous_x;
+    y_previous_ = previous_y;
+    mesh_->move_nodes(x_previous_, y_previous_);
+    area_previous_ = mesh_->cell_area();
+    mesh_->move_nodes(x_current_, y_current_);
+    disc_.update_geometry();
+  }
+}
+
+void DualTimeIntegrator::enable_moving_mesh(Mesh& mesh) {
+  if (&mesh != &disc_.mesh()) {
+    throw std::invalid_argument("the moving mesh must be the discretisation's mesh");
+  }
+  mesh_ = &mesh;
+  x_current_ = x_previous_ = mesh.node_x();
+  y_current_ = y_previous_ = mesh.node_y();
+  area_current_ = area_previous_ = mesh.cell_area();
+}
+
+void DualTimeIntegrator::move_mesh(const std::vector<double>& x, const std::vector<double>& y,
+                                   bool deforming) {
+  if (!mesh_) throw std::logic_error("move_mesh needs enable_moving_mesh first");
+  mesh_->move_nodes(x, y);
+  disc_.update_geometry(deforming);
+  grid_motion_stale_ = true;
+}
+
+void DualTimeIntegrator::update_grid_motion(double a0, double a2) {
+  const Mesh& m = *mesh_;
+  const double dt = options_.time_step;
+  const int n_faces = m.face_count(), n_interior = m.interior_face_count();
+  const auto& x = m.node_x();
+  const auto& y = m.node_y();
+  volume_rate_.resize(n_faces);
+  boundary_velocity_.resize(2 * static_cast<size_t>(n_faces - n_interior));
+  for (int f = 0; f < n_faces; ++f) {
+    const auto [a, b] = m.face_nodes()[f];
+    const double now = swept_area(x_current_[a], y_current_[a], x_current_[b], y_current_[b], x[a],
+                                  y[a], x[b], y[b]);
+    const double before =
+        a2 == 0.0 ? 0.0
+                  : swept_area(x_previous_[a], y_previous_[a], x_previous_[b], y_previous_[b],
+                               x_current_[a], y_current_[a], x_current_[b], y_current_[b]);
+    volume_rate_[f] = (a0 * now - a2 * before) / dt;
+    if (f >= n_interior) {
+      // The same backward difference of the nodes' positions, at the face's midpoint.
+      auto rate = [&](const std::vector<double>& p1, const std::vector<double>& p0,
+                      const std::vector<double>& pm,
+                      int i) { return (a0 * p1[i] - (a0 + a2) * p0[i] + a2 * pm[i]) / dt; };
+      const size_t k = 2 * static_cast<size_t>(f - n_interior);
+      boundary_velocity_[k] =
+          0.5 * (rate(x, x_current_, x_previous_, a) + rate(x, x_current_, x_previous_, b));
+      boundary_velocity_[k + 1] =
+          0.5 * (rate(y, y_current_, y_previous_, a) + rate(y, y_current_, y_previous_, b));
+    }
+  }
+  disc_.set_grid_motion(volume_rate_, boundary_velocity_);
+  grid_motion_stale_ = false;
+}
+
+StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
   const Mesh& mesh = disc_.mesh();
   const int n = mesh.cell_count();
   const double dt = options_.time_step;
@@ -41,14 +115,20 @@ StepReport DualTimeIntegrator::step() {
   report.step = steps_ + 1;
   report.time = time_ + dt;
   FlowState iterate = current_;
+  // Cell areas of levels n and n-1 (all the same on a fixed mesh).
+  const std::vector<double>& area_n = mesh_ ? area_current_ : mesh.cell_area();
+  const std::vector<double>& area_nm1 = mesh_ ? area_previous_ : mesh.cell_area();
   for (int sub = 1; sub <= options_.sub_iterations; ++sub) {
+    if (sub > 1 && hook) hook(sub);
+    if (mesh_ && grid_motion_stale_) update_grid_motion(a0, a2);
     disc_.residual(iterate, residual_);
     double sum = 0.0;
     for (int c = 0; c < n; ++c) {
       const double area = mesh.cell_area()[c];
       for (int k = 0; k < kFlowVariables; ++k) {
-        residual_(4 * c + k) +=
-            area * (a0 * iterate.q[k][c] + a1 * current_.q[k][c] + a2 * previous_.q[k][c]) / dt;
+        residual_(4 * c + k) += (a0 * area * iterate.q[k][c] + a1 * area_n[c] * current_.q[k][c] +
+                                 a2 * area_nm1[c] * previous_.q[k][c]) /
+                                dt;
       }
       const double v = residual_(4 * c) / area;
       sum += v * v;
@@ -57,10 +137,10 @@ StepReport DualTimeIntegrator::step() {
     if (turbulence_) {
       turbulence_residual_ = disc_.turbulence_residual();
       for (int c = 0; c < n; ++c) {
-        turbulence_residual_(c) += mesh.cell_area()[c] *
-                                   (a0 * iterate.turbulence[c] + a1 * current_.turbulence[c] +
-                                    a2 * previous_.turbulence[c]) /
-                                   dt;
+        turbulence_residual_(c) +=
+            (a0 * mesh.cell_area()[c] * iterate.turbulence[c] +
+             a1 * area_n[c] * current_.turbulence[c] + a2 * area_nm1[c] * previous_.turbulence[c]) /
+            dt;
       }
     }
     if (sub == 1) report.initial_residual = rms;
@@ -118,6 +198,15 @@ StepReport DualTimeIntegrator::step() {
   current_ = std::move(iterate);
   time_ += dt;
   ++steps_;
+  if (mesh_) {
+    x_previous_.swap(x_current_);
+    y_previous_.swap(y_current_);
+    area_previous_.swap(area_current_);
+    x_current_ = mesh_->node_x();
+    y_current_ = mesh_->node_y();
+    area_current_ = mesh_->cell_area();
+    grid_motion_stale_ = true;  // the next step's weights see one more level of motion
+  }
   return report;
 }
 

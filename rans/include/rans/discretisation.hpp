@@ -129,6 +129,22 @@ class Discretisation {
   /// per unit length of the viscous stress on a wall is minus it. Zero for inviscid flow.
   const std::vector<double>& boundary_face_viscous_flux() const { return boundary_viscous_; }
 
+  /// Moving grids (ALE). After the mesh's nodes moved (Mesh::move_nodes): recomputes what the
+  /// discretisation derived from the geometry (least-squares weights; the wall distance too when
+  /// asked, for deforming walls; it does not change under rigid motion).
+  void update_geometry(bool wall_distance = false);
+  /// The grid's motion over the current time step: for each face the area it sweeps per unit
+  /// time (normal speed times length, positive out of its left cell), which the time integrator
+  /// makes consistent with the cells' change of area (the geometric conservation law), and the
+  /// velocity of each boundary face (2 per face, index f - interior_face_count()), which moving
+  /// no-slip walls take (their normal part replaced by the swept-area speed). The fluxes see the
+  /// flow relative to the moving faces.
+  void set_grid_motion(std::vector<double> face_volume_rate, std::vector<double> boundary_velocity);
+  void clear_grid_motion();
+  bool moving_grid() const { return !grid_speed_.empty(); }
+  /// Normal speed of face f (0 on a fixed mesh).
+  double grid_speed(int f) const { return grid_speed_.empty() ? 0.0 : grid_speed_[f]; }
+
   /// Keeps the limiter values of the last residual evaluation (limiter freezing).
   void freeze_limiter(bool frozen) { limiter_frozen_ = frozen; }
   /// Switches the reconstruction between first and second order (a first-order start).
@@ -140,6 +156,7 @@ class Discretisation {
   bool limiter_frozen() const { return limiter_frozen_; }
 
  private:
+  void compute_least_squares_geometry();
   /// Ghost state behind a boundary face for interior state w.
   Primitive ghost(int face, const Primitive& w) const;
   void compute_gradients(const std::vector<Primitive>& w);
@@ -169,6 +186,7 @@ class Discretisation {
   std::array<std::vector<double>, 4> grad_x_, grad_y_, limiter_;
   BoundaryState farfield_state_;
   WallVelocity wall_velocity_;
+  std::vector<double> grid_speed_, boundary_grid_velocity_;  ///< empty on a fixed mesh
   ViscousModel viscous_;
   BlockVector source_;
   // Turbulence model: freestream rho nu~, far-field override, wall distance, nu~ per cell with its

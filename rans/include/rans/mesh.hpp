@@ -93,11 +93,19 @@ class Mesh {
   /// Index of the first patch of this kind, if any.
   std::optional<int> find_patch(PatchKind kind) const;
 
+  /// Moves the nodes (a moving or deforming mesh; the topology stays) and recomputes the cell
+  /// and face geometry; throws MeshError when a cell becomes inverted or degenerate.
+  void move_nodes(const std::vector<double>& x, const std::vector<double>& y);
+
   MeshStatistics statistics() const;
   /// Bytes held by the mesh's arrays (for memory reports).
   size_t memory_bytes() const;
 
  private:
+  /// Cell areas and centroids, face normals, lengths and midpoints from the node positions;
+  /// returns the first cell whose area is not positive, or -1.
+  int compute_geometry();
+
   std::vector<double> node_x_, node_y_;
   std::vector<double> cell_area_, cell_x_, cell_y_;
   std::vector<int> cell_node_offsets_, cell_nodes_, cell_source_;
@@ -108,6 +116,13 @@ class Mesh {
   std::vector<Patch> patches_;
   int interior_faces_ = 0;
 };
+
+/// The signed area swept by a straight face whose ends move linearly from (a0, b0) to (a1, b1):
+/// positive when the face moves out of the cell on its left (for which a -> b runs
+/// counter-clockwise). Over a cell's faces these sum to the cell's change of area exactly (up to
+/// round-off), which is the geometric conservation law of a moving mesh.
+double swept_area(double ax0, double ay0, double bx0, double by0, double ax1, double ay1,
+                  double bx1, double by1);
 
 /// The kind named by a physical name, or empty when the name is none of the known ones.
 std::optional<PatchKind> patch_kind_from_name(const std::string& name);

@@ -4,7 +4,14 @@
 //   R*(Q) = area (3 Q - 4 Q^n + Q^(n-1)) / (2 dt) + R(Q) = 0,
 // each solving (area / dtau + 3 area / (2 dt) + dR/dQ) dQ = -R*(Q) with block-ILU(0) GMRES.
 // Sees only the discretisation's residual and Jacobian.
+//
+// On a moving mesh (ALE) the cell areas change from level to level and the time term is
+// (3 A^(n+1) Q - 4 A^n Q^n + A^(n-1) Q^(n-1)) / (2 dt); each face's grid flux is built from the
+// areas it swept over the last two steps with the same weights, so that a uniform flow stays
+// uniform to round-off (the discrete geometric conservation law; e.g. Nkonga & Guillard,
+// CMAME 113, 1994, and Geuzaine, Grandmont, Farhat, J. Comput. Phys. 191, 2003).
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -43,10 +50,36 @@ class DualTimeIntegrator {
  public:
   DualTimeIntegrator(Discretisation& discretisation, DualTimeOptions options);
 
-  /// Starts from `state` at time t0 (the next step is backward Euler).
+  /// Starts from `state` at time t0 (the next step is backward Euler). On a moving mesh the
+  /// mesh's present node positions are the start's (levels n and n-1).
   void start(const FlowState& state, double t0 = 0.0);
+  /// Called before each sub-iteration after the first with its number (2, 3, ...): a strongly
+  /// coupled driver updates the body's motion from the loads of the last residual evaluation
+  /// there and moves the mesh with move_mesh().
+  using SubIterationHook = std::function<void(int sub_iteration)>;
   /// Advances the current state by one physical step.
-  StepReport step();
+  StepReport step(const SubIterationHook& hook = {});
+
+  /// Makes the discretisation's mesh a moving one (ALE); `mesh` must be the mesh the
+  /// discretisation was built on. Call before start().
+  void enable_moving_mesh(Mesh& mesh);
+  /// The node positions of the level being solved for (t + dt), before step() or from its hook;
+  /// `deforming`: the walls change shape, so the wall distance is recomputed too. Throws
+  /// MeshError when a cell would be inverted.
+  void move_mesh(const std::vector<double>& x, const std::vector<double>& y,
+                 bool deforming = false);
+  bool moving_mesh() const { return mesh_ != nullptr; }
+  /// Node positions of level n-1 (the step before the current one), for checkpoints.
+  const std::vector<double>& previous_node_x() const { return x_previous_; }
+  const std::vector<double>& previous_node_y() const { return y_previous_; }
+  /// The state of level n-1, for checkpoints.
+  const FlowState& previous_state() const { return previous_; }
+  /// Restores the two levels of a checkpoint: `state` at time t (the mesh at its present
+  /// positions) after `steps` steps, `previous` (with its node positions on a moving mesh) one
+  /// step earlier.
+  void restart(const FlowState& state, const FlowState& previous, double t, int steps,
+               const std::vector<double>& previous_x = {},
+               const std::vector<double>& previous_y = {});
 
   const FlowState& state() const { return current_; }
   double time() const { return time_; }
@@ -64,6 +97,14 @@ class DualTimeIntegrator {
   BlockVector residual_, dq_, turbulence_residual_, d_turbulence_;
   std::vector<double> wave_sums_;
   std::shared_ptr<TurbulenceUpdate> turbulence_;  ///< segregated model update (SA only)
+  /// Builds the grid fluxes from the node positions of levels n-1, n and n+1 (the mesh's).
+  void update_grid_motion(double a0, double a2);
+  // Moving mesh: node positions and cell areas of levels n and n-1.
+  Mesh* mesh_ = nullptr;
+  std::vector<double> x_current_, y_current_, x_previous_, y_previous_;
+  std::vector<double> area_current_, area_previous_;
+  std::vector<double> volume_rate_, boundary_velocity_;
+  bool grid_motion_stale_ = true;
 };
 
 }  // namespace rans
