@@ -6,8 +6,10 @@
 
 #include "rans/canopy_mesh.hpp"
 #include "rans/mesh_motion.hpp"
+#include "rans/steady_solver.hpp"
 #include "rans/unsteady_solver.hpp"
 #include "support/box_mesh.hpp"
+#include "support/wedge_mesh.hpp"
 
 namespace fs = std::filesystem;
 
@@ -182,4 +184,61 @@ TEST_CASE("Moving a mesh so that a cell turns inside out is refused") {
   x[6] += 0.6;  // an interior node pushed past its neighbours
   CHECK_THROWS_AS(mesh.move_nodes(x, y), rans::MeshError);
   CHECK_THROWS_AS(rans::MeshMotion(mesh, {"no_such_patch"}), std::invalid_argument);
+}
+
+TEST_CASE("A wedge flying at Mach 2 through gas at Mach 0.5 sees the Mach 2 oblique shock") {
+  // Galilean invariance of the ALE fluxes and moving walls: the ramp mesh translates at -1.5
+  // a_inf through a free stream of Mach 0.5, so the flow relative to the ramp is Mach 2; the
+  // pressure on the ramp then settles to the theta-beta-M value p2/p1 = 1.7066 (gamma 1.4,
+  // 10 deg; reference/verification.md) within 1 %, and to the fixed mesh's value at Mach 2 on
+  // the same mesh within 0.01 % (measured: 1.706981 both).
+  support::WedgeGeometry g;
+  g.nx = 60;
+  g.ny = 40;
+  auto mesh = support::wedge_mesh(g);
+  const auto fixed_mesh = support::wedge_mesh(g);
+  const auto cell = support::structured_to_mesh(mesh);
+  std::vector<int> ramp;  // first-row cells on the ramp, away from the corner and the outflow
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = fixed_mesh.cell_x()[cell[i]];
+    if (x > g.x_corner + 0.3 && x < g.length - 0.2) ramp.push_back(cell[i]);
+  }
+  auto ramp_pressure = [&](const rans::Discretisation& disc, const rans::FlowState& state) {
+    double sum = 0.0;
+    for (int c : ramp) sum += disc.gas().primitive(state.at(c)).p;
+    return 1.4 * sum / static_cast<double>(ramp.size());  // p_inf = 1 / gamma
+  };
+  double fixed = 0.0;
+  {
+    rans::Discretisation disc(fixed_mesh, {2.0, 0.0, {}}, {});
+    rans::FlowState state = disc.uniform_state();
+    rans::SteadyOptions options;
+    options.max_iterations = 300;
+    options.residual_drop_orders = 8.0;
+    options.freeze_limiter_after_orders = 3.0;
+    options.freeze_limiter_on_stall = 10;
+    rans::solve_steady(disc, state, options);
+    fixed = ramp_pressure(disc, state);
+  }
+  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
+  rans::DualTimeOptions options;
+  options.time_step = 0.05;
+  options.sub_iterations = 10;
+  options.cfl = 1e3;
+  rans::DualTimeIntegrator integrator(disc, options);
+  integrator.enable_moving_mesh(mesh);
+  integrator.start(disc.uniform_state());
+  const rans::MeshMotion motion(mesh);
+  std::vector<double> x, y;
+  for (int i = 1; i <= 80; ++i) {
+    rans::BodyPose pose;
+    pose.shift_x = -1.5 * i * options.time_step;
+    motion.positions(pose, x, y);
+    integrator.move_mesh(x, y);
+    REQUIRE(integrator.step().admissible);
+  }
+  const double moving = ramp_pressure(disc, integrator.state());
+  INFO("ramp p2/p1: moving mesh " << moving << ", fixed mesh " << fixed);
+  CHECK_THAT(moving, Catch::Matchers::WithinRel(1.7066, 0.01));
+  CHECK_THAT(moving, Catch::Matchers::WithinRel(fixed, 1e-4));
 }
