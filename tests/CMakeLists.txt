@@ -6,6 +6,8 @@ target_link_libraries(test_main PUBLIC Catch2::Catch2)
 
 add_executable(pararom_tests
   app/test_case_file.cpp
+  coupling/test_body_flow.cpp
+  coupling/test_motion_and_analysis.cpp
   datasets/test_dataset_file.cpp
   dynamics/test_atmosphere.cpp
   dynamics/test_flexibility.cpp
@@ -22,7 +24,7 @@ add_executable(pararom_tests
   rans/test_spalart_allmaras.cpp
   rans/test_unsteady.cpp)
 target_include_directories(pararom_tests PRIVATE .)
-target_link_libraries(pararom_tests PRIVATE test_main pararom_app dynamics datasets rans hdf5::hdf5
+target_link_libraries(pararom_tests PRIVATE test_main pararom_app coupling dynamics datasets rans hdf5::hdf5
                                             ${GMSH_LIBRARY})
 target_include_directories(pararom_tests SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})
 target_compile_definitions(pararom_tests PRIVATE

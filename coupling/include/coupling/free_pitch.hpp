@@ -1,0 +1,77 @@
+#pragma once
+// Free pitching of a body in the flow: theta'' + c theta' + k theta = f(theta, loads) in the
+// flow's nondimensional time s = t U / D, advanced by Newmark's method (average acceleration)
+// and coupled with the RANS dual-time steps. Strong coupling (the paper's): inside each step,
+// before each Newton sub-iteration after the first, the loads of the latest flow iterate give
+// the structure's new state and the mesh moves with it, so that flow and structure converge
+// together; loose coupling: the structure is advanced once per step with the loads of the step
+// before.
+//
+// The paper's Eq. (5) is f = A3 c_n cos(theta) with c = A1, k = A2; its Eq. (1), dimensional,
+// becomes this form with the time scale D / U (app/ and the case files build it).
+
+#include <functional>
+#include <memory>
+
+#include "coupling/body_flow.hpp"
+#include "dynamics/newmark.hpp"
+
+namespace coupling {
+
+struct PitchEquation {
+  double damping = 0.0;    ///< c, per unit s
+  double stiffness = 0.0;  ///< k, per unit s^2
+  /// f(theta, loads), per unit s^2.
+  std::function<double(double theta_rad, const BodyLoads& loads)> forcing;
+};
+
+/// The paper's Eq. (5): A1 theta' + A2 theta on the left, A3 c_n cos(theta) on the right.
+PitchEquation equation5(double a1, double a2, double a3 = 1.0);
+
+enum class Coupling { strong, loose };
+
+struct PitchState {
+  double s = 0.0;
+  double theta_rad = 0.0, rate = 0.0, acceleration = 0.0;  ///< d/ds
+};
+
+struct FreeStep {
+  rans::StepReport flow;
+  PitchState structure;
+  BodyLoads loads;  ///< of the step's converged flow, at its pose
+  /// |theta from the final loads - theta the flow was last solved at|: how far the step's
+  /// flow-structure iteration is from its fixed point (0 for loose coupling by construction;
+  /// then the lag is the coupling error).
+  double coupling_change_rad = 0.0;
+};
+
+class FreePitch {
+ public:
+  /// `ds`: the step in s (the flow's time step must equal ds times flow.time_unit()).
+  FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, double ds);
+
+  /// Starts from the flow's current state and pose with the given theta and rate (the pose's
+  /// shift and scale are kept); the initial acceleration uses the loads of that state.
+  void start(double theta_rad, double rate, double s0 = 0.0);
+  /// Restores the structure's state of a checkpoint (the flow is restored through BodyFlow).
+  void restore(const PitchState& state, const BodyLoads& loads);
+  FreeStep step();
+
+  const PitchState& state() const { return state_; }
+  const BodyLoads& loads() const { return loads_; }
+
+ private:
+  BodyPose pose_of(double theta) const;
+  dynamics::NewmarkState predict(const BodyLoads& loads, double theta_guess) const;
+
+  BodyFlow& flow_;
+  PitchEquation equation_;
+  Coupling coupling_;
+  double ds_;
+  dynamics::Newmark newmark_;
+  PitchState state_;
+  BodyLoads loads_;
+  BodyPose base_pose_;
+};
+
+}  // namespace coupling

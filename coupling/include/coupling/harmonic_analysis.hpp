@@ -1,0 +1,60 @@
+#pragma once
+// Frequency-domain processing of forced sinusoidal runs: the first harmonic of a signal over
+// whole cycles after the transient, the in-phase and out-of-phase parts of the normal force
+// relative to theta, its phase lead, and the coefficients A1, A2 of the paper's Eq. (5),
+//   theta'' + A1 theta' + A2 theta = A3 c_n cos(theta),
+// that make the forced motion a free solution (a neutral response) with A3 = 1.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace coupling {
+
+/// y(s) ~ mean + in_phase sin(k s) + quadrature cos(k s): the least-squares fit over the window.
+struct Harmonic {
+  double mean = 0.0;
+  double in_phase = 0.0;    ///< coefficient of sin(k s)
+  double quadrature = 0.0;  ///< coefficient of cos(k s)
+  double amplitude() const;
+  /// Phase of the harmonic (rad): y ~ mean + amplitude sin(k s + phase).
+  double phase() const;
+  double rms_residual = 0.0;  ///< of the fit, a measure of what the first harmonic misses
+};
+
+/// The first harmonic of (s, y) at reduced frequency k over the samples with s in
+/// [s_begin, s_end]. Throws std::invalid_argument when the window holds fewer than 8 samples.
+Harmonic first_harmonic(const std::vector<double>& s, const std::vector<double>& y, double k,
+                        double s_begin, double s_end);
+
+struct ForcedResponse {
+  double reduced_frequency = 0.0;
+  int cycles = 0;  ///< whole cycles analysed
+  double s_begin = 0.0, s_end = 0.0;
+  double theta_amplitude_rad = 0.0;
+  Harmonic theta, c_n;
+  /// c_n's first harmonic relative to theta's: c_n ~ c_n0 + (in_phase_per_rad (theta - mean) +
+  /// out_of_phase_per_rad (theta' / k)), i.e. per radian of theta amplitude.
+  double in_phase_per_rad = 0.0;
+  double out_of_phase_per_rad = 0.0;
+  /// Phase of c_n's harmonic minus theta's (deg), wrapped to (-180, 180]: positive when c_n
+  /// leads the motion.
+  double phase_lead_deg = 0.0;
+  /// The same lead measured from the restoring direction (-theta): c_n of a statically stable
+  /// body is against theta, so its lead on the restoring force is what damps or drives.
+  double restoring_phase_lead_deg = 0.0;
+  /// Eq. (5) with A3 = 1 in nondimensional time s: theta = A sin(k s) solves
+  /// theta'' + A1 theta' + A2 theta = c_n when A2 = k^2 + in_phase_per_rad and
+  /// A1 = out_of_phase_per_rad / k.
+  double a1 = 0.0, a2 = 0.0;
+};
+
+/// Analyses a forced sinusoid: whole cycles of 2 pi / k ending at the last sample and starting
+/// after `transient_cycles` cycles from the motion's start `s0` (at least one cycle is used).
+/// Throws std::invalid_argument when less than one whole cycle remains.
+ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
+                                       const std::vector<double>& theta,
+                                       const std::vector<double>& c_n, double k, double s0,
+                                       double transient_cycles = 1.0);
+
+}  // namespace coupling

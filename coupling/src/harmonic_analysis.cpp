@@ -1,0 +1,102 @@
+#include "coupling/harmonic_analysis.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace coupling {
+
+double Harmonic::amplitude() const { return std::hypot(in_phase, quadrature); }
+double Harmonic::phase() const { return std::atan2(quadrature, in_phase); }
+
+Harmonic first_harmonic(const std::vector<double>& s, const std::vector<double>& y, double k,
+                        double s_begin, double s_end) {
+  if (s.size() != y.size()) throw std::invalid_argument("first_harmonic: series differ in length");
+  std::vector<size_t> rows;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] >= s_begin - 1e-9 && s[i] <= s_end + 1e-9) rows.push_back(i);
+  }
+  if (rows.size() < 8) {
+    throw std::invalid_argument("first_harmonic: fewer than 8 samples in the analysis window");
+  }
+  // Least squares with the samples weighted by the time each one stands for (trapezoid), so
+  // that uneven sampling does not bias the harmonic.
+  Eigen::MatrixXd a(rows.size(), 3);
+  Eigen::VectorXd b(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const size_t i = rows[r];
+    const double before = r > 0 ? s[i] - s[rows[r - 1]] : 0.0;
+    const double after = r + 1 < rows.size() ? s[rows[r + 1]] - s[i] : 0.0;
+    const double w = std::sqrt(0.5 * (before + after));
+    a(r, 0) = w;
+    a(r, 1) = w * std::sin(k * s[i]);
+    a(r, 2) = w * std::cos(k * s[i]);
+    b(r) = w * y[i];
+  }
+  const Eigen::Vector3d x = a.colPivHouseholderQr().solve(b);
+  Harmonic h;
+  h.mean = x(0);
+  h.in_phase = x(1);
+  h.quadrature = x(2);
+  double sum = 0.0, total = 0.0;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const double e = (a.row(r).dot(x) - b(r));
+    sum += e * e;
+    total += a(r, 0) * a(r, 0);
+  }
+  h.rms_residual = std::sqrt(sum / total);
+  return h;
+}
+
+ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
+                                       const std::vector<double>& theta,
+                                       const std::vector<double>& c_n, double k, double s0,
+                                       double transient_cycles) {
+  if (s.empty() || s.size() != theta.size() || s.size() != c_n.size()) {
+    throw std::invalid_argument("forced-response analysis: empty or unequal series");
+  }
+  if (!(k > 0.0)) throw std::invalid_argument("forced-response analysis: k must be > 0");
+  const double period = 2.0 * std::numbers::pi / k;
+  const double available = (s.back() - s0) / period;
+  const int cycles = static_cast<int>(std::floor(available - transient_cycles + 1e-9));
+  if (cycles < 1) {
+    throw std::invalid_argument("forced-response analysis: less than one whole cycle after the " +
+                                std::to_string(transient_cycles) + "-cycle transient");
+  }
+  ForcedResponse r;
+  r.reduced_frequency = k;
+  r.cycles = cycles;
+  r.s_end = s.back();
+  r.s_begin = r.s_end - cycles * period;
+  // The harmonics are referred to the motion's own phase, sin(k (s - s0)).
+  std::vector<double> local(s.size());
+  for (size_t i = 0; i < s.size(); ++i) local[i] = s[i] - s0;
+  r.theta = first_harmonic(local, theta, k, r.s_begin - s0, r.s_end - s0);
+  r.c_n = first_harmonic(local, c_n, k, r.s_begin - s0, r.s_end - s0);
+  r.theta_amplitude_rad = r.theta.amplitude();
+  if (!(r.theta_amplitude_rad > 0.0)) {
+    throw std::invalid_argument("forced-response analysis: theta does not oscillate");
+  }
+  // Rotate c_n's harmonic into theta's phase: components along sin and cos of theta's phase.
+  const double phi = r.theta.phase();
+  const double along = r.c_n.in_phase * std::cos(phi) + r.c_n.quadrature * std::sin(phi);
+  const double across = -r.c_n.in_phase * std::sin(phi) + r.c_n.quadrature * std::cos(phi);
+  r.in_phase_per_rad = along / r.theta_amplitude_rad;
+  r.out_of_phase_per_rad = across / r.theta_amplitude_rad;
+  auto wrap = [](double deg) {
+    while (deg > 180.0) deg -= 360.0;
+    while (deg <= -180.0) deg += 360.0;
+    return deg;
+  };
+  const double lead = std::atan2(across, along) * 180.0 / std::numbers::pi;
+  r.phase_lead_deg = wrap(lead);
+  r.restoring_phase_lead_deg = wrap(lead - 180.0);
+  // theta = A sin(k s) a free solution of theta'' + A1 theta' + A2 theta = c_n with
+  // c_n - c_n0 = A (in sin + out cos): -k^2 + A2 = in, A1 k = out.
+  r.a2 = k * k + r.in_phase_per_rad;
+  r.a1 = r.out_of_phase_per_rad / k;
+  return r;
+}
+
+}  // namespace coupling

@@ -1,0 +1,174 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "coupling/body_flow.hpp"
+#include "coupling/free_pitch.hpp"
+#include "coupling/harmonic_analysis.hpp"
+#include "coupling/motion_profile.hpp"
+#include "rans/steady_solver.hpp"
+#include "support/ellipse_mesh.hpp"
+
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+rans::FreestreamConditions euler_m03() {
+  rans::FreestreamConditions free;
+  free.mach = 0.3;
+  return free;
+}
+
+// The steady flow (converged 8 orders in 50-70 iterations at theta != 0; exactly at 0 the
+// symmetric state stalls near 2 orders with C_N = -0.001, so `converged` is asked only away
+// from it).
+rans::FlowState steady_state(rans::Discretisation& disc, bool converged = true) {
+  rans::FlowState state = disc.uniform_state();
+  rans::SteadyOptions options;
+  options.max_iterations = converged ? 400 : 100;
+  options.residual_drop_orders = 8.0;
+  const auto summary = rans::solve_steady(disc, state, options);
+  INFO("steady: " << summary.iterations << " iterations, " << summary.orders_dropped << " orders");
+  if (converged) REQUIRE(summary.status == rans::SolveStatus::converged);
+  return state;
+}
+
+// C_N of the ellipse held at theta in steady flow (the mesh rotated there).
+double steady_normal_force(double theta) {
+  auto mesh = support::ellipse_mesh();
+  rans::Discretisation disc(mesh, euler_m03(), {});
+  coupling::BodyFlow flow(mesh, disc, {}, {});
+  flow.start(disc.uniform_state(), {theta});
+  rans::FlowState state = steady_state(disc);
+  rans::BlockVector r;
+  disc.residual(state, r);
+  return flow.last_loads().c_n;
+}
+
+rans::DualTimeOptions dual_time(double ds) {
+  rans::DualTimeOptions o;
+  o.time_step = ds / 0.3;  // D = 1, U = 0.3 a_inf
+  o.sub_iterations = 6;
+  o.cfl = 1e3;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("A slow forced sine's normal force approaches the steady curve as k falls") {
+  // Prescribed-motion consistency (issue 4): the ellipse (chord 1, 20 % thick, Euler, M 0.3)
+  // pitches about its centre, theta = 4 deg sin(k s). Over the half cycle after the first
+  // peak, the largest gap between C_N(t) and the steady curve C_N(theta(t)) falls with k. The
+  // steady curve is odd, c1 theta + c3 theta^3 through steady runs at 2 and 4 deg (steady C_N
+  // -0.0411, -0.0814, -0.1622, -0.3034 at 0.5, 1, 2, 4 deg). The gap falls more slowly than k
+  // itself: the wake's circulation lags as in Theodorsen's function, whose 1 - C(k) goes like
+  // k log(1/k).
+  const double amp = 4.0 * kDeg;
+  const double c2 = steady_normal_force(0.5 * amp), c4 = steady_normal_force(amp);
+  // c1 t + c3 t^3 = c2 at t = amp/2 and c4 at amp.
+  const double c3 = (c4 - 2.0 * c2) / (amp * amp * amp * (1.0 - 0.25));
+  const double c1 = (c4 - c3 * amp * amp * amp) / amp;
+  auto steady_curve = [&](double t) { return c1 * t + c3 * t * t * t; };
+  CHECK(c1 < -3.0);  // a lifting body: the normal force opposes theta
+  std::vector<double> gaps;
+  for (double k : {0.1, 0.05}) {
+    auto mesh = support::ellipse_mesh();
+    rans::Discretisation disc(mesh, euler_m03(), {});
+    const rans::FlowState start = steady_state(disc, false);
+    const double ds = 0.05 / k;  // 126 steps per cycle at both frequencies
+    coupling::BodyFlow flow(mesh, disc, dual_time(ds), {});
+    flow.start(start, {});
+    coupling::MotionProfile motion;
+    motion.amplitude_rad = amp;
+    motion.reduced_frequency = k;
+    double gap = 0.0;
+    const int steps = static_cast<int>(std::round(M_PI / k / ds));
+    for (int i = 1; i <= steps; ++i) {
+      const double theta = motion.at(i * ds).theta;
+      REQUIRE(flow.step_to({theta}).admissible);
+      if (i * ds >= 0.5 * M_PI / k) {
+        gap = std::max(gap, std::abs(flow.loads().c_n - steady_curve(theta)));
+      }
+    }
+    gaps.push_back(gap);
+  }
+  INFO("gaps " << gaps[0] << " at k = 0.1, " << gaps[1] << " at k = 0.05; C_N(4 deg) " << c4);
+  CHECK(gaps[1] < 0.75 * gaps[0]);
+  CHECK(gaps[1] < 0.15 * std::abs(c4));
+}
+
+TEST_CASE("A free-pitching body oscillates at the frequency its forced response predicts") {
+  // theta'' = A3 c_n cos(theta) (Eq. 5 with A1 = A2 = 0): the flow alone supplies the
+  // stiffness. Released at theta = 2 deg from the steady flow there, the strongly coupled run's
+  // first period (from its zero crossings) is 10 % longer than the quasi-steady
+  // 2 pi / sqrt(-A3 dC_N/dtheta): the lift lags (Theodorsen's |C(k)| ~ 0.8 near k = 0.14) and
+  // the apparent mass adds inertia. A forced sine at the free run's own frequency measures the
+  // in-phase part of C_N there; Eq. (5) then predicts the period 2 pi / sqrt(-A3 in-phase),
+  // which the free run matches within 3 % (forced and free RANS runs agree, the premise of the
+  // paper's Section III). Loose coupling (loads one step late) gives the period within 3 % of
+  // the strong one.
+  const double theta0 = 2.0 * kDeg, a3 = 0.005;
+  const double slope = steady_normal_force(theta0) / theta0;
+  const double quasi_steady_period = 2 * M_PI / std::sqrt(-a3 * slope);
+  auto run = [&](coupling::Coupling coupling, double& period, double& max_change) {
+    auto mesh = support::ellipse_mesh();
+    rans::Discretisation disc(mesh, euler_m03(), {});
+    const double ds = quasi_steady_period / 80.0;
+    coupling::BodyFlow flow(mesh, disc, dual_time(ds), {});
+    flow.start(disc.uniform_state(), {theta0});
+    const rans::FlowState held = steady_state(disc);
+    flow.start(held, {theta0});
+    coupling::FreePitch pitch(flow, coupling::equation5(0.0, 0.0, a3), coupling, ds);
+    pitch.start(theta0, 0.0);
+    std::vector<double> crossings;
+    double previous = theta0;
+    max_change = 0.0;
+    for (int i = 1; i <= 110; ++i) {
+      const auto step = pitch.step();
+      REQUIRE(step.flow.admissible);
+      max_change = std::max(max_change, step.coupling_change_rad);
+      const double th = step.structure.theta_rad;
+      if ((previous > 0.0) != (th > 0.0)) {
+        crossings.push_back(step.structure.s - ds * th / (th - previous));
+      }
+      previous = th;
+    }
+    REQUIRE(crossings.size() >= 3);
+    period = crossings[2] - crossings[0];
+  };
+  double strong = 0.0, loose = 0.0, strong_change = 0.0, loose_change = 0.0;
+  run(coupling::Coupling::strong, strong, strong_change);
+  run(coupling::Coupling::loose, loose, loose_change);
+  // The forced sine at the free run's frequency, 1.55 cycles, the first half cycle a transient.
+  const double k = 2 * M_PI / strong;
+  double predicted = 0.0;
+  {
+    auto mesh = support::ellipse_mesh();
+    rans::Discretisation disc(mesh, euler_m03(), {});
+    const double ds = strong / 80.0;
+    coupling::BodyFlow flow(mesh, disc, dual_time(ds), {});
+    flow.start(steady_state(disc, false), {});
+    coupling::MotionProfile motion;
+    motion.amplitude_rad = theta0;
+    motion.reduced_frequency = k;
+    std::vector<double> s, theta, c_n;
+    for (int i = 1; i <= 124; ++i) {
+      const double th = motion.at(i * ds).theta;
+      REQUIRE(flow.step_to({th}).admissible);
+      s.push_back(i * ds);
+      theta.push_back(th);
+      c_n.push_back(flow.loads().c_n);
+    }
+    const auto response = coupling::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 0.5);
+    REQUIRE(response.in_phase_per_rad < 0.0);
+    predicted = 2 * M_PI / std::sqrt(-a3 * response.in_phase_per_rad);
+  }
+  INFO("periods: quasi-steady " << quasi_steady_period << ", from the forced response " << predicted
+                                << ", strong " << strong << ", loose " << loose
+                                << "; strong coupling's last change of theta " << strong_change);
+  CHECK(strong > 1.05 * quasi_steady_period);
+  CHECK_THAT(strong, WithinRel(predicted, 0.03));
+  CHECK_THAT(loose, WithinRel(strong, 0.03));
+  CHECK(strong_change < 1e-3 * theta0);
+}

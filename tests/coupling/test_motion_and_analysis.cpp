@@ -1,0 +1,143 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "coupling/harmonic_analysis.hpp"
+#include "coupling/motion_profile.hpp"
+#include "dynamics/newmark.hpp"
+
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+using coupling::MotionKind;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+coupling::MotionProfile profile(MotionKind kind) {
+  coupling::MotionProfile p;
+  p.kind = kind;
+  p.mean_rad = 2.0 * kDeg;
+  p.amplitude_rad = 5.0 * kDeg;
+  p.reduced_frequency = 0.2;
+  p.final_reduced_frequency = 0.8;
+  p.duration = 20.0;
+  p.rise_time = 1.5;
+  p.rate = 0.02;
+  p.unit_time = 3.0;
+  p.start_time = 1.0;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("Forced motions give theta with its rate and acceleration") {
+  // Each profile's rate and acceleration against central differences of theta and rate
+  // (h = 1e-4: truncation ~1e-8 of the values here).
+  for (auto kind : {MotionKind::sinusoid, MotionKind::step, MotionKind::ramp, MotionKind::chirp,
+                    MotionKind::multistep_3211}) {
+    const auto p = profile(kind);
+    REQUIRE_FALSE(p.validate());
+    const double h = 1e-4;
+    double worst_rate = 0.0, worst_acc = 0.0;
+    for (double s = 0.0; s < 40.0; s += 0.173) {
+      const auto v = p.at(s), plus = p.at(s + h), minus = p.at(s - h);
+      worst_rate = std::max(worst_rate, std::abs((plus.theta - minus.theta) / (2 * h) - v.rate));
+      worst_acc =
+          std::max(worst_acc, std::abs((plus.rate - minus.rate) / (2 * h) - v.acceleration));
+    }
+    INFO(coupling::to_string(kind)
+         << ": rate error " << worst_rate << ", acceleration error " << worst_acc);
+    CHECK(worst_rate < 1e-6);
+    CHECK(worst_acc < 1e-5);
+    CHECK(p.at(0.5).theta == p.mean_rad);  // at rest before the start
+    CHECK(coupling::motion_kind_from_string(coupling::to_string(kind)) == kind);
+  }
+  // Shapes: the step ends at mean + amplitude; the ramp's rate is `rate` after the rise and its
+  // angle rate (s - start - rise/2); the 3211's levels are +1, -1, +1, -1, 0 steps.
+  const auto step = profile(MotionKind::step);
+  CHECK_THAT(step.at(10.0).theta, WithinAbs(7.0 * kDeg, 1e-15));
+  const auto ramp = profile(MotionKind::ramp);
+  CHECK_THAT(ramp.at(10.0).rate, WithinAbs(0.02, 1e-15));
+  CHECK_THAT(ramp.at(10.0).theta, WithinAbs(2.0 * kDeg + 0.02 * (9.0 - 0.75), 1e-14));
+  const auto m = profile(MotionKind::multistep_3211);
+  const double u = m.unit_time;
+  const double levels[] = {1, -1, 1, -1, 0};
+  const double middles[] = {1.5 * u, 4 * u, 5.5 * u, 6.5 * u, 9 * u};
+  for (int i = 0; i < 5; ++i) {
+    CHECK_THAT(m.at(1.0 + middles[i]).theta, WithinAbs(m.mean_rad + levels[i] * 5.0 * kDeg, 1e-14));
+  }
+  auto bad = profile(MotionKind::multistep_3211);
+  bad.unit_time = 1.0;
+  CHECK(bad.validate());
+}
+
+TEST_CASE("The first harmonic of a forced response gives its phase lead and Eq. (5)'s A1, A2") {
+  // Synthetic response: c_n = c0 + a (theta - mean) + b theta'/k + a shedding-like tone at 3.3 k
+  // + noise; the harmonic's in- and out-of-phase parts are a and b per radian, the lead
+  // atan2(b, a), and A2 = k^2 + a, A1 = b / k (the neutral solution of Eq. 5).
+  const double k = 0.25, amp = 4.0 * kDeg, a = -3.0, b = 0.4, c0 = 0.05;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<double> s, theta, c_n;
+  for (double t = 0.0; t <= 8 * 2 * M_PI / k; t += 0.1) {
+    s.push_back(t + 3.0);  // the motion starts at s0 = 3
+    theta.push_back(1.0 * kDeg + amp * std::sin(k * t));
+    c_n.push_back(c0 + a * amp * std::sin(k * t) + b * amp * std::cos(k * t) +
+                  0.02 * std::sin(3.3 * k * t + 0.4) + noise(rng));
+  }
+  const auto r = coupling::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 2.0);
+  CHECK(r.cycles == 5);  // the samples end just short of 8 periods: 2 transient + 5 whole
+  CHECK_THAT(r.theta_amplitude_rad, WithinRel(amp, 1e-6));
+  // Noise 0.01 over ~2800 samples: the per-radian parts to ~0.05 (a few standard errors).
+  CHECK_THAT(r.in_phase_per_rad, WithinAbs(a, 0.05));
+  CHECK_THAT(r.out_of_phase_per_rad, WithinAbs(b, 0.05));
+  CHECK_THAT(r.phase_lead_deg, WithinAbs(std::atan2(b, a) * 180.0 / M_PI, 1.0));
+  CHECK_THAT(r.restoring_phase_lead_deg, WithinAbs(std::atan2(-b, -a) * 180.0 / M_PI, 1.0));
+  CHECK_THAT(r.a2, WithinAbs(k * k + a, 0.05));
+  CHECK_THAT(r.a1, WithinAbs(b / k, 0.2));
+  CHECK_THROWS_AS(coupling::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 7.5),
+                  std::invalid_argument);
+}
+
+TEST_CASE("Eq. (5) with A1, A2 from a forced sine is neutral; A1 - 10 % diverges, + 10 % decays") {
+  // The paper's Section III check on a linear aerodynamic model c_n = a theta + b' theta'
+  // (stiffness a < 0, negative damping b' > 0): the forced sine at k gives A1, A2; a free run of
+  // theta'' + A1 theta' + A2 theta = c_n then keeps its amplitude (here within 0.5 % over 10
+  // cycles), and loses or gains it when A1 is changed by 10 %.
+  const double k = 0.3, a = -2.0, b_rate = 0.15;
+  std::vector<double> s, theta, c_n;
+  const double amp = 3.0 * kDeg;
+  for (double t = 0.0; t <= 5 * 2 * M_PI / k; t += 0.05) {
+    s.push_back(t);
+    theta.push_back(amp * std::sin(k * t));
+    c_n.push_back(a * amp * std::sin(k * t) + b_rate * amp * k * std::cos(k * t));
+  }
+  const auto r = coupling::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 1.0);
+  CHECK_THAT(r.a1, WithinAbs(b_rate, 1e-6));
+  CHECK_THAT(r.a2, WithinAbs(k * k + a, 1e-6));
+  auto amplitude_ratio = [&](double a1) {
+    // theta'' + (a1 - b') theta' + (A2 - a) theta = 0 by Newmark, 10 periods, small step.
+    Eigen::MatrixXd m(1, 1), c(1, 1), kk(1, 1);
+    m << 1.0;
+    c << a1 - b_rate;
+    kk << r.a2 - a;
+    dynamics::Newmark newmark(m, c, kk);
+    newmark.initialize(0.0, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, amp * k),
+                       Eigen::VectorXd::Zero(1));
+    const double period = 2 * M_PI / k, dt = period / 400;
+    double first = 0.0, last = 0.0;
+    for (int i = 1; i <= 4000; ++i) {
+      newmark.step(dt, [](double, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+        return Eigen::VectorXd::Zero(1);
+      });
+      const double th = std::abs(newmark.state().q(0));
+      if (i <= 400) first = std::max(first, th);
+      if (i > 3600) last = std::max(last, th);
+    }
+    return last / first;
+  };
+  CHECK_THAT(amplitude_ratio(r.a1), WithinAbs(1.0, 0.005));
+  CHECK(amplitude_ratio(0.9 * r.a1) > 1.2);
+  CHECK(amplitude_ratio(1.1 * r.a1) < 0.8);
+}
