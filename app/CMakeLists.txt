@@ -9,6 +9,8 @@ add_custom_target(pararom_build_info
 
 add_library(pararom_app
   src/bench_rans.cpp
+  src/campaign_case.cpp
+  src/generate_command.cpp
   src/case_file.cpp
   src/commands.cpp
   src/flow_picture.cpp

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <sstream>
 
 #include "app/build_info.hpp"
 #include "app/case_file.hpp"
@@ -34,6 +35,26 @@ int main(int argc, char** argv) {
       "Steady flow on a gmsh mesh (implicit finite volumes); writes HDF5, JSON, VTK, CSV");
   steady->add_option("case", steady_case, "case file (TOML)")->required();
   steady->add_option("-o,--output", steady_output, "output folder (default: out/<case name>)");
+
+  std::string generate_case;
+  std::string generate_output;
+  std::string generate_shard = "0/1";
+  auto* generate = cli.add_subcommand(
+      "generate",
+      "Run a campaign's steady, forced and free RANS runs into one HDF5 dataset (resumable)");
+  generate->add_option("case", generate_case, "campaign case file (TOML)")->required();
+  generate->add_option("-o,--output", generate_output, "output folder (default: out/<case name>)");
+  generate
+      ->add_option("--shard", generate_shard,
+                   "i/N: run only runs i, i+N, ... into dataset-shard-i-of-N.h5 (job arrays)")
+      ->capture_default_str();
+
+  std::string merge_output;
+  std::vector<std::string> merge_inputs;
+  auto* merge = cli.add_subcommand(
+      "merge", "Merge shard datasets of one campaign, checking every run is there exactly once");
+  merge->add_option("output", merge_output, "merged dataset file (must not exist)")->required();
+  merge->add_option("shards", merge_inputs, "shard dataset files")->required();
 
   std::string mesh_case;
   std::string mesh_output;
@@ -110,6 +131,21 @@ int main(int argc, char** argv) {
     if (*simulate) return app::run_simulate(case_file, output_dir, command_line, std::cout);
     if (*mesh) return app::run_mesh(mesh_case, mesh_output, std::cout);
     if (*steady) return app::run_steady(steady_case, steady_output, command_line, std::cout);
+    if (*generate) {
+      int shard = 0, shards = 1;
+      char slash = 0;
+      std::istringstream in(generate_shard);
+      if (!(in >> shard >> slash >> shards) || slash != '/' || !in.eof()) {
+        std::cerr << "pararom: error: --shard " << generate_shard << ": expected i/N\n";
+        return 2;
+      }
+      return app::run_generate(generate_case, generate_output, command_line, shard, shards,
+                               std::cout);
+    }
+    if (*merge) {
+      std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());
+      return app::run_merge(merge_output, inputs, std::cout);
+    }
     if (*demo) return app::run_demo(demo_dir, command_line, std::cout);
     if (*bench_trajectories)
       return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);

@@ -1,5 +1,6 @@
 #include "app/steady_case.hpp"
 
+#include "steady_tables.hpp"
 #include "toml_reader.hpp"
 
 namespace app {
@@ -61,6 +62,12 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
                              const std::filesystem::path& base_dir) {
   const toml::table root = toml_reader::parse(text, source_name);
   check_top_level(root, source_name, {"case", "mesh", "flow", "solver", "unsteady"});
+  return parse_steady_tables(root, text, source_name, base_dir, false);
+}
+
+SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
+                               const std::string& source_name,
+                               const std::filesystem::path& base_dir, bool campaign) {
   SteadyCase c;
   c.source_name = source_name;
   c.text = std::string(text);
@@ -184,12 +191,18 @@ SteadyCase parse_steady_case(std::string_view text, const std::string& source_na
         unsteady.required_number("time_step_convective", kPositive, "dt U / reference_length");
     // Solver time unit: mesh unit / a_inf; dt = (dt U / L) L / U with U = M a_inf.
     u.dual_time.time_step = u.time_step_convective * c.reference.length / c.freestream.mach;
-    u.steps = static_cast<int>(unsteady.required_number("steps", {1.0, 1e7}, ""));
+    u.steps = campaign ? 1 : static_cast<int>(unsteady.required_number("steps", {1.0, 1e7}, ""));
+    if (campaign && unsteady.has("steps")) {
+      unsteady.problem("steps", "not for campaigns: each run gives its duration");
+    }
     u.dual_time.sub_iterations = static_cast<int>(
         unsteady.number_or("sub_iterations", u.dual_time.sub_iterations, {1.0, 1000.0}, ""));
     u.dual_time.sub_iteration_drop_orders = unsteady.number_or(
         "sub_iteration_drop_orders", u.dual_time.sub_iteration_drop_orders, kPositive, "");
     u.dual_time.cfl = unsteady.number_or("cfl", u.dual_time.cfl, kPositive, "");
+    if (campaign && unsteady.has("average_from_step")) {
+      unsteady.problem("average_from_step", "not for campaigns");
+    }
     u.average_from_step =
         static_cast<int>(unsteady.number_or("average_from_step", 1.0, {1.0, 1e7}, "step number"));
     if (u.average_from_step > u.steps) unsteady.problem("average_from_step", "must be <= steps");

@@ -11,6 +11,7 @@
 #include "app/commands.hpp"
 #include "app/signal.hpp"
 #include "app/steady_case.hpp"
+#include "case_mesh.hpp"
 #include "datasets/dataset_file.hpp"
 #include "flow_picture.hpp"
 #include "rans/gmsh_io.hpp"
@@ -55,25 +56,31 @@ std::string eta(double elapsed_s, double orders, double target_orders, int itera
 
 }  // namespace
 
+rans::Mesh build_case_mesh(const SteadyCase& c, const fs::path& output_dir, std::string& mesh_name,
+                           const std::string& command, std::ostream& out) {
+  mesh_name = c.mesh_file.string();
+  if (c.flat_plate) {
+    mesh_name = fmt::format("flat plate {}+{} x {}", c.flat_plate->nx_front, c.flat_plate->nx_plate,
+                            c.flat_plate->ny);
+    return rans::flat_plate_mesh(*c.flat_plate);
+  }
+  if (c.canopy) {
+    fs::create_directories(output_dir);
+    mesh_name = (output_dir / "mesh.msh").string();
+    fmt::print(out, "pararom {}: generating the canopy mesh with gmsh into {}\n", command,
+               mesh_name);
+    out.flush();
+    return rans::generate_canopy_mesh(*c.canopy, output_dir / "mesh.msh");
+  }
+  return rans::read_gmsh(c.mesh_file);
+}
+
 int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                const std::string& command_line, std::ostream& out) {
   const SteadyCase c = load_steady_case(case_file);
   const fs::path output_dir = output_dir_arg.empty() ? fs::path("out") / c.name : output_dir_arg;
-  std::string mesh_name = c.mesh_file.string();
-  rans::Mesh mesh;
-  if (c.flat_plate) {
-    mesh = rans::flat_plate_mesh(*c.flat_plate);
-    mesh_name = fmt::format("flat plate {}+{} x {}", c.flat_plate->nx_front, c.flat_plate->nx_plate,
-                            c.flat_plate->ny);
-  } else if (c.canopy) {
-    fs::create_directories(output_dir);
-    mesh_name = (output_dir / "mesh.msh").string();
-    fmt::print(out, "pararom steady: generating the canopy mesh with gmsh into {}\n", mesh_name);
-    out.flush();
-    mesh = rans::generate_canopy_mesh(*c.canopy, output_dir / "mesh.msh");
-  } else {
-    mesh = rans::read_gmsh(c.mesh_file);
-  }
+  std::string mesh_name;
+  rans::Mesh mesh = build_case_mesh(c, output_dir, mesh_name, "steady", out);
   const auto stats = mesh.statistics();
   fmt::print(out,
              "pararom steady: case '{}', {} flow at M {:.3f}, alpha {:.2f} deg\n"

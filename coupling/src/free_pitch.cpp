@@ -47,8 +47,12 @@ void FreePitch::start(double theta_rad, double rate, double s0) {
 void FreePitch::restore(const PitchState& state, const BodyLoads& loads) {
   base_pose_ = flow_.pose();
   loads_ = loads;
-  newmark_.initialize(state.s, one(state.theta_rad), one(state.rate),
-                      one(equation_.forcing(state.theta_rad, loads)));
+  dynamics::NewmarkState n;
+  n.time_s = state.s;
+  n.q = one(state.theta_rad);
+  n.v = one(state.rate);
+  n.a = one(state.acceleration);
+  newmark_.accept(n);
   state_ = state;
 }
 

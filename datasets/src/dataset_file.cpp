@@ -1,5 +1,7 @@
 #include "datasets/dataset_file.hpp"
 
+#include "datasets/checkpoint.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -15,6 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kFormatName = "pararom-dataset";
+constexpr const char* kCheckpointFormatName = "pararom-checkpoint";
 
 void write_provenance(hid_t file, const Provenance& p) {
   const h5::Handle group = h5::create_group(file, "provenance");
@@ -197,6 +200,43 @@ void write_run(const fs::path& file, const RunRecord& run, const BeforeCommitHoo
     }
     write_run_group(runs.get(), run, before_commit, handle);
   });
+}
+
+void write_checkpoint(const fs::path& file, const Checkpoint& checkpoint) {
+  transaction(file, true, [&](hid_t handle) {
+    h5::write_text_attribute(handle, "format", kCheckpointFormatName);
+    for (const auto& [key, value] : checkpoint.numbers) {
+      h5::write_number_attribute(handle, key, value);
+    }
+    for (const auto& [key, value] : checkpoint.texts) h5::write_text_attribute(handle, key, value);
+    const h5::Handle arrays = h5::create_group(handle, "arrays");
+    for (const auto& [key, values] : checkpoint.arrays) {
+      h5::write_series(arrays.get(), key, values, "");
+    }
+  });
+}
+
+Checkpoint read_checkpoint(const fs::path& file) {
+  if (!fs::exists(file)) throw FormatError(file, "no such file");
+  const h5::QuietErrors quiet;
+  try {
+    const h5::Handle handle = h5::open_file(file.string(), false);
+    h5::Attributes attributes = h5::read_attributes(handle.get());
+    if (attributes.texts["format"] != kCheckpointFormatName) {
+      throw h5::Error{"not a pararom checkpoint (no format attribute 'pararom-checkpoint')"};
+    }
+    attributes.texts.erase("format");
+    Checkpoint c;
+    c.numbers = std::move(attributes.numbers);
+    c.texts = std::move(attributes.texts);
+    const h5::Handle arrays = h5::open_group(handle.get(), "arrays");
+    for (const auto& name : h5::child_names(arrays.get())) {
+      c.arrays[name] = h5::read_series(arrays.get(), name);
+    }
+    return c;
+  } catch (const h5::Error& e) {
+    throw FormatError(file, e.what);
+  }
 }
 
 Dataset read_file(const fs::path& file) {

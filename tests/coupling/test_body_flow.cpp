@@ -172,3 +172,37 @@ TEST_CASE("A free-pitching body oscillates at the frequency its forced response 
   CHECK_THAT(loose, WithinRel(strong, 0.03));
   CHECK(strong_change < 1e-3 * theta0);
 }
+
+TEST_CASE("A body turned by theta in the mesh sees the flow of a free stream turned by -theta") {
+  // Rotating the mesh (ALE pose) and rotating the free stream are the same problem: the steady
+  // body-axis loads agree to the convergence of the two runs, C_m about the pivot too. The
+  // scheme is rotation invariant except for the limiter, which limits u and v separately (0.4 %
+  // in C_N here with K = 5); with the limiter all but off (K = 1000) the loads agree to 1e-7.
+  const double theta = 2.0 * kDeg;
+  rans::SpatialOptions spatial;
+  spatial.limiter_k = 1e3;
+  auto mesh = support::ellipse_mesh();
+  rans::Discretisation disc(mesh, euler_m03(), spatial);
+  coupling::BodyFrame frame;
+  frame.pivot_x = -0.3;
+  coupling::BodyFlow flow(mesh, disc, {}, frame);
+  flow.start(disc.uniform_state(), {theta});
+  rans::FlowState state = steady_state(disc);
+  rans::BlockVector r;
+  disc.residual(state, r);
+  const auto turned = flow.last_loads();
+
+  auto fixed_mesh = support::ellipse_mesh();
+  auto free = euler_m03();
+  free.alpha_rad = -theta;
+  rans::Discretisation fixed(fixed_mesh, free, spatial);
+  rans::FlowState fixed_state = steady_state(fixed);
+  fixed.residual(fixed_state, r);
+  rans::LoadReference ref;
+  ref.moment_x = -0.3;
+  const auto still = rans::wall_loads(fixed, ref).back().coefficients;
+  CHECK(std::abs(turned.c_n - still.c_n) < 1e-7);
+  CHECK(std::abs(turned.c_a - still.c_a) < 1e-7);
+  CHECK(std::abs(turned.c_m - still.c_m) < 1e-7);
+  CHECK(turned.c_n < -0.1);
+}

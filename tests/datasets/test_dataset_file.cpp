@@ -2,9 +2,11 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "datasets/checkpoint.hpp"
 #include "datasets/dataset_file.hpp"
 
 namespace fs = std::filesystem;
@@ -169,4 +171,30 @@ TEST_CASE("Run records with bad names, kinds or roles are refused before writing
   run.texts["status"] = "complete";  // reserved name
   CHECK_THROWS_AS(datasets::write_run(file, run), datasets::FormatError);
   CHECK(datasets::read_file(file).runs.empty());
+}
+
+TEST_CASE("Checkpoints read back exactly and a damaged one gets a clear error") {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("pararom-checkpoint-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  datasets::Checkpoint c;
+  c.arrays["q0"] = {1.0, 2.5, -3.25e-300, 4.0 / 3.0};
+  std::vector<double> big(10000);
+  for (size_t i = 0; i < big.size(); ++i) big[i] = std::sin(0.1 * static_cast<double>(i));
+  c.arrays["big"] = big;
+  c.numbers["step"] = 42;
+  c.numbers["theta_rad"] = 0.1234567890123456789;
+  c.texts["run"] = "sine-k0.2";
+  const auto file = dir / "run.h5";
+  datasets::write_checkpoint(file, c);
+  datasets::write_checkpoint(file, c);  // replacing one is allowed
+  const auto back = datasets::read_checkpoint(file);
+  CHECK(back.arrays == c.arrays);  // bit for bit
+  CHECK(back.numbers == c.numbers);
+  CHECK(back.texts == c.texts);
+  // Truncated: a one-line error naming the file.
+  std::filesystem::resize_file(file, std::filesystem::file_size(file) / 2);
+  CHECK_THROWS_WITH(datasets::read_checkpoint(file), Catch::Contains(file.string()));
+  CHECK_THROWS_AS(datasets::read_checkpoint(dir / "missing.h5"), datasets::FormatError);
+  std::filesystem::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace app {
 
@@ -17,6 +18,19 @@ int run_simulate(const std::filesystem::path& case_file, const std::filesystem::
 /// summary.json, flow.vtk, surface.csv). Exit 0 converged, 1 diverged or not converged.
 int run_steady(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
                const std::string& command_line, std::ostream& out);
+
+/// `pararom generate CASE.toml`: the campaign's runs into OUTPUT_DIR/dataset.h5 (with
+/// `shards` > 1: the runs i, i + N, ... into dataset-shard-i-of-N.h5), checkpoints in
+/// OUTPUT_DIR/checkpoints; complete runs are skipped, interrupted ones resume. Exit 0 when every
+/// run is complete, 1 when some failed (recorded with their reason).
+int run_generate(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
+                 const std::string& command_line, int shard, int shards, std::ostream& out);
+
+/// `pararom merge OUTPUT.h5 SHARD.h5...`: the shards of one campaign into one dataset; refuses
+/// shards of different case files, a run present twice, a run of the case missing or not
+/// complete (FormatError / CaseError, exit 2), and an existing output.
+int run_merge(const std::filesystem::path& output, const std::vector<std::filesystem::path>& shards,
+              std::ostream& out);
 
 /// `pararom mesh CASE.toml`: generates the case's mesh into OUTPUT_DIR/mesh.msh and writes its
 /// statistics (mesh.json); prints them.

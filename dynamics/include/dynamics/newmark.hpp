@@ -46,7 +46,7 @@ class Newmark {
                   const Eigen::VectorXd& f0);
   /// The state at t + dt if the force there were f_next (the current state is unchanged).
   NewmarkState predict(double dt, const Eigen::VectorXd& f_next) const;
-  /// Makes a predicted state the current one.
+  /// Makes a predicted state the current one (also: restores a checkpoint's state exactly).
   void accept(const NewmarkState& next) { state_ = next; }
   /// One step with f evaluated at the new state, iterated to force_tolerance.
   StepSummary step(double dt, const Force& force);

@@ -1,0 +1,182 @@
+#include "app/campaign_case.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "steady_tables.hpp"
+#include "toml_reader.hpp"
+
+namespace app {
+
+using namespace toml_reader;
+
+namespace {
+
+bool valid_id(const std::string& id) {
+  if (id.empty() || id.size() > 200) return false;
+  for (char ch : id) {
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.')) {
+      return false;
+    }
+  }
+  return true;
+}
+
+CampaignRun read_run(const toml::table& t, int index, const std::string& source) {
+  TableReader r(&t, "runs #" + std::to_string(index + 1), source,
+                {"id",
+                 "kind",
+                 "role",
+                 "theta_deg",
+                 "motion",
+                 "amplitude_deg",
+                 "reduced_frequency",
+                 "final_reduced_frequency",
+                 "chirp_duration",
+                 "rise_time",
+                 "rate_deg",
+                 "unit_time",
+                 "start_time",
+                 "duration",
+                 "cycles",
+                 "equation",
+                 "a1",
+                 "a2",
+                 "a3",
+                 "rate0",
+                 "coupling"});
+  CampaignRun run;
+  const auto id = r.text("id");
+  if (!id) r.missing("id", "a run id of letters, digits, '-', '_' or '.'");
+  if (!valid_id(*id)) r.problem("id", "use 1-200 letters, digits, '-', '_' or '.'");
+  run.id = *id;
+  const auto kind = r.choice("kind", {"steady", "forced", "free"});
+  if (!kind) r.missing("kind", "\"steady\", \"forced\" or \"free\"");
+  run.kind = *kind;
+  run.role = r.choice("role", {"train", "heldout", "none"}).value_or("train");
+  run.theta0_rad = r.number_or("theta_deg", 0.0, {-90.0, 90.0, true, true}, "deg") * kDegree;
+  auto only = [&](std::initializer_list<const char*> keys, const std::string& kinds) {
+    for (const char* key : keys) {
+      if (r.has(key)) r.problem(key, "only for " + kinds + " runs");
+    }
+  };
+  if (run.kind != "forced") {
+    only({"motion", "amplitude_deg", "reduced_frequency", "final_reduced_frequency",
+          "chirp_duration", "rise_time", "rate_deg", "unit_time", "start_time", "cycles"},
+         "forced");
+  }
+  if (run.kind != "free") only({"equation", "a1", "a2", "a3", "rate0", "coupling"}, "free");
+  if (run.kind == "steady") {
+    if (r.has("duration")) r.problem("duration", "only for forced and free runs");
+    return run;
+  }
+  auto& m = run.motion;
+  if (run.kind == "forced") {
+    const auto motion = r.choice("motion", {"sinusoid", "step", "ramp", "chirp", "3211"});
+    if (!motion) r.missing("motion", "\"sinusoid\", \"step\", \"ramp\", \"chirp\" or \"3211\"");
+    m.kind = *coupling::motion_kind_from_string(*motion);
+    m.mean_rad = run.theta0_rad;
+    m.amplitude_rad = r.number_or("amplitude_deg", m.kind == coupling::MotionKind::ramp ? 0.0 : 5.0,
+                                  {-89.0, 89.0}, "deg") *
+                      kDegree;
+    m.reduced_frequency =
+        r.number_or("reduced_frequency", m.reduced_frequency, kPositive, "omega D / U");
+    m.final_reduced_frequency = r.number_or("final_reduced_frequency", m.final_reduced_frequency,
+                                            kPositive, "omega D / U at the chirp's end");
+    m.duration = r.number_or("chirp_duration", m.duration, kPositive, "t U / D");
+    m.rise_time = r.number_or("rise_time", m.rise_time, kPositive, "t U / D");
+    m.rate = r.number_or("rate_deg", 1.0, kAny, "deg per unit t U / D") * kDegree;
+    m.unit_time = r.number_or("unit_time", m.unit_time, kPositive, "t U / D");
+    m.start_time = r.number_or("start_time", 0.0, {0.0, 1e6}, "t U / D");
+    if (auto p = m.validate()) r.problem("motion", *p);
+    if (r.has("cycles") && r.has("duration")) r.problem("cycles", "give cycles or duration");
+    if (r.has("cycles")) {
+      if (m.kind != coupling::MotionKind::sinusoid) r.problem("cycles", "only for sinusoids");
+      run.duration = r.number_or("cycles", 1.0, kPositive, "") * 2.0 * M_PI / m.reduced_frequency +
+                     m.start_time;
+      return run;
+    }
+  } else {
+    run.equation = r.choice("equation", {"eq5", "pendulum"}).value_or("eq5");
+    if (run.equation == "pendulum") {
+      for (auto key : {"a1", "a2", "a3"}) {
+        if (r.has(key)) r.problem(key, "only for equation = \"eq5\" (pendulum uses [system])");
+      }
+    }
+    run.a1 = r.number_or("a1", 0.0, kAny, "per unit t U / D");
+    run.a2 = r.number_or("a2", 0.0, kAny, "per unit (t U / D)^2");
+    run.a3 = r.number_or("a3", 1.0, kAny, "");
+    run.rate0 = r.number_or("rate0", 0.0, kAny, "d theta / d(t U / D), rad");
+    run.coupling = r.choice("coupling", {"strong", "loose"}).value_or("strong") == "loose"
+                       ? coupling::Coupling::loose
+                       : coupling::Coupling::strong;
+  }
+  run.duration = r.required_number("duration", kPositive, "t U / D");
+  return run;
+}
+
+}  // namespace
+
+CampaignCase parse_campaign_case(std::string_view text, const std::string& source_name,
+                                 const std::filesystem::path& base_dir) {
+  const toml::table root = toml_reader::parse(text, source_name);
+  check_top_level(root, source_name,
+                  {"case", "mesh", "flow", "solver", "unsteady", "system", "runs"});
+  CampaignCase c;
+  c.flow = parse_steady_tables(root, text, source_name, base_dir, true);
+  c.text = std::string(text);
+  c.source_name = source_name;
+  if (!c.flow.unsteady) {
+    throw CaseError(source_name +
+                    ": table [unsteady] is required (the time step and sub-iterations of the "
+                    "forced and free runs)");
+  }
+  TableReader sys = table(root, "system", source_name, false,
+                          {"pivot_x", "pivot_y", "diameter_m", "gas_constant", "speed_m_s",
+                           "density_kg_m3", "riser_length_m", "canopy_mass_kg", "payload_mass_kg",
+                           "added_mass_kg", "gravity_m_s2", "formulation", "checkpoint_every"});
+  c.pivot_x = sys.number_or("pivot_x", 0.0, kAny, "mesh units");
+  c.pivot_y = sys.number_or("pivot_y", 0.0, kAny, "mesh units");
+  c.diameter_m = sys.number_or("diameter_m", c.diameter_m, kPositive, "m");
+  c.gas_constant = sys.number_or("gas_constant", c.gas_constant, kPositive, "J/(kg K)");
+  const double sound =
+      std::sqrt(c.flow.freestream.gas.gamma * c.gas_constant * c.flow.freestream.temperature_k);
+  c.speed_m_s = sys.number_or("speed_m_s", c.flow.freestream.mach * sound, kPositive, "m/s");
+  c.density_kg_m3 = sys.number_or("density_kg_m3", c.density_kg_m3, kPositive, "kg/m^3");
+  c.riser_length_m = sys.number_or("riser_length_m", c.riser_length_m, kPositive, "m");
+  c.canopy_mass_kg = sys.number_or("canopy_mass_kg", c.canopy_mass_kg, kPositive, "kg");
+  c.payload_mass_kg = sys.number_or("payload_mass_kg", c.payload_mass_kg, kPositive, "kg");
+  c.added_mass_kg = sys.number_or("added_mass_kg", c.added_mass_kg, {0.0, 1e9}, "kg");
+  c.gravity_m_s2 = sys.number_or("gravity_m_s2", c.gravity_m_s2, {0.0, 1e3}, "m/s^2");
+  c.formulation = sys.choice("formulation", {"paper", "consistent"}).value_or("paper");
+  c.checkpoint_every =
+      static_cast<int>(sys.number_or("checkpoint_every", c.checkpoint_every, {1.0, 1e7}, "steps"));
+
+  const toml::node* runs = root.get("runs");
+  if (runs == nullptr || runs->as_array() == nullptr || runs->as_array()->empty()) {
+    throw CaseError(source_name + ": at least one [[runs]] entry is required");
+  }
+  std::set<std::string> ids;
+  int index = 0;
+  for (const auto& node : *runs->as_array()) {
+    const auto* t = node.as_table();
+    if (t == nullptr) {
+      throw CaseError(fmt::format("{}:{}: [[runs]] entries must be tables", source_name,
+                                  node.source().begin.line));
+    }
+    CampaignRun run = read_run(*t, index++, source_name);
+    if (!ids.insert(run.id).second) {
+      throw CaseError(fmt::format("{}:{}: [[runs]] id \"{}\" is used twice", source_name,
+                                  t->source().begin.line, run.id));
+    }
+    c.runs.push_back(std::move(run));
+  }
+  return c;
+}
+
+CampaignCase load_campaign_case(const std::filesystem::path& file) {
+  return parse_campaign_case(toml_reader::read_text(file), file.string(),
+                             file.has_parent_path() ? file.parent_path() : ".");
+}
+
+}  // namespace app

@@ -1,0 +1,600 @@
+// `pararom generate CASE.toml`: the runs of a campaign (steady points, forced motions, free
+// responses) into one dataset file, with checkpoints, resumption and shards.
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <ostream>
+
+#include "app/build_info.hpp"
+#include "app/campaign_case.hpp"
+#include "app/case_file.hpp"
+#include "app/commands.hpp"
+#include "case_mesh.hpp"
+#include "coupling/body_flow.hpp"
+#include "coupling/free_pitch.hpp"
+#include "coupling/harmonic_analysis.hpp"
+#include "datasets/checkpoint.hpp"
+#include "datasets/dataset_file.hpp"
+#include "dynamics/equations_of_motion.hpp"
+#include "dynamics/pendulum_equation.hpp"
+#include "rans/loads.hpp"
+#include "rans/steady_solver.hpp"
+#include "rans/vtk_output.hpp"
+
+namespace app {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Flow states in checkpoints: one array per conserved variable (and rho nu~).
+void put_state(datasets::Checkpoint& c, const std::string& prefix, const rans::FlowState& s) {
+  for (int k = 0; k < rans::kFlowVariables; ++k) c.arrays[prefix + std::to_string(k)] = s.q[k];
+  if (!s.turbulence.empty()) c.arrays[prefix + "t"] = s.turbulence;
+}
+
+rans::FlowState get_state(const datasets::Checkpoint& c, const std::string& prefix, int cells,
+                          const fs::path& file) {
+  rans::FlowState s;
+  for (int k = 0; k < rans::kFlowVariables; ++k) {
+    const auto it = c.arrays.find(prefix + std::to_string(k));
+    if (it == c.arrays.end() || static_cast<int>(it->second.size()) != cells) {
+      throw datasets::FormatError(
+          file, "checkpoint does not match the mesh (" + std::to_string(cells) + " cells)");
+    }
+    s.q[k] = it->second;
+  }
+  if (const auto it = c.arrays.find(prefix + "t"); it != c.arrays.end()) s.turbulence = it->second;
+  return s;
+}
+
+double number(const datasets::Checkpoint& c, const std::string& key, const fs::path& file) {
+  const auto it = c.numbers.find(key);
+  if (it == c.numbers.end()) throw datasets::FormatError(file, "checkpoint lacks " + key);
+  return it->second;
+}
+
+// The time series of one run, by name, in the order of the dataset.
+struct Recorder {
+  std::vector<datasets::Series> series;
+  void add(const std::string& name, const std::string& units, double value) {
+    for (auto& s : series) {
+      if (s.name == name) {
+        s.values.push_back(value);
+        return;
+      }
+    }
+    series.push_back({name, units, {value}});
+  }
+  const std::vector<double>& values(const std::string& name) const {
+    static const std::vector<double> none;
+    for (const auto& s : series) {
+      if (s.name == name) return s.values;
+    }
+    return none;
+  }
+  void save(datasets::Checkpoint& c) const {
+    for (const auto& s : series) {
+      c.arrays["series." + s.name] = s.values;
+      c.texts["units." + s.name] = s.units;
+    }
+  }
+  void load(const datasets::Checkpoint& c) {
+    series.clear();
+    for (const auto& [key, values] : c.arrays) {
+      if (key.rfind("series.", 0) != 0) continue;
+      const std::string name = key.substr(7);
+      const auto units = c.texts.find("units." + name);
+      series.push_back({name, units != c.texts.end() ? units->second : "", values});
+    }
+  }
+};
+
+class Campaign {
+ public:
+  Campaign(const CampaignCase& c, const fs::path& output_dir, const std::string& command_line,
+           std::ostream& out)
+      : c_(c), dir_(output_dir), command_line_(command_line), out_(out) {}
+
+  // Returns 0 when every run of the shard is complete, 1 when some failed.
+  int run(int shard, int shards) {
+    fs::create_directories(dir_ / "checkpoints");
+    dataset_ = shards > 1 ? dir_ / fmt::format("dataset-shard-{}-of-{}.h5", shard, shards)
+                          : dir_ / "dataset.h5";
+    prepare_dataset();
+    base_mesh_ = build_case_mesh(c_.flow, dir_, mesh_name_, "generate", out_);
+    const auto stats = base_mesh_.statistics();
+    fmt::print(
+        out_,
+        "pararom generate: campaign '{}', {} runs{}; mesh {} ({} cells); {} flow at M {:.3f}\n",
+        c_.flow.name, c_.runs.size(),
+        shards > 1 ? fmt::format(" (shard {} of {})", shard, shards) : "", mesh_name_, stats.cells,
+        c_.flow.flow_model, c_.flow.freestream.mach);
+    fmt::print(out_, "  writing {}\n", dataset_.string());
+    out_.flush();
+    int failed = 0, done = 0, skipped = 0, index = 0;
+    for (const auto& run : c_.runs) {
+      if (index++ % shards != shard) continue;
+      const datasets::Dataset existing = datasets::read_file(dataset_);
+      if (const auto* r = existing.find(run.id); r && r->status == datasets::RunStatus::complete) {
+        fmt::print(out_, "  run {}: complete already, skipped\n", run.id);
+        ++skipped;
+        continue;
+      }
+      datasets::RunRecord record = run_one(run);
+      if (record.status == datasets::RunStatus::failed)
+        ++failed;
+      else
+        ++done;
+      datasets::write_run(dataset_, record);
+      if (record.status == datasets::RunStatus::complete) {
+        std::error_code ec;
+        fs::remove(checkpoint_path(run.id), ec);
+      }
+    }
+    fmt::print(
+        out_,
+        "pararom generate: {} runs complete, {} skipped (complete before), {} failed; dataset {}\n",
+        done, skipped, failed, dataset_.string());
+    return failed > 0 ? 1 : 0;
+  }
+
+ private:
+  fs::path checkpoint_path(const std::string& id) const {
+    return dir_ / "checkpoints" / (id + ".h5");
+  }
+
+  void prepare_dataset() {
+    if (fs::exists(dataset_)) {
+      const auto d = datasets::read_file(dataset_);
+      if (d.provenance.case_text != c_.text) {
+        throw CaseError(dataset_.string() +
+                        " was written from a different case file; remove it or give another "
+                        "--output folder");
+      }
+      return;
+    }
+    datasets::CaseAttributes a;
+    a.texts["name"] = c_.flow.name;
+    a.texts["flow_model"] = c_.flow.flow_model;
+    a.texts["formulation"] = c_.formulation;
+    a.texts["coefficient_reference"] =
+        "q D per unit span (2D planar RANS), D = reference_length; body axes turn with theta";
+    a.texts["time_reference"] = "s = t U / D; t in seconds from diameter_m and speed_m_s";
+    a.numbers["mach"] = c_.flow.freestream.mach;
+    a.numbers["reynolds_d"] = c_.flow.freestream.reynolds * c_.flow.reference.length;
+    a.numbers["gamma"] = c_.flow.freestream.gas.gamma;
+    a.numbers["reference_length"] = c_.flow.reference.length;
+    a.numbers["canopy_diameter_m"] = c_.diameter_m;
+    a.numbers["speed_m_s"] = c_.speed_m_s;
+    a.numbers["density_kg_m3"] = c_.density_kg_m3;
+    a.numbers["pivot_x"] = c_.pivot_x;
+    a.numbers["pivot_y"] = c_.pivot_y;
+    a.numbers["riser_length_m"] = c_.riser_length_m;
+    a.numbers["canopy_mass_kg"] = c_.canopy_mass_kg;
+    a.numbers["payload_mass_kg"] = c_.payload_mass_kg;
+    a.numbers["added_mass_kg"] = c_.added_mass_kg;
+    a.numbers["gravity_m_s2"] = c_.gravity_m_s2;
+    datasets::create_file(dataset_, provenance_of(c_.text, c_.source_name, command_line_), a);
+  }
+
+  coupling::BodyFrame frame() const {
+    coupling::BodyFrame f;
+    f.pivot_x = c_.pivot_x;
+    f.pivot_y = c_.pivot_y;
+    f.reference_length = c_.flow.reference.length;
+    return f;
+  }
+
+  // Seconds per unit s = t U / D.
+  double seconds_per_s() const { return c_.diameter_m / c_.speed_m_s; }
+
+  // The steady flow with the body at theta, cached in checkpoints/steady-<mdeg>.h5 (shared by
+  // the runs that start there).
+  rans::FlowState steady_start(coupling::BodyFlow& flow, rans::Discretisation& disc, double theta,
+                               rans::SteadySummary& summary) {
+    const rans::Mesh& mesh = flow.mesh();
+    const fs::path cache =
+        dir_ / "checkpoints" / fmt::format("steady-{}mdeg.h5", std::lround(theta / kDeg * 1000));
+    flow.start(disc.uniform_state(), {theta});  // places the body
+    if (fs::exists(cache)) {
+      try {
+        const auto cp = datasets::read_checkpoint(cache);
+        summary.status = rans::SolveStatus::converged;
+        summary.iterations = static_cast<int>(number(cp, "iterations", cache));
+        summary.orders_dropped = number(cp, "orders_dropped", cache);
+        summary.message = cp.texts.count("message") ? cp.texts.at("message") : "";
+        summary.status = static_cast<rans::SolveStatus>(number(cp, "status", cache));
+        return get_state(cp, "q", mesh.cell_count(), cache);
+      } catch (const datasets::FormatError& e) {
+        fmt::print(out_, "  {} unreadable ({}); computing it again\n", cache.string(), e.what());
+      }
+    }
+    fmt::print(out_, "  steady flow at theta {:.3f} deg ...\n", theta / kDeg);
+    out_.flush();
+    rans::FlowState state = disc.ramped_state(c_.flow.start_ramp_length * c_.flow.reference.length);
+    summary = rans::solve_steady(disc, state, c_.flow.solver);
+    fmt::print(out_, "  steady flow at theta {:.3f} deg: {} after {} iterations ({:.2f} orders)\n",
+               theta / kDeg, rans::to_string(summary.status), summary.iterations,
+               summary.orders_dropped);
+    if (summary.status != rans::SolveStatus::diverged) {
+      datasets::Checkpoint cp;
+      put_state(cp, "q", state);
+      cp.numbers["iterations"] = summary.iterations;
+      cp.numbers["orders_dropped"] = summary.orders_dropped;
+      cp.numbers["status"] = static_cast<double>(summary.status);
+      cp.texts["message"] = summary.message;
+      datasets::write_checkpoint(cache, cp);
+    }
+    return state;
+  }
+
+  datasets::RunRecord run_one(const CampaignRun& run) {
+    datasets::RunRecord record;
+    record.id = run.id;
+    record.kind = run.kind;
+    record.role = run.role;
+    record.numbers["theta0_rad"] = run.theta0_rad;
+    record.texts["mesh"] = mesh_name_;
+    const auto start = Clock::now();
+    try {
+      rans::Mesh mesh = base_mesh_;
+      rans::Discretisation disc(mesh, c_.flow.freestream, c_.flow.spatial);
+      fmt::print(out_, "  run {} ({}, {}):\n", run.id, run.kind, run.role);
+      out_.flush();
+      // One moving body for the whole run: its motion is relative to the mesh as built.
+      coupling::BodyFlow flow(mesh, disc, c_.flow.unsteady->dual_time, frame());
+      rans::SteadySummary steady;
+      rans::FlowState state = steady_start(flow, disc, run.theta0_rad, steady);
+      record.texts["start_status"] = rans::to_string(steady.status);
+      record.numbers["start_iterations"] = steady.iterations;
+      record.numbers["start_orders_dropped"] = steady.orders_dropped;
+      if (steady.status == rans::SolveStatus::diverged) {
+        record.status = datasets::RunStatus::failed;
+        record.failure_message = "the steady start diverged: " + steady.message;
+      } else if (run.kind == "steady") {
+        steady_record(run, flow, state, record);
+      } else {
+        unsteady_record(run, flow, disc, state, record);
+      }
+    } catch (const rans::MeshError& e) {
+      record.status = datasets::RunStatus::failed;
+      record.failure_message = e.what();
+    }
+    record.numbers["wall_time_s"] = std::chrono::duration<double>(Clock::now() - start).count();
+    if (record.status == datasets::RunStatus::failed) {
+      fmt::print(out_, "  run {} FAILED: {}\n", run.id, record.failure_message);
+    }
+    return record;
+  }
+
+  void steady_record(const CampaignRun& run, coupling::BodyFlow& flow, const rans::FlowState& state,
+                     datasets::RunRecord& record) {
+    flow.start(state, {run.theta0_rad});
+    const auto loads = flow.loads();
+    record.status = datasets::RunStatus::complete;
+    record.numbers["c_a"] = loads.c_a;
+    record.numbers["c_n"] = loads.c_n;
+    record.numbers["c_m"] = loads.c_m;
+    record.numbers["c_d"] = loads.c_d;
+    record.numbers["c_l"] = loads.c_l;
+    record.series = {{"theta", "rad", {run.theta0_rad}}, {"c_a", "1", {loads.c_a}},
+                     {"c_n", "1", {loads.c_n}},          {"c_m", "1", {loads.c_m}},
+                     {"c_d", "1", {loads.c_d}},          {"c_l", "1", {loads.c_l}}};
+    fmt::print(out_, "  run {}: theta {:.3f} deg  c_a {:+.5f}  c_n {:+.5f}  c_m {:+.5f}\n", run.id,
+               run.theta0_rad / kDeg, loads.c_a, loads.c_n, loads.c_m);
+  }
+
+  coupling::PitchEquation pitch_equation(const CampaignRun& run,
+                                         datasets::RunRecord& record) const {
+    if (run.equation == "eq5") {
+      record.numbers["a1"] = run.a1;
+      record.numbers["a2"] = run.a2;
+      record.numbers["a3"] = run.a3;
+      return coupling::equation5(run.a1, run.a2, run.a3);
+    }
+    // The paper's Eq. (1) in s: theta_ss = (D/U)^2 (-k theta - c theta_t + F_N / (L (m_a + m_c)))
+    // with F_N = c_n q S, S = pi D^2 / 4: the 2D coefficient applied as the canopy's.
+    dynamics::MassProperties masses;
+    masses.canopy_kg = c_.canopy_mass_kg;
+    masses.payload_kg = c_.payload_mass_kg;
+    masses.added_kg = c_.added_mass_kg;
+    const auto formulation = c_.formulation == "paper" ? dynamics::Formulation::paper
+                                                       : dynamics::Formulation::consistent;
+    const auto eq =
+        dynamics::pendulum_equation(formulation, masses, c_.riser_length_m, c_.gravity_m_s2, {});
+    const double tau = seconds_per_s();
+    const double q = 0.5 * c_.density_kg_m3 * c_.speed_m_s * c_.speed_m_s;
+    const double area = M_PI * c_.diameter_m * c_.diameter_m / 4.0;
+    coupling::PitchEquation e;
+    e.damping = eq.damping_per_s * tau;
+    e.stiffness = eq.stiffness_per_s2 * tau * tau;
+    e.forcing = [eq, tau, q, area](double theta, const coupling::BodyLoads& loads) {
+      return tau * tau * eq.generalized_force(theta, loads.c_n * q * area);
+    };
+    record.numbers["stiffness_per_s2"] = eq.stiffness_per_s2;
+    record.texts["equation"] = "pendulum (Eq. 1, " + c_.formulation + "), F_N = c_n q pi D^2 / 4";
+    return e;
+  }
+
+  void unsteady_record(const CampaignRun& run, coupling::BodyFlow& flow, rans::Discretisation& disc,
+                       const rans::FlowState& start_state, datasets::RunRecord& record) {
+    const auto& u = *c_.flow.unsteady;
+    const rans::Mesh& mesh = flow.mesh();
+    const double ds = u.time_step_convective;  // D = reference_length
+    const int steps = static_cast<int>(std::ceil(run.duration / ds - 1e-9));
+    const double tau = seconds_per_s();
+    record.numbers["time_step_convective"] = ds;
+    record.numbers["time_step_s"] = ds * tau;
+    record.numbers["sub_iterations"] = u.dual_time.sub_iterations;
+    record.numbers["duration_convective"] = steps * ds;
+    record.numbers["mach"] = c_.flow.freestream.mach;
+    std::unique_ptr<coupling::FreePitch> pitch;
+    if (run.kind == "forced") {
+      record.texts["motion"] = run.motion.describe();
+      record.texts["motion_kind"] = coupling::to_string(run.motion.kind);
+      record.numbers["amplitude_rad"] = run.motion.amplitude_rad;
+      record.numbers["reduced_frequency"] = run.motion.reduced_frequency;
+      record.numbers["start_time_convective"] = run.motion.start_time;
+    } else {
+      record.texts["coupling"] = run.coupling == coupling::Coupling::strong ? "strong" : "loose";
+      record.numbers["rate0"] = run.rate0;
+      record.texts["equation"] = run.equation;
+    }
+    const coupling::PitchEquation equation =
+        run.kind == "free" ? pitch_equation(run, record) : coupling::PitchEquation{};
+    Recorder rec;
+    int first_step = 1;
+    const fs::path cp_file = checkpoint_path(run.id);
+    auto record_sample = [&](double s, double theta, double rate, double acc,
+                             const coupling::BodyLoads& l, const rans::StepReport* step,
+                             double coupling_change) {
+      rec.add("t", "s", s * tau);
+      rec.add("s", "1 (t U / D)", s);
+      rec.add("theta", "rad", theta);
+      rec.add("theta_dot", "rad/s", rate / tau);
+      rec.add("theta_ddot", "rad/s^2", acc / (tau * tau));
+      rec.add("c_a", "1", l.c_a);
+      rec.add("c_n", "1", l.c_n);
+      rec.add("c_m", "1", l.c_m);
+      rec.add("c_d", "1", l.c_d);
+      rec.add("c_l", "1", l.c_l);
+      rec.add("sub_iterations", "1", step ? step->sub_iterations : 0);
+      rec.add("sub_iteration_drop", "decades",
+              step && step->final_residual > 0.0
+                  ? std::log10(step->initial_residual / step->final_residual)
+                  : 0.0);
+      if (run.kind == "free") rec.add("coupling_change", "rad", coupling_change);
+    };
+    if (fs::exists(cp_file)) {
+      const auto cp = datasets::read_checkpoint(cp_file);
+      const int cells = mesh.cell_count();
+      coupling::BodyPose pose{number(cp, "theta", cp_file), number(cp, "shift_x", cp_file),
+                              number(cp, "shift_y", cp_file), number(cp, "scale", cp_file)};
+      const int done = static_cast<int>(number(cp, "steps", cp_file));
+      flow.restart(get_state(cp, "q", cells, cp_file), get_state(cp, "p", cells, cp_file), pose,
+                   cp.arrays.at("previous_x"), cp.arrays.at("previous_y"),
+                   number(cp, "time", cp_file), done);
+      rec.load(cp);
+      if (run.kind == "free") {
+        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds);
+        pitch->restore(
+            {number(cp, "s", cp_file), pose.theta_rad, number(cp, "rate", cp_file),
+             number(cp, "acceleration", cp_file)},
+            {number(cp, "c_a", cp_file), number(cp, "c_n", cp_file), number(cp, "c_m", cp_file),
+             number(cp, "c_d", cp_file), number(cp, "c_l", cp_file)});
+      }
+      first_step = done + 1;
+      fmt::print(out_, "  run {}: resumed from its checkpoint after step {} of {}\n", run.id, done,
+                 steps);
+    } else {
+      flow.start(start_state, {run.theta0_rad});
+      const auto l0 = flow.loads();
+      if (run.kind == "free") {
+        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds);
+        pitch->start(run.theta0_rad, run.rate0);
+        const auto& st = pitch->state();
+        record_sample(0.0, st.theta_rad, st.rate, st.acceleration, l0, nullptr, 0.0);
+      } else {
+        const auto v = run.motion.at(0.0);
+        record_sample(0.0, v.theta, v.rate, v.acceleration, l0, nullptr, 0.0);
+      }
+    }
+    auto save_checkpoint = [&](int step) {
+      datasets::Checkpoint cp;
+      put_state(cp, "q", flow.integrator().state());
+      put_state(cp, "p", flow.integrator().previous_state());
+      cp.arrays["previous_x"] = flow.integrator().previous_node_x();
+      cp.arrays["previous_y"] = flow.integrator().previous_node_y();
+      cp.numbers["steps"] = step;
+      cp.numbers["time"] = flow.integrator().time();
+      cp.numbers["theta"] = flow.pose().theta_rad;
+      cp.numbers["shift_x"] = flow.pose().shift_x;
+      cp.numbers["shift_y"] = flow.pose().shift_y;
+      cp.numbers["scale"] = flow.pose().scale;
+      if (pitch) {
+        const auto& st = pitch->state();
+        cp.numbers["s"] = st.s;
+        cp.numbers["rate"] = st.rate;
+        cp.numbers["acceleration"] = st.acceleration;
+        const auto& l = pitch->loads();
+        cp.numbers["c_a"] = l.c_a;
+        cp.numbers["c_n"] = l.c_n;
+        cp.numbers["c_m"] = l.c_m;
+        cp.numbers["c_d"] = l.c_d;
+        cp.numbers["c_l"] = l.c_l;
+      }
+      rec.save(cp);
+      cp.texts["run"] = run.id;
+      datasets::write_checkpoint(cp_file, cp);
+      // Test hook: die like a killed process after this many checkpoints (the CLI test of
+      // resumption); nothing is flushed or cleaned up.
+      static int written = 0;
+      if (const char* kill = std::getenv("PARAROM_TEST_KILL_AFTER_CHECKPOINTS");
+          kill != nullptr && ++written >= std::atoi(kill)) {
+        std::_Exit(137);
+      }
+    };
+    const auto begin = Clock::now();
+    auto last_print = begin;
+    std::string failure;
+    for (int i = first_step; i <= steps; ++i) {
+      const double s = i * ds;
+      if (run.kind == "forced") {
+        const auto v = run.motion.at(s);
+        const auto step = flow.step_to({v.theta});
+        if (!step.admissible) {
+          failure = step.message;
+          break;
+        }
+        record_sample(s, v.theta, v.rate, v.acceleration, flow.loads(), &step, 0.0);
+      } else {
+        const auto step = pitch->step();
+        if (!step.flow.admissible) {
+          failure = step.flow.message;
+          break;
+        }
+        const auto& st = step.structure;
+        if (!std::isfinite(st.theta_rad) || std::abs(st.theta_rad) > 80.0 * kDeg) {
+          failure = fmt::format("theta reached {:.1f} deg at step {} (the response diverges)",
+                                st.theta_rad / kDeg, i);
+          record_sample(s, st.theta_rad, st.rate, st.acceleration, step.loads, &step.flow,
+                        step.coupling_change_rad);
+          break;
+        }
+        record_sample(s, st.theta_rad, st.rate, st.acceleration, step.loads, &step.flow,
+                      step.coupling_change_rad);
+      }
+      if (i % c_.checkpoint_every == 0 && i < steps) save_checkpoint(i);
+      const auto now = Clock::now();
+      if (i == first_step || i == steps || now - last_print >= std::chrono::seconds(2)) {
+        last_print = now;
+        const double elapsed = std::chrono::duration<double>(now - begin).count();
+        const int done = i - first_step + 1;
+        fmt::print(out_,
+                   "  run {}: step {:5d}/{}  s {:8.3f}  theta {:+7.3f} deg  c_n {:+.5f}  c_a "
+                   "{:+.5f}  sub-its {:2d}  ETA {:.0f} s\n",
+                   run.id, i, steps, s, rec.values("theta").back() / kDeg, rec.values("c_n").back(),
+                   rec.values("c_a").back(), static_cast<int>(rec.values("sub_iterations").back()),
+                   elapsed / done * (steps - i));
+        out_.flush();
+      }
+    }
+    record.series = rec.series;
+    record.numbers["steps"] = static_cast<double>(rec.values("s").size() - 1);
+    if (!failure.empty()) {
+      record.status = datasets::RunStatus::failed;
+      record.failure_message = failure;
+      const fs::path last = dir_ / (run.id + "-last.vtk");
+      rans::write_vtk(last, disc, flow.integrator().state());
+      fmt::print(out_, "  run {}: last good state in {}\n", run.id, last.string());
+      return;
+    }
+    record.status = datasets::RunStatus::complete;
+    if (run.kind == "forced" && run.motion.kind == coupling::MotionKind::sinusoid) {
+      try {
+        const auto r = coupling::analyse_forced_sinusoid(
+            rec.values("s"), rec.values("theta"), rec.values("c_n"), run.motion.reduced_frequency,
+            run.motion.start_time, 1.0);
+        record.numbers["harmonic.cycles"] = r.cycles;
+        record.numbers["harmonic.c_n_in_phase_per_rad"] = r.in_phase_per_rad;
+        record.numbers["harmonic.c_n_out_of_phase_per_rad"] = r.out_of_phase_per_rad;
+        record.numbers["harmonic.c_n_phase_lead_deg"] = r.phase_lead_deg;
+        record.numbers["harmonic.c_n_restoring_phase_lead_deg"] = r.restoring_phase_lead_deg;
+        record.numbers["harmonic.a1_convective"] = r.a1;
+        record.numbers["harmonic.a2_convective"] = r.a2;
+        record.numbers["harmonic.a1_per_s"] = r.a1 / tau;
+        record.numbers["harmonic.a2_per_s2"] = r.a2 / (tau * tau);
+        fmt::print(out_,
+                   "  run {}: first harmonic over {} cycles: c_n {:+.4f} per rad in phase, "
+                   "{:+.4f} out of phase; lead on theta {:+.2f} deg (on -theta {:+.2f} deg); "
+                   "Eq. (5) A1 {:.5g}, A2 {:.5g} per unit s (A3 = 1)\n",
+                   run.id, r.cycles, r.in_phase_per_rad, r.out_of_phase_per_rad, r.phase_lead_deg,
+                   r.restoring_phase_lead_deg, r.a1, r.a2);
+      } catch (const std::invalid_argument& e) {
+        fmt::print(out_, "  run {}: no harmonic analysis ({})\n", run.id, e.what());
+      }
+    }
+    const auto& sub = rec.values("sub_iteration_drop");
+    double mean_drop = 0.0;
+    for (size_t i = 1; i < sub.size(); ++i)
+      mean_drop += sub[i] / static_cast<double>(sub.size() - 1);
+    record.numbers["sub_iteration_drop.mean"] = mean_drop;
+    fmt::print(out_, "  run {}: complete, {} steps, R* fell {:.2f} decades per step on average\n",
+               run.id, steps, mean_drop);
+  }
+
+  const CampaignCase& c_;
+  fs::path dir_;
+  std::string command_line_;
+  std::ostream& out_;
+  fs::path dataset_;
+  rans::Mesh base_mesh_;
+  std::string mesh_name_;
+};
+
+}  // namespace
+
+int run_generate(const fs::path& case_file, const fs::path& output_dir_arg,
+                 const std::string& command_line, int shard, int shards, std::ostream& out) {
+  const CampaignCase c = load_campaign_case(case_file);
+  if (shards < 1 || shard < 0 || shard >= shards) {
+    throw CaseError(fmt::format("--shard {}/{}: give i/N with 0 <= i < N", shard, shards));
+  }
+  const fs::path dir = output_dir_arg.empty() ? fs::path("out") / c.flow.name : output_dir_arg;
+  Campaign campaign(c, dir, command_line, out);
+  return campaign.run(shard, shards);
+}
+
+int run_merge(const fs::path& output, const std::vector<fs::path>& shards, std::ostream& out) {
+  if (shards.empty()) throw CaseError("merge: no shard files given");
+  if (fs::exists(output))
+    throw CaseError(output.string() + " exists already; merge writes a new file");
+  std::vector<datasets::Dataset> parts;
+  for (const auto& file : shards) parts.push_back(datasets::read_file(file));
+  const auto& first = parts.front();
+  std::map<std::string, fs::path> seen;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i].provenance.case_text != first.provenance.case_text) {
+      throw CaseError(shards[i].string() + " comes from a different case file than " +
+                      shards.front().string());
+    }
+    for (const auto& run : parts[i].runs) {
+      if (const auto [it, inserted] = seen.emplace(run.id, shards[i]); !inserted) {
+        throw CaseError("run " + run.id + " is in both " + it->second.string() + " and " +
+                        shards[i].string());
+      }
+      if (run.status != datasets::RunStatus::complete) {
+        throw CaseError("run " + run.id + " in " + shards[i].string() + " is " +
+                        std::string(datasets::to_string(run.status)) +
+                        ", not complete (finish the shard first)");
+      }
+    }
+  }
+  // Every run of the case must be there: the case text lists them.
+  const CampaignCase c =
+      parse_campaign_case(first.provenance.case_text, first.provenance.case_path, ".");
+  for (const auto& run : c.runs) {
+    if (seen.count(run.id) == 0) {
+      throw CaseError("run " + run.id + " of the case is in none of the shards");
+    }
+  }
+  datasets::Provenance p = first.provenance;
+  p.command = "merge of " + std::to_string(shards.size()) + " shards";
+  datasets::create_file(output, datasets::make_provenance(p), first.case_attributes);
+  for (const auto& part : parts) {
+    for (const auto& run : part.runs) datasets::write_run(output, run);
+  }
+  fmt::print(out, "pararom merge: {} runs from {} shards into {}\n", seen.size(), shards.size(),
+             output.string());
+  return 0;
+}
+
+}  // namespace app
