@@ -8,6 +8,7 @@ add_custom_target(pararom_build_info
   COMMENT "Recording the git revision")
 
 add_library(pararom_app
+  src/bench_coupled.cpp
   src/bench_rans.cpp
   src/campaign_case.cpp
   src/generate_command.cpp
@@ -26,5 +27,9 @@ target_link_libraries(pararom_app PUBLIC coupling dynamics datasets rans PRIVATE
 pararom_target_settings(pararom_app)
 
 add_executable(pararom src/main.cpp)
-target_link_libraries(pararom PRIVATE pararom_app CLI11::CLI11 fmt::fmt)
+# MPI only in the program's main: `mpirun -np N pararom generate` spreads a campaign's runs over
+# the ranks; the libraries know nothing of it.
+target_link_libraries(pararom PRIVATE pararom_app CLI11::CLI11 fmt::fmt MPI::MPI_C)
+# The C API only (OpenMPI's mpi.h pulls in the deprecated C++ bindings otherwise).
+target_compile_definitions(pararom PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 pararom_target_settings(pararom)

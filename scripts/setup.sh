@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build ccache git pkg-config
   libeigen3-dev libceres-dev libsundials-dev libhdf5-dev hdf5-tools
-  catch2 libgmsh-dev libtomlplusplus-dev libcli11-dev libfmt-dev libopenmpi-dev
+  catch2 libgmsh-dev libtomlplusplus-dev libcli11-dev libfmt-dev libopenmpi-dev openmpi-bin
   gnuplot-nox python3-h5py
 )
 missing=()

@@ -134,7 +134,8 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
   TableReader sys = table(root, "system", source_name, false,
                           {"pivot_x", "pivot_y", "diameter_m", "gas_constant", "speed_m_s",
                            "density_kg_m3", "riser_length_m", "canopy_mass_kg", "payload_mass_kg",
-                           "added_mass_kg", "gravity_m_s2", "formulation", "checkpoint_every"});
+                           "added_mass_kg", "gravity_m_s2", "formulation", "checkpoint_every",
+                           "flexible", "fabric_modulus_pa", "poisson_ratio", "fabric_thickness_m"});
   c.pivot_x = sys.number_or("pivot_x", 0.0, kAny, "mesh units");
   c.pivot_y = sys.number_or("pivot_y", 0.0, kAny, "mesh units");
   c.diameter_m = sys.number_or("diameter_m", c.diameter_m, kPositive, "m");
@@ -149,6 +150,10 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
   c.added_mass_kg = sys.number_or("added_mass_kg", c.added_mass_kg, {0.0, 1e9}, "kg");
   c.gravity_m_s2 = sys.number_or("gravity_m_s2", c.gravity_m_s2, {0.0, 1e3}, "m/s^2");
   c.formulation = sys.choice("formulation", {"paper", "consistent"}).value_or("paper");
+  c.flexible = sys.boolean("flexible").value_or(false);
+  c.fabric_modulus_pa = sys.number_or("fabric_modulus_pa", c.fabric_modulus_pa, kPositive, "Pa");
+  c.poisson_ratio = sys.number_or("poisson_ratio", c.poisson_ratio, {0.0, 0.5, false, true}, "");
+  c.fabric_thickness_m = sys.number_or("fabric_thickness_m", c.fabric_thickness_m, kPositive, "m");
   c.checkpoint_every =
       static_cast<int>(sys.number_or("checkpoint_every", c.checkpoint_every, {1.0, 1e7}, "steps"));
 

@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <ostream>
+#include <sstream>
 
 #include "app/build_info.hpp"
 #include "app/campaign_case.hpp"
@@ -190,6 +192,11 @@ class Campaign {
     f.pivot_x = c_.pivot_x;
     f.pivot_y = c_.pivot_y;
     f.reference_length = c_.flow.reference.length;
+    if (c_.flexible) {
+      f.breathing.patch = "wall_canopy";  // scaled about the rim centre (the origin)
+      f.breathing.outer_radius = 1.0 * c_.flow.reference.length;
+      f.breathing.inner_radius = 0.05 * c_.flow.reference.length;
+    }
     return f;
   }
 
@@ -220,7 +227,16 @@ class Campaign {
     fmt::print(out_, "  steady flow at theta {:.3f} deg ...\n", theta / kDeg);
     out_.flush();
     rans::FlowState state = disc.ramped_state(c_.flow.start_ramp_length * c_.flow.reference.length);
-    summary = rans::solve_steady(disc, state, c_.flow.solver);
+    auto last_print = Clock::now();
+    summary = rans::solve_steady(disc, state, c_.flow.solver, [&](const rans::IterationReport& r) {
+      const auto now = Clock::now();
+      if (now - last_print >= std::chrono::seconds(5)) {
+        last_print = now;
+        fmt::print(out_, "    iteration {:5d}/{}  residual {:.3e}  CFL {:.0f}\n", r.iteration,
+                   c_.flow.solver.max_iterations, r.residual_rms, r.cfl);
+        out_.flush();
+      }
+    });
     fmt::print(out_, "  steady flow at theta {:.3f} deg: {} after {} iterations ({:.2f} orders)\n",
                theta / kDeg, rans::to_string(summary.status), summary.iterations,
                summary.orders_dropped);
@@ -267,6 +283,9 @@ class Campaign {
     } catch (const rans::MeshError& e) {
       record.status = datasets::RunStatus::failed;
       record.failure_message = e.what();
+    } catch (const std::invalid_argument& e) {  // e.g. no wall_canopy patch to breathe
+      record.status = datasets::RunStatus::failed;
+      record.failure_message = e.what();
     }
     record.numbers["wall_time_s"] = std::chrono::duration<double>(Clock::now() - start).count();
     if (record.status == datasets::RunStatus::failed) {
@@ -293,6 +312,24 @@ class Campaign {
   }
 
   coupling::PitchEquation pitch_equation(const CampaignRun& run,
+                                         datasets::RunRecord& record) const {
+    coupling::PitchEquation e = pitch_dynamics(run, record);
+    e.breathing = breathing();
+    return e;
+  }
+
+  // Eq. (4), D / D_0 = 1 + q c_d D (1 - nu) / (4 E t), with the 2D drag coefficient: on q D per
+  // unit span it is the mean pressure difference across the cross-section over q, which is what
+  // the membrane formula needs. Empty for a rigid canopy.
+  std::function<double(const coupling::BodyLoads&)> breathing() const {
+    if (!c_.flexible) return {};
+    const double q = 0.5 * c_.density_kg_m3 * c_.speed_m_s * c_.speed_m_s;
+    const double factor = q * c_.diameter_m * (1.0 - c_.poisson_ratio) /
+                          (4.0 * c_.fabric_modulus_pa * c_.fabric_thickness_m);
+    return [factor](const coupling::BodyLoads& loads) { return 1.0 + factor * loads.c_d; };
+  }
+
+  coupling::PitchEquation pitch_dynamics(const CampaignRun& run,
                                          datasets::RunRecord& record) const {
     if (run.equation == "eq5") {
       record.numbers["a1"] = run.a1;
@@ -337,6 +374,7 @@ class Campaign {
     record.numbers["duration_convective"] = steps * ds;
     record.numbers["mach"] = c_.flow.freestream.mach;
     std::unique_ptr<coupling::FreePitch> pitch;
+    record.texts["canopy"] = c_.flexible ? "flexible (Eq. 4, volume kept)" : "rigid";
     if (run.kind == "forced") {
       record.texts["motion"] = run.motion.describe();
       record.texts["motion_kind"] = coupling::to_string(run.motion.kind);
@@ -366,6 +404,7 @@ class Campaign {
       rec.add("c_m", "1", l.c_m);
       rec.add("c_d", "1", l.c_d);
       rec.add("c_l", "1", l.c_l);
+      rec.add("diameter", "m", flow.pose().scale * c_.diameter_m);
       rec.add("sub_iterations", "1", step ? step->sub_iterations : 0);
       rec.add("sub_iteration_drop", "decades",
               step && step->final_residual > 0.0
@@ -442,6 +481,8 @@ class Campaign {
         std::_Exit(137);
       }
     };
+    const auto breathe = breathing();
+    coupling::BodyLoads last_loads = flow.loads();
     const auto begin = Clock::now();
     auto last_print = begin;
     std::string failure;
@@ -449,12 +490,16 @@ class Campaign {
       const double s = i * ds;
       if (run.kind == "forced") {
         const auto v = run.motion.at(s);
-        const auto step = flow.step_to({v.theta});
+        coupling::BodyPose pose{v.theta};
+        // A flexible canopy breathes with the loads of the step before (the motion is given).
+        if (breathe) pose.scale = breathe(last_loads);
+        const auto step = flow.step_to(pose);
         if (!step.admissible) {
           failure = step.message;
           break;
         }
-        record_sample(s, v.theta, v.rate, v.acceleration, flow.loads(), &step, 0.0);
+        last_loads = flow.loads();
+        record_sample(s, v.theta, v.rate, v.acceleration, last_loads, &step, 0.0);
       } else {
         const auto step = pitch->step();
         if (!step.flow.admissible) {
@@ -522,6 +567,27 @@ class Campaign {
         fmt::print(out_, "  run {}: no harmonic analysis ({})\n", run.id, e.what());
       }
     }
+    if (run.kind == "free") {
+      try {
+        const auto r = coupling::analyse_free_response(rec.values("s"), rec.values("theta"));
+        record.numbers["response.period_convective"] = r.period;
+        record.numbers["response.period_s"] = r.period * tau;
+        record.numbers["response.growth_per_cycle"] = r.growth_per_cycle;
+        record.numbers["response.damping_ratio"] = r.damping_ratio;
+        record.numbers["response.half_cycles"] = r.half_cycles;
+        const char* verdict = r.growth_per_cycle > 1.02   ? "diverging"
+                              : r.growth_per_cycle < 0.98 ? "converging"
+                                                          : "neutral";
+        record.texts["response.verdict"] = verdict;
+        fmt::print(out_,
+                   "  run {}: free response over {} half cycles: period {:.4g} (t U / D; {:.4g} "
+                   "s), peaks x {:.4f} per cycle (damping ratio {:+.4f}): {}\n",
+                   run.id, r.half_cycles, r.period, r.period * tau, r.growth_per_cycle,
+                   r.damping_ratio, verdict);
+      } catch (const std::invalid_argument& e) {
+        fmt::print(out_, "  run {}: no free-response analysis ({})\n", run.id, e.what());
+      }
+    }
     const auto& sub = rec.values("sub_iteration_drop");
     double mean_drop = 0.0;
     for (size_t i = 1; i < sub.size(); ++i)
@@ -553,10 +619,71 @@ int run_generate(const fs::path& case_file, const fs::path& output_dir_arg,
   return campaign.run(shard, shards);
 }
 
+namespace {
+
+// Checks the shards and writes their runs into `output` (which must not exist).
+size_t merge_shards(const fs::path& output, const std::vector<fs::path>& shards);
+
+}  // namespace
+
 int run_merge(const fs::path& output, const std::vector<fs::path>& shards, std::ostream& out) {
   if (shards.empty()) throw CaseError("merge: no shard files given");
-  if (fs::exists(output))
+  if (fs::exists(output)) {
     throw CaseError(output.string() + " exists already; merge writes a new file");
+  }
+  const size_t runs = merge_shards(output, shards);
+  fmt::print(out, "pararom merge: {} runs from {} shards into {}\n", runs, shards.size(),
+             output.string());
+  return 0;
+}
+
+int run_generate_ranks(const fs::path& case_file, const fs::path& output_dir_arg,
+                       const std::string& command_line, int rank, int ranks,
+                       const std::function<void()>& barrier, std::ostream& out) {
+  const CampaignCase c = load_campaign_case(case_file);
+  const fs::path dir = output_dir_arg.empty() ? fs::path("out") / c.flow.name : output_dir_arg;
+  int code = 1;
+  std::string failure;
+  try {
+    std::ostringstream log;  // ranks other than 0 report only their summary line
+    Campaign campaign(c, dir, command_line, rank == 0 ? out : log);
+    code = campaign.run(rank, ranks);
+    if (rank != 0) {
+      const std::string text = log.str();
+      const auto last = text.rfind("pararom generate:");
+      fmt::print(out, "rank {}: {}", rank, last == std::string::npos ? text : text.substr(last));
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  barrier();  // every rank's shard is written (or failed)
+  if (!failure.empty()) throw CaseError("rank " + std::to_string(rank) + ": " + failure);
+  if (rank != 0) return code;
+  std::vector<fs::path> shards;
+  for (int r = 0; r < ranks; ++r) {
+    shards.push_back(dir / fmt::format("dataset-shard-{}-of-{}.h5", r, ranks));
+  }
+  const fs::path merged = dir / "dataset.h5";
+  const fs::path tmp = dir / "dataset.h5.merging";
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  try {
+    const size_t runs = merge_shards(tmp, shards);
+    fs::rename(tmp, merged);
+    fmt::print(out, "pararom generate: {} ranks; {} runs merged into {}\n", ranks, runs,
+               merged.string());
+  } catch (const CaseError& e) {
+    fs::remove(tmp, ec);
+    fmt::print(out, "pararom generate: the shards were not merged ({}); they stay in {}\n",
+               e.what(), dir.string());
+    return 1;
+  }
+  return code;
+}
+
+namespace {
+
+size_t merge_shards(const fs::path& output, const std::vector<fs::path>& shards) {
   std::vector<datasets::Dataset> parts;
   for (const auto& file : shards) parts.push_back(datasets::read_file(file));
   const auto& first = parts.front();
@@ -592,9 +719,9 @@ int run_merge(const fs::path& output, const std::vector<fs::path>& shards, std::
   for (const auto& part : parts) {
     for (const auto& run : part.runs) datasets::write_run(output, run);
   }
-  fmt::print(out, "pararom merge: {} runs from {} shards into {}\n", seen.size(), shards.size(),
-             output.string());
-  return 0;
+  return seen.size();
 }
+
+}  // namespace
 
 }  // namespace app

@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <mpi.h>
+
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -11,6 +14,34 @@
 #include "app/commands.hpp"
 #include "datasets/dataset_file.hpp"
 #include "rans/mesh.hpp"
+
+namespace {
+
+// OpenMPI's launcher sets these for every rank; without them pararom runs as one process and
+// never touches MPI.
+bool launched_by_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMIX_RANK") != nullptr;
+}
+
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv) {
+    MPI_Init(argc, argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  void barrier() const { MPI_Barrier(MPI_COMM_WORLD); }
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string command_line;
@@ -119,6 +150,18 @@ int main(int argc, char** argv) {
   bench_rans->add_flag("--rusanov", bench_rans_options.rusanov,
                        "Rusanov-type implicit operator instead of Roe's dissipation matrix");
 
+  int coupled_steps = 10, coupled_repeats = 3, coupled_threads = 0;
+  auto* bench_coupled = bench->add_subcommand(
+      "coupled", "Cost per physical step of the coupled RANS/Newmark solver vs the fixed mesh");
+  bench_coupled->add_option("--steps", coupled_steps, "steps per variant and repeat")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bench_coupled->add_option("-r,--repeats", coupled_repeats, "repeats (medians reported)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  bench_coupled->add_option("--threads", coupled_threads, "OpenMP threads (0: default)")
+      ->capture_default_str();
+
   auto* dump_demo = cli.add_subcommand("demo-case", "Print the built-in demo case file");
 
   try {
@@ -139,6 +182,18 @@ int main(int argc, char** argv) {
         std::cerr << "pararom: error: --shard " << generate_shard << ": expected i/N\n";
         return 2;
       }
+      // Under mpirun every rank runs its shard of the runs (rank r of N: runs r, r + N, ...);
+      // then rank 0 merges the shards into dataset.h5.
+      if (launched_by_mpirun()) {
+        if (shards != 1) {
+          std::cerr << "pararom: error: --shard and mpirun exclude each other\n";
+          return 2;
+        }
+        MpiSession mpi(&argc, &argv);
+        return app::run_generate_ranks(
+            generate_case, generate_output, command_line, mpi.rank(), mpi.size(),
+            [&] { mpi.barrier(); }, std::cout);
+      }
       return app::run_generate(generate_case, generate_output, command_line, shard, shards,
                                std::cout);
     }
@@ -150,6 +205,9 @@ int main(int argc, char** argv) {
     if (*bench_trajectories)
       return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);
     if (*bench_rans) return app::run_bench_rans(bench_rans_options, std::cout);
+    if (*bench_coupled) {
+      return app::run_bench_coupled(coupled_steps, coupled_repeats, coupled_threads, std::cout);
+    }
     if (*dump_demo) {
       std::cout << app::demo_case_text();
       return 0;

@@ -30,9 +30,10 @@ FreePitch::FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, 
   if (!equation_.forcing) throw std::invalid_argument("free pitch: the forcing is missing");
 }
 
-BodyPose FreePitch::pose_of(double theta) const {
+BodyPose FreePitch::pose_of(double theta, const BodyLoads& loads) const {
   BodyPose p = base_pose_;
   p.theta_rad = theta;
+  if (equation_.breathing) p.scale = equation_.breathing(loads);
   return p;
 }
 
@@ -68,13 +69,13 @@ FreeStep FreePitch::step() {
   dynamics::NewmarkState next = predict(loads_, state_.theta_rad + ds_ * state_.rate);
   double used = next.q(0);
   if (coupling_ == Coupling::strong) {
-    out.flow = flow_.step_coupled(pose_of(used), [&](const BodyLoads& loads, int) {
+    out.flow = flow_.step_coupled(pose_of(used, loads_), [&](const BodyLoads& loads, int) {
       next = predict(loads, used);
       used = next.q(0);
-      return pose_of(used);
+      return pose_of(used, loads);
     });
   } else {
-    out.flow = flow_.step_coupled(pose_of(used), {});
+    out.flow = flow_.step_coupled(pose_of(used, loads_), {});
   }
   if (!out.flow.admissible) return out;
   loads_ = flow_.loads();

@@ -99,4 +99,48 @@ ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
   return r;
 }
 
+FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,
+                                   double mean, double s_begin) {
+  if (s.size() != theta.size()) throw std::invalid_argument("free response: series differ");
+  std::vector<double> crossings;
+  std::vector<size_t> crossing_index;
+  for (size_t i = 1; i < s.size(); ++i) {
+    if (s[i - 1] < s_begin) continue;
+    const double a = theta[i - 1] - mean, b = theta[i] - mean;
+    if ((a > 0.0) != (b > 0.0) && a != b) {
+      crossings.push_back(s[i - 1] + (s[i] - s[i - 1]) * a / (a - b));
+      crossing_index.push_back(i);
+    }
+  }
+  if (crossings.size() < 3) {
+    throw std::invalid_argument("free response: fewer than 3 zero crossings (" +
+                                std::to_string(crossings.size()) + ")");
+  }
+  FreeResponse r;
+  r.half_cycles = static_cast<int>(crossings.size()) - 1;
+  r.period = 2.0 * (crossings.back() - crossings.front()) / r.half_cycles;
+  for (size_t k = 0; k + 1 < crossing_index.size(); ++k) {
+    double peak = 0.0;
+    for (size_t i = crossing_index[k]; i < crossing_index[k + 1]; ++i) {
+      peak = std::max(peak, std::abs(theta[i] - mean));
+    }
+    r.peaks.push_back(peak);
+  }
+  // Successive half-cycle peaks: ratio per half cycle, squared per cycle.
+  double log_sum = 0.0;
+  int count = 0;
+  for (size_t k = 1; k < r.peaks.size(); ++k) {
+    if (r.peaks[k - 1] > 0.0 && r.peaks[k] > 0.0) {
+      log_sum += std::log(r.peaks[k] / r.peaks[k - 1]);
+      ++count;
+    }
+  }
+  if (count > 0) {
+    const double log_growth = 2.0 * log_sum / count;
+    r.growth_per_cycle = std::exp(log_growth);
+    r.damping_ratio = -log_growth / (2.0 * std::numbers::pi);
+  }
+  return r;
+}
+
 }  // namespace coupling

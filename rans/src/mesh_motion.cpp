@@ -60,10 +60,11 @@ void MeshMotion::positions(const BodyPose& pose, std::vector<double>& x,
   y.resize(n);
   const double c = std::cos(pose.angle_rad), s = std::sin(pose.angle_rad);
   const double growth = pose.scale - 1.0;
+  const double axial_growth = std::pow(pose.scale, breathing_.axial_exponent) - 1.0;
   for (size_t i = 0; i < n; ++i) {
     double px = x0_[i], py = y0_[i];
     if (weight_[i] > 0.0 && growth != 0.0) {
-      px += weight_[i] * growth * (x0_[i] - breathing_.centre_x);
+      px += weight_[i] * axial_growth * (x0_[i] - breathing_.centre_x);
       py += weight_[i] * growth * (y0_[i] - breathing_.centre_y);
     }
     const double rx = px - pose.pivot_x, ry = py - pose.pivot_y;

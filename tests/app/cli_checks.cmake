@@ -200,6 +200,23 @@ elseif(CHECK STREQUAL "generate")
   if(NOT code EQUAL 2 OR NOT err MATCHES "is in both")
     message(FATAL_ERROR "a run present twice must be refused: ${code} ${err}")
   endif()
+elseif(CHECK STREQUAL "generate_mpi")
+  # Two MPI ranks share a campaign's runs; rank 0 merges their shards into dataset.h5.
+  find_program(MPIRUN mpirun REQUIRED)
+  set(dir "${WORK_DIR}/generate-mpi")
+  file(REMOVE_RECURSE "${dir}")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
+                          OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+                          "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" generate
+                          "${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" -o "${dir}"
+                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 0 OR NOT out MATCHES "2 ranks; 3 runs merged")
+    message(FATAL_ERROR "mpirun -np 2 generate exited ${code}: ${out} ${err}")
+  endif()
+  foreach(run steady-0 sine free)
+    expect_h5dump("${dir}/dataset.h5" "complete" "run ${run} is not complete after the merge"
+                  -a /runs/${run}/status)
+  endforeach()
 elseif(CHECK STREQUAL "demo")
   run_pararom(demo -o "${WORK_DIR}/demo")
   if(NOT code EQUAL 0 OR NOT EXISTS "${WORK_DIR}/demo/trajectory.h5")

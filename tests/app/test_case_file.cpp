@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/campaign_case.hpp"
 #include "app/case_file.hpp"
 #include "app/commands.hpp"
 #include "app/signal.hpp"
@@ -59,7 +60,9 @@ TEST_CASE("Every case file under cases/ parses") {
     INFO(entry.path().string());
     std::ifstream in(entry.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (text.find("\n[flow]") != std::string::npos) {
+    if (text.find("\n[[runs]]") != std::string::npos) {
+      CHECK_NOTHROW(app::load_campaign_case(entry.path()));
+    } else if (text.find("\n[flow]") != std::string::npos) {
       CHECK_NOTHROW(app::load_steady_case(entry.path()));
     } else if (text.find("\ngenerator = ") != std::string::npos) {
       CHECK_NOTHROW(app::load_mesh_case(entry.path()));
@@ -213,4 +216,56 @@ max_relative_change = 0.3
   CHECK_THAT(message("wake_length = 4.0", "wake_length = 30.0"), Contains("wake_length"));
   CHECK_THAT(message("max_relative_change = 0.3", "max_relative_change = 0.0"),
              Contains("max_relative_change"));
+}
+
+TEST_CASE("Campaign cases give one-line errors for bad runs") {
+  const std::string head = R"(
+[case]
+name = "c"
+[mesh]
+file = "x.msh"
+[flow]
+model = "euler"
+mach = 0.3
+[unsteady]
+time_step_convective = 0.1
+)";
+  auto error = [&](const std::string& runs) {
+    try {
+      app::parse_campaign_case(head + runs, "c.toml", ".");
+    } catch (const app::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error(""), Contains("at least one [[runs]]"));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"glide\"\n"), Contains("kind"));
+  CHECK_THAT(error("[[runs]]\nid = \"a b\"\nkind = \"steady\"\n"), Contains("letters, digits"));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"steady\"\n[[runs]]\nid = \"a\"\nkind = "
+                   "\"steady\"\n"),
+             Contains("used twice"));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"forced\"\nmotion = \"sinusoid\"\n"),
+             Contains("duration is required"));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"steady\"\na1 = 2\n"),
+             Contains("only for free runs"));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"free\"\nequation = \"pendulum\"\na2 = 1\n"
+                   "duration = 3\n"),
+             Contains("only for equation = \"eq5\""));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"forced\"\nmotion = \"3211\"\nunit_time = 0.1\n"
+                   "duration = 3\n"),
+             Contains("unit_time must exceed rise_time"));
+  const auto ok = app::parse_campaign_case(
+      head +
+          "[[runs]]\nid = \"s\"\nkind = \"forced\"\nmotion = \"sinusoid\"\n"
+          "reduced_frequency = 0.5\ncycles = 2\nrole = \"heldout\"\n",
+      "c.toml", ".");
+  REQUIRE(ok.runs.size() == 1);
+  CHECK(ok.runs[0].role == "heldout");
+  CHECK(ok.runs[0].duration == Approx(2 * 2 * M_PI / 0.5));
+  // Without [unsteady] a campaign has no time step.
+  CHECK_THROWS_WITH(app::parse_campaign_case("[case]\nname = \"c\"\n[mesh]\nfile = \"x.msh\"\n"
+                                             "[flow]\nmodel = \"euler\"\nmach = 0.3\n[[runs]]\n"
+                                             "id = \"a\"\nkind = \"steady\"\n",
+                                             "c.toml", "."),
+                    Contains("[unsteady] is required"));
 }

@@ -206,3 +206,38 @@ TEST_CASE("A body turned by theta in the mesh sees the flow of a free stream tur
   CHECK(std::abs(turned.c_m - still.c_m) < 1e-7);
   CHECK(turned.c_n < -0.1);
 }
+
+TEST_CASE("The coupled free response converges at second order in the time step") {
+  // The time-step study of the paper's Fig. 8 on the Euler ellipse: theta'' = A3 c_n cos(theta)
+  // released at 2 deg, strongly coupled (BDF2 flow, Newmark structure, sub-iterations to 6
+  // orders), theta at s = 12 (about a quarter period) with ds = 2, 1, 0.5 against ds = 0.25.
+  // Observed order >= 1.8 (measured 2.06 and 2.33; errors 6.0e-4, 1.4e-4, 2.8e-5 rad).
+  const double theta0 = 2.0 * kDeg, a3 = 0.005, s_end = 12.0;
+  auto theta_at_end = [&](double ds) {
+    auto mesh = support::ellipse_mesh();
+    rans::Discretisation disc(mesh, euler_m03(), {});
+    rans::DualTimeOptions options = dual_time(ds);
+    options.sub_iterations = 25;
+    options.sub_iteration_drop_orders = 6.0;
+    options.linear.relative_tolerance = 1e-4;
+    coupling::BodyFlow flow(mesh, disc, options, {});
+    flow.start(disc.uniform_state(), {theta0});
+    const rans::FlowState held = steady_state(disc);
+    flow.start(held, {theta0});
+    coupling::FreePitch pitch(flow, coupling::equation5(0.0, 0.0, a3), coupling::Coupling::strong,
+                              ds);
+    pitch.start(theta0, 0.0);
+    const int steps = static_cast<int>(std::round(s_end / ds));
+    for (int i = 0; i < steps; ++i) REQUIRE(pitch.step().flow.admissible);
+    return pitch.state().theta_rad;
+  };
+  const double reference = theta_at_end(0.25);
+  std::vector<double> steps = {2.0, 1.0, 0.5}, errors;
+  for (double ds : steps) errors.push_back(std::abs(theta_at_end(ds) - reference));
+  const double order_coarse = std::log2(errors[0] / errors[1]);
+  const double order_fine = std::log2(errors[1] / errors[2]);
+  INFO("theta(12) errors " << errors[0] << " " << errors[1] << " " << errors[2] << " (reference "
+                           << reference << "); orders " << order_coarse << ", " << order_fine);
+  CHECK(order_fine >= 1.8);
+  CHECK(errors[2] < 0.01 * theta0);
+}

@@ -141,3 +141,21 @@ TEST_CASE("Eq. (5) with A1, A2 from a forced sine is neutral; A1 - 10 % diverges
   CHECK(amplitude_ratio(0.9 * r.a1) > 1.2);
   CHECK(amplitude_ratio(1.1 * r.a1) < 0.8);
 }
+
+TEST_CASE("A free response's period and peak growth come from its zero crossings") {
+  // theta = exp(-zeta w s) sin(w_d s) with zeta = 0.05, w = 0.4: period 2 pi / w_d and a
+  // growth per cycle of exp(-2 pi zeta w / w_d), recovered within 0.5 % (sampling at 1/200
+  // of a period shifts the peaks slightly).
+  const double zeta = 0.05, w = 0.4, wd = w * std::sqrt(1 - zeta * zeta);
+  std::vector<double> s, theta;
+  for (double t = 0.0; t < 6 * 2 * M_PI / wd; t += 2 * M_PI / wd / 200) {
+    s.push_back(t);
+    theta.push_back(0.01 + 0.05 * std::exp(-zeta * w * t) * std::sin(wd * t));
+  }
+  const auto r = coupling::analyse_free_response(s, theta, 0.01, 0.1);
+  CHECK_THAT(r.period, WithinRel(2 * M_PI / wd, 1e-3));
+  CHECK_THAT(r.growth_per_cycle, WithinRel(std::exp(-2 * M_PI * zeta * w / wd), 5e-3));
+  CHECK_THAT(r.damping_ratio, WithinRel(zeta * w / wd, 2e-2));
+  CHECK(r.half_cycles >= 10);
+  CHECK_THROWS_AS(coupling::analyse_free_response({0, 1, 2}, {1, 1, 1}), std::invalid_argument);
+}

@@ -41,6 +41,10 @@ struct CampaignCase {
   double riser_length_m = 8.4, canopy_mass_kg = 7.0, payload_mass_kg = 91.0, added_mass_kg = 124.0,
          gravity_m_s2 = 9.80665;
   std::string formulation = "paper";
+  /// Canopy breathing in free runs (Eq. 4 with the current q and c_d, the patch wall_canopy
+  /// scaled about the rim centre, volume kept): fabric E, nu, t.
+  bool flexible = false;
+  double fabric_modulus_pa = 90e6, poisson_ratio = 0.2, fabric_thickness_m = 1e-4;
   int checkpoint_every = 50;  ///< steps between checkpoints of forced and free runs
   std::vector<CampaignRun> runs;
   std::string text;

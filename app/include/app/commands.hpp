@@ -4,6 +4,7 @@
 // datasets::FormatError for bad input (main turns those into a one-line message and exit 2).
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -25,6 +26,15 @@ int run_steady(const std::filesystem::path& case_file, const std::filesystem::pa
 /// run is complete, 1 when some failed (recorded with their reason).
 int run_generate(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
                  const std::string& command_line, int shard, int shards, std::ostream& out);
+
+/// `mpirun -np N pararom generate CASE.toml`: rank `rank` of `ranks` runs its shard (as
+/// --shard rank/ranks); after `barrier` (all ranks done) rank 0 merges the shards into
+/// OUTPUT_DIR/dataset.h5 (replacing an earlier merge). Returns 0 when every run is complete and
+/// merged, 1 otherwise (the shard files stay).
+int run_generate_ranks(const std::filesystem::path& case_file,
+                       const std::filesystem::path& output_dir, const std::string& command_line,
+                       int rank, int ranks, const std::function<void()>& barrier,
+                       std::ostream& out);
 
 /// `pararom merge OUTPUT.h5 SHARD.h5...`: the shards of one campaign into one dataset; refuses
 /// shards of different case files, a run present twice, a run of the case missing or not
@@ -67,5 +77,10 @@ struct BenchRansOptions {
 /// `pararom bench rans`: microseconds per cell per nonlinear iteration of the implicit solver,
 /// split by component, peak memory per cell, and the iterations to a 3-order residual drop.
 int run_bench_rans(const BenchRansOptions& options, std::ostream& out);
+
+/// `pararom bench coupled`: seconds per physical step (10 sub-iterations) on the medium canopy
+/// mesh with SA for the fixed-mesh solver, a forced pitch (ALE) and a strongly coupled free pitch,
+/// alternating, `repeats` times; prints medians and the overhead over the fixed mesh.
+int run_bench_coupled(int steps, int repeats, int threads, std::ostream& out);
 
 }  // namespace app

@@ -23,6 +23,10 @@ struct PitchEquation {
   double stiffness = 0.0;  ///< k, per unit s^2
   /// f(theta, loads), per unit s^2.
   std::function<double(double theta_rad, const BodyLoads& loads)> forcing;
+  /// Canopy breathing: D / D_0 from the loads (Eq. 4: 1 + q c_d D (1 - nu) / (4 E t)), updated
+  /// with theta inside the sub-iterations; empty: a rigid canopy. Needs a breathing patch in the
+  /// flow's BodyFrame.
+  std::function<double(const BodyLoads& loads)> breathing;
 };
 
 /// The paper's Eq. (5): A1 theta' + A2 theta on the left, A3 c_n cos(theta) on the right.
@@ -61,7 +65,7 @@ class FreePitch {
   const BodyLoads& loads() const { return loads_; }
 
  private:
-  BodyPose pose_of(double theta) const;
+  BodyPose pose_of(double theta, const BodyLoads& loads) const;
   dynamics::NewmarkState predict(const BodyLoads& loads, double theta_guess) const;
 
   BodyFlow& flow_;

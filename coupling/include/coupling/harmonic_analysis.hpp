@@ -57,4 +57,21 @@ ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
                                        const std::vector<double>& c_n, double k, double s0,
                                        double transient_cycles = 1.0);
 
+/// A free response theta(s): its period from the zero crossings of theta - mean and the growth
+/// of its peaks (log decrement), for neutral / diverging / converging verdicts.
+struct FreeResponse {
+  int half_cycles = 0;        ///< zero crossings found, minus one
+  double period = 0.0;        ///< 2 x the mean spacing of the crossings, in units of s
+  std::vector<double> peaks;  ///< |theta - mean| at each half cycle's extremum, in order
+  /// Geometric-mean ratio of successive peaks per whole cycle (1: neutral, > 1: growing).
+  double growth_per_cycle = 1.0;
+  /// -ln(growth) / (2 pi): the damping ratio of the response (negative when it grows).
+  double damping_ratio = 0.0;
+};
+
+/// Analyses theta(s) after s_begin about `mean`; throws std::invalid_argument when fewer than
+/// two whole half cycles (three zero crossings) are present.
+FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,
+                                   double mean = 0.0, double s_begin = 0.0);
+
 }  // namespace coupling

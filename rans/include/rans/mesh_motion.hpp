@@ -30,6 +30,10 @@ struct BreathingOptions {
   /// smoothly (a C1 cubic in the distance) to zero at outer_radius; the mesh beyond, with the
   /// far field and any other body, only moves rigidly.
   double inner_radius = 0.05, outer_radius = 1.0;
+  /// The axial (mesh x, the body's axis as built) scale is scale^axial_exponent, the lateral one
+  /// scale: -2 keeps the canopy's volume (D^2 h) when D grows (the paper's Section II, as in
+  /// dynamics::breathing_shape); 1 scales it isotropically.
+  double axial_exponent = -2.0;
 };
 
 class MeshMotion {

@@ -1,0 +1,40 @@
+#!/bin/bash
+# The paper's Section III check on pararom's 2D canopy (M 0.3, Re_D 2e6, SA, coarse mesh):
+# stage 1 (forced.toml) measures the forced sine's phase lead and Eq. (5)'s A1, A2; stage 2
+# (free-template.toml.in with those numbers) runs three strongly coupled free responses: A1 as
+# measured, A1 - 10 % and A1 + 10 % of |A1|, and A1 loosely coupled. Prints the table of README.md. About 15 minutes on
+# 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+PARAROM=${PARAROM:-$root/build/release/app/pararom}
+out=${OUT:-$root/out/canopy-m03-coupled}
+mkdir -p "$out"
+
+"$PARAROM" generate "$here/forced.toml" -o "$out/forced"
+
+attr() {  # attr FILE RUN NAME: a numeric attribute of a run, full precision
+  h5dump -m %.17g -a "/runs/$2/$3" "$1" | awk '/\(0\):/ {print $2}'
+}
+forced="$out/forced/dataset.h5"
+a1=$(attr "$forced" sine-k0.4 harmonic.a1_convective)
+a2=$(attr "$forced" sine-k0.4 harmonic.a2_convective)
+lead=$(attr "$forced" sine-k0.4 harmonic.c_n_phase_lead_deg)
+less=$(awk -v a="$a1" 'BEGIN {printf "%.17g", a - 0.1 * (a < 0 ? -a : a)}')
+more=$(awk -v a="$a1" 'BEGIN {printf "%.17g", a + 0.1 * (a < 0 ? -a : a)}')
+sed -e "s/@A1@/$a1/; s/@A2@/$a2/; s/@A1_LESS@/$less/; s/@A1_MORE@/$more/" \
+  "$here/free-template.toml.in" > "$out/free.toml"
+# The free runs start from the same steady state as the forced one (same mesh and solver).
+mkdir -p "$out/free/checkpoints"
+cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/free/checkpoints/" 2>/dev/null || true
+"$PARAROM" generate "$out/free.toml" -o "$out/free"
+
+free="$out/free/dataset.h5"
+echo
+echo "forced sine k 0.4, 5 deg: C_N leads theta by $lead deg; A1 $a1, A2 $a2 (per unit t U/D)"
+printf "| run | A1 | period (t U/D) | peaks x per cycle | damping ratio |\n| --- | --- | --- | --- | --- |\n"
+for run in free-a1 free-a1-less free-a1-more free-a1-loose; do
+  printf "| %s | %.5g | %.4g | %.4f | %+.4f |\n" "$run" "$(attr "$free" $run a1)" \
+    "$(attr "$free" $run response.period_convective)" \
+    "$(attr "$free" $run response.growth_per_cycle)" "$(attr "$free" $run response.damping_ratio)"
+done
