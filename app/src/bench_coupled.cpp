@@ -59,10 +59,15 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
              "pararom bench coupled: RANS SA, M 0.3, Re_D 2e6, medium canopy mesh, {} cells, {} "
              "thread(s); {} steps of dt U/D = 0.1 with 10 sub-iterations per variant and repeat\n",
              built.cell_count(), threads, steps);
-  enum Variant { fixed, forced, coupled, variants };
-  const char* names[] = {"fixed mesh (no motion)", "forced pitch (ALE)",
+  // "ALE at rest" runs the moving-mesh machinery (grid fluxes, geometry updates every step) with
+  // the body held still: the same flow work as the fixed mesh, so the difference is the ALE
+  // bookkeeping alone; the moving variants also change the flow and with it the Krylov counts.
+  enum Variant { fixed, at_rest, coupled_at_rest, forced, coupled, variants };
+  const char* names[] = {"fixed mesh (no motion)", "ALE, body at rest (moved every step)",
+                         "strong coupling, at rest (every sub-it.)", "forced pitch (ALE)",
                          "free pitch, strong coupling (ALE + Newmark)"};
   std::vector<double> seconds[variants];
+  std::vector<double> krylov(variants, 0.0);
   coupling::MotionProfile motion;
   motion.amplitude_rad = 5.0 * M_PI / 180.0;
   motion.reduced_frequency = 0.15;
@@ -75,23 +80,29 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
         rans::DualTimeIntegrator integrator(disc, dual);
         integrator.start(start);
         const auto t0 = std::chrono::steady_clock::now();
-        for (int i = 0; i < steps; ++i) integrator.step();
+        for (int i = 0; i < steps; ++i) krylov[v] += integrator.step().linear_iterations;
         elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       } else {
         coupling::BodyFrame frame;
         frame.pivot_x = -0.53;
         coupling::BodyFlow flow(mesh, disc, dual, frame);
         flow.start(start, {});
-        if (v == forced) {
+        if (v == forced || v == at_rest) {
+          const double amplitude = v == forced ? 1.0 : 0.0;
           const auto t0 = std::chrono::steady_clock::now();
-          for (int i = 1; i <= steps; ++i) flow.step_to({motion.at(0.1 * i).theta});
+          for (int i = 1; i <= steps; ++i) {
+            krylov[v] += flow.step_to({amplitude * motion.at(0.1 * i).theta}).linear_iterations;
+          }
           elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         } else {
-          coupling::FreePitch pitch(flow, coupling::equation5(0.0, 0.0225, 1.0),
+          // At rest: no aerodynamic forcing and no initial rate, so theta stays 0 while the
+          // mesh is still moved before every sub-iteration.
+          const bool rest = v == coupled_at_rest;
+          coupling::FreePitch pitch(flow, coupling::equation5(0.0, 0.0225, rest ? 0.0 : 1.0),
                                     coupling::Coupling::strong, 0.1);
-          pitch.start(0.0, 0.15 * motion.amplitude_rad);
+          pitch.start(0.0, rest ? 0.0 : 0.15 * motion.amplitude_rad);
           const auto t0 = std::chrono::steady_clock::now();
-          for (int i = 0; i < steps; ++i) pitch.step();
+          for (int i = 0; i < steps; ++i) krylov[v] += pitch.step().flow.linear_iterations;
           elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         }
       }
@@ -109,10 +120,11 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
     for (int r = 0; r < repeats; ++r) ratios.push_back(seconds[v][r] / seconds[fixed][r]);
     std::sort(ratios.begin(), ratios.end());
     fmt::print(out,
-               "  {:<44} {:.3f} s per step (median of {}), {:.2f} us per cell per "
-               "sub-iteration; {:+.1f} % over the fixed mesh (median of the per-repeat ratios)\n",
+               "  {:<44} {:.3f} s per step (median of {}), {:.2f} us per cell per sub-iteration, "
+               "{:.1f} GMRES iterations per sub-iteration; {:+.1f} % over the fixed mesh (median "
+               "of the per-repeat ratios)\n",
                names[v], median[v], repeats, median[v] * 1e6 / (built.cell_count() * 10.0),
-               (ratios[ratios.size() / 2] - 1.0) * 100.0);
+               krylov[v] / (10.0 * steps * repeats), (ratios[ratios.size() / 2] - 1.0) * 100.0);
   }
   return 0;
 }

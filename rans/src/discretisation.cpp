@@ -126,31 +126,38 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
 void Discretisation::compute_least_squares_geometry() {
   const Mesh& mesh = mesh_;
   const int n = mesh.cell_count();
-  // Least-squares normal matrices from face neighbours and, on the boundary, the ghost point
-  // mirrored across the face.
-  std::vector<std::array<double, 3>> normal(n, {0.0, 0.0, 0.0});
-  auto add = [&](int c, double dx, double dy) {
-    const double w = 1.0 / (dx * dx + dy * dy);  // inverse-distance-squared weights
-    normal[c][0] += w * dx * dx;
-    normal[c][1] += w * dx * dy;
-    normal[c][2] += w * dy * dy;
-  };
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    const int l = mesh.face_left()[f], r = mesh.face_right()[f];
-    if (r >= 0) {
-      const double dx = mesh.cell_x()[r] - mesh.cell_x()[l];
-      const double dy = mesh.cell_y()[r] - mesh.cell_y()[l];
-      add(l, dx, dy);
-      add(r, -dx, -dy);
-    } else {
-      const auto [dx, dy] = ghost_offset(mesh, f);
-      add(l, dx, dy);
-    }
-  }
+  const auto& offsets = mesh.cell_face_offsets();
+  const auto& faces = mesh.cell_faces();
   lsq_inverse_.resize(n);
+  // Least-squares normal matrices from face neighbours and, on the boundary, the ghost point
+  // mirrored across the face; gathered per cell (faces in ascending order, as a face loop would
+  // add them), in parallel: a moving mesh redoes this at every motion.
+#pragma omp parallel for schedule(static)
   for (int c = 0; c < n; ++c) {
-    const double det = normal[c][0] * normal[c][2] - normal[c][1] * normal[c][1];
-    lsq_inverse_[c] = {normal[c][2] / det, -normal[c][1] / det, normal[c][0] / det};
+    double xx = 0.0, xy = 0.0, yy = 0.0;
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      const int l = mesh.face_left()[f], r = mesh.face_right()[f];
+      double dx, dy;
+      if (r >= 0) {
+        dx = mesh.cell_x()[r] - mesh.cell_x()[l];
+        dy = mesh.cell_y()[r] - mesh.cell_y()[l];
+        if (c == r) {
+          dx = -dx;
+          dy = -dy;
+        }
+      } else {
+        const auto d = ghost_offset(mesh, f);
+        dx = d[0];
+        dy = d[1];
+      }
+      const double w = 1.0 / (dx * dx + dy * dy);  // inverse-distance-squared weights
+      xx += w * dx * dx;
+      xy += w * dx * dy;
+      yy += w * dy * dy;
+    }
+    const double det = xx * yy - xy * xy;
+    lsq_inverse_[c] = {yy / det, -xy / det, xx / det};
   }
 }
 
@@ -160,8 +167,8 @@ void Discretisation::update_geometry(bool wall_distance) {
   limiter_valid_ = nu_limiter_valid_ = false;
 }
 
-void Discretisation::set_grid_motion(std::vector<double> face_volume_rate,
-                                     std::vector<double> boundary_velocity) {
+void Discretisation::set_grid_motion(const std::vector<double>& face_volume_rate,
+                                     const std::vector<double>& boundary_velocity) {
   const int n_faces = mesh_.face_count();
   const int n_boundary = n_faces - mesh_.interior_face_count();
   if (static_cast<int>(face_volume_rate.size()) != n_faces ||
@@ -170,9 +177,10 @@ void Discretisation::set_grid_motion(std::vector<double> face_volume_rate,
         "grid motion needs a volume rate per face and a velocity per "
         "boundary face");
   }
-  grid_speed_ = std::move(face_volume_rate);
-  for (int f = 0; f < n_faces; ++f) grid_speed_[f] /= mesh_.face_length()[f];
-  boundary_grid_velocity_ = std::move(boundary_velocity);
+  grid_speed_.resize(n_faces);
+#pragma omp parallel for schedule(static)
+  for (int f = 0; f < n_faces; ++f) grid_speed_[f] = face_volume_rate[f] / mesh_.face_length()[f];
+  boundary_grid_velocity_.assign(boundary_velocity.begin(), boundary_velocity.end());
 }
 
 void Discretisation::clear_grid_motion() {

@@ -401,7 +401,8 @@ Mesh Mesh::build(const MeshDescription& d) {
 
 int Mesh::compute_geometry() {
   const int n = cell_count();
-  int inverted = -1;
+  int inverted = n;
+#pragma omp parallel for schedule(static) reduction(min : inverted)
   for (int c = 0; c < n; ++c) {
     // Shoelace and centroid about the cell's first node: the round-off then scales with the
     // cell's size, not with its distance from the origin (the geometric conservation law of a
@@ -418,12 +419,14 @@ int Mesh::compute_geometry() {
       cy += (ay + by) * cross;
     }
     area *= 0.5;
-    if (!(area > 0.0) && inverted < 0) inverted = c;
+    if (!(area > 0.0)) inverted = std::min(inverted, c);
     cell_area_[c] = area;
     cell_x_[c] = x0 + cx / (6.0 * area);
     cell_y_[c] = y0 + cy / (6.0 * area);
   }
-  for (int f = 0; f < face_count(); ++f) {
+  const int n_faces = face_count();
+#pragma omp parallel for schedule(static)
+  for (int f = 0; f < n_faces; ++f) {
     const auto [a, b] = face_nodes_[f];
     const double dx = node_x_[b] - node_x_[a], dy = node_y_[b] - node_y_[a];
     const double length = std::hypot(dx, dy);
@@ -433,7 +436,7 @@ int Mesh::compute_geometry() {
     face_x_[f] = 0.5 * (node_x_[a] + node_x_[b]);
     face_y_[f] = 0.5 * (node_y_[a] + node_y_[b]);
   }
-  return inverted;
+  return inverted < n ? inverted : -1;
 }
 
 void Mesh::move_nodes(const std::vector<double>& x, const std::vector<double>& y) {

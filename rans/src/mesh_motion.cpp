@@ -61,6 +61,7 @@ void MeshMotion::positions(const BodyPose& pose, std::vector<double>& x,
   const double c = std::cos(pose.angle_rad), s = std::sin(pose.angle_rad);
   const double growth = pose.scale - 1.0;
   const double axial_growth = std::pow(pose.scale, breathing_.axial_exponent) - 1.0;
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     double px = x0_[i], py = y0_[i];
     if (weight_[i] > 0.0 && growth != 0.0) {

@@ -79,6 +79,7 @@ void DualTimeIntegrator::update_grid_motion(double a0, double a2) {
   const auto& y = m.node_y();
   volume_rate_.resize(n_faces);
   boundary_velocity_.resize(2 * static_cast<size_t>(n_faces - n_interior));
+#pragma omp parallel for schedule(static)
   for (int f = 0; f < n_faces; ++f) {
     const auto [a, b] = m.face_nodes()[f];
     const double now = swept_area(x_current_[a], y_current_[a], x_current_[b], y_current_[b], x[a],
@@ -169,9 +170,12 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       return report;
     }
     residual_ *= -1.0;  // the right-hand side
-    krylov_.solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
-                  [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
-                  options_.linear);
+    report.linear_iterations +=
+        krylov_
+            .solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
+                   [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
+                   options_.linear)
+            .iterations;
     add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
     if (turbulence_) {
       const bool solved = turbulence_->solve(

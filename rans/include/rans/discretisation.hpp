@@ -139,7 +139,8 @@ class Discretisation {
   /// velocity of each boundary face (2 per face, index f - interior_face_count()), which moving
   /// no-slip walls take (their normal part replaced by the swept-area speed). The fluxes see the
   /// flow relative to the moving faces.
-  void set_grid_motion(std::vector<double> face_volume_rate, std::vector<double> boundary_velocity);
+  void set_grid_motion(const std::vector<double>& face_volume_rate,
+                       const std::vector<double>& boundary_velocity);
   void clear_grid_motion();
   bool moving_grid() const { return !grid_speed_.empty(); }
   /// Normal speed of face f (0 on a fixed mesh).

@@ -40,7 +40,8 @@ struct StepReport {
   int sub_iterations = 0;
   double initial_residual = 0.0;  ///< RMS of R* / area at the first sub-iteration
   double final_residual = 0.0;
-  bool admissible = true;  ///< false when a sub-iteration produced rho <= 0 or p <= 0
+  bool admissible = true;     ///< false when a sub-iteration produced rho <= 0 or p <= 0
+  int linear_iterations = 0;  ///< mean-flow GMRES iterations over the step's sub-iterations
   std::string message;
 };
 
