@@ -44,7 +44,8 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
                  "a2",
                  "a3",
                  "rate0",
-                 "coupling"});
+                 "coupling",
+                 "time_step_convective"});
   CampaignRun run;
   const auto id = r.text("id");
   if (!id) r.missing("id", "a run id of letters, digits, '-', '_' or '.'");
@@ -67,9 +68,13 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
   }
   if (run.kind != "free") only({"equation", "a1", "a2", "a3", "rate0", "coupling"}, "free");
   if (run.kind == "steady") {
-    if (r.has("duration")) r.problem("duration", "only for forced and free runs");
+    for (auto key : {"duration", "time_step_convective"}) {
+      if (r.has(key)) r.problem(key, "only for forced and free runs");
+    }
     return run;
   }
+  run.time_step_convective =
+      r.number_or("time_step_convective", 0.0, kPositive, "dt U / D, this run's own step");
   auto& m = run.motion;
   if (run.kind == "forced") {
     const auto motion = r.choice("motion", {"sinusoid", "step", "ramp", "chirp", "3211"});

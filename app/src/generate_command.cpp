@@ -200,6 +200,17 @@ class Campaign {
     return f;
   }
 
+  // The run's step in s (its own, or the campaign's) and its dual-time options.
+  double time_step(const CampaignRun& run) const {
+    return run.time_step_convective > 0.0 ? run.time_step_convective
+                                          : c_.flow.unsteady->time_step_convective;
+  }
+  rans::DualTimeOptions dual_time(const CampaignRun& run) const {
+    rans::DualTimeOptions o = c_.flow.unsteady->dual_time;
+    o.time_step = time_step(run) * c_.flow.reference.length / c_.flow.freestream.mach;
+    return o;
+  }
+
   // Seconds per unit s = t U / D.
   double seconds_per_s() const { return c_.diameter_m / c_.speed_m_s; }
 
@@ -266,7 +277,7 @@ class Campaign {
       fmt::print(out_, "  run {} ({}, {}):\n", run.id, run.kind, run.role);
       out_.flush();
       // One moving body for the whole run: its motion is relative to the mesh as built.
-      coupling::BodyFlow flow(mesh, disc, c_.flow.unsteady->dual_time, frame());
+      coupling::BodyFlow flow(mesh, disc, dual_time(run), frame());
       rans::SteadySummary steady;
       rans::FlowState state = steady_start(flow, disc, run.theta0_rad, steady);
       record.texts["start_status"] = rans::to_string(steady.status);
@@ -365,7 +376,7 @@ class Campaign {
                        const rans::FlowState& start_state, datasets::RunRecord& record) {
     const auto& u = *c_.flow.unsteady;
     const rans::Mesh& mesh = flow.mesh();
-    const double ds = u.time_step_convective;  // D = reference_length
+    const double ds = time_step(run);  // in s = t U / D (D = reference_length)
     const int steps = static_cast<int>(std::ceil(run.duration / ds - 1e-9));
     const double tau = seconds_per_s();
     record.numbers["time_step_convective"] = ds;

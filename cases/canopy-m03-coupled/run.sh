@@ -3,7 +3,8 @@
 # stage 1 (forced.toml) measures the forced sine's phase lead and Eq. (5)'s A1, A2; stage 2
 # (free-template.toml.in with those numbers) runs three strongly coupled free responses: A1 as
 # measured, A1 - 10 % and A1 + 10 % of |A1|, and A1 loosely coupled. Prints the table of README.md. About 15 minutes on
-# 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
+# 2 cores. `run.sh timestep` runs the time-step study (timestep.toml). PARAROM, OUT and
+# OMP_NUM_THREADS may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -11,11 +12,39 @@ PARAROM=${PARAROM:-$root/build/release/app/pararom}
 out=${OUT:-$root/out/canopy-m03-coupled}
 mkdir -p "$out"
 
-"$PARAROM" generate "$here/forced.toml" -o "$out/forced"
-
 attr() {  # attr FILE RUN NAME: a numeric attribute of a run, full precision
   h5dump -m %.17g -a "/runs/$2/$3" "$1" | awk '/\(0\):/ {print $2}'
 }
+last() {  # last FILE RUN SERIES: the last value of a run's series
+  h5dump -A 0 -y -m %.17g -d "/runs/$2/$3" "$1" | tr -s ' ,' '\n\n' | grep -E '^-?[0-9.]' | tail -1
+}
+
+if [ "${1:-}" = "timestep" ]; then
+  # The time-step study (timestep.toml): theta at s = 15.6 for dt U/D = 0.4 ... 0.05.
+  mkdir -p "$out/timestep/checkpoints"
+  if [ -f "$out/forced/checkpoints/steady-0mdeg.h5" ]; then
+    cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/timestep/checkpoints/" || true
+  fi
+  "$PARAROM" generate "$here/timestep.toml" -o "$out/timestep"
+  file="$out/timestep/dataset.h5"
+  echo
+  printf "| dt U/D | theta(15.6) (rad) | change from the step before |\n| --- | --- | --- |\n"
+  previous=""
+  for ds in 0.4 0.2 0.1 0.05; do
+    th=$(last "$file" "free-dt$ds" theta)
+    change=$([ -n "$previous" ] && awk -v a="$th" -v b="$previous" 'BEGIN {printf "%.3e", a - b}' || echo "")
+    printf "| %s | %.8f | %s |\n" "$ds" "$th" "$change"
+    previous=$th
+  done
+  awk -v a="$(last "$file" free-dt0.4 theta)" -v b="$(last "$file" free-dt0.2 theta)" \
+      -v c="$(last "$file" free-dt0.1 theta)" -v d="$(last "$file" free-dt0.05 theta)" \
+      'BEGIN {printf "observed orders: %.2f (0.4/0.2/0.1), %.2f (0.2/0.1/0.05)\n", \
+              log((a - b) / (b - c)) / log(2), log((b - c) / (c - d)) / log(2)}'
+  exit 0
+fi
+
+"$PARAROM" generate "$here/forced.toml" -o "$out/forced"
+
 forced="$out/forced/dataset.h5"
 a1=$(attr "$forced" sine-k0.4 harmonic.a1_convective)
 a2=$(attr "$forced" sine-k0.4 harmonic.a2_convective)

@@ -205,8 +205,11 @@ elseif(CHECK STREQUAL "generate_mpi")
   find_program(MPIRUN mpirun REQUIRED)
   set(dir "${WORK_DIR}/generate-mpi")
   file(REMOVE_RECURSE "${dir}")
+  # OpenMPI's runtime leaks at exit (its plugins are unloaded, so LeakSanitizer cannot even name
+  # them): leak checking is off for this test in the sanitizer build; ASan's other checks stay.
   execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
                           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+                          ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
                           "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" generate
                           "${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" -o "${dir}"
                   RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
