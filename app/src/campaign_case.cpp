@@ -44,6 +44,7 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
                  "a2",
                  "a3",
                  "rate0",
+                 "translation",
                  "coupling",
                  "time_step_convective"});
   CampaignRun run;
@@ -66,7 +67,9 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
           "chirp_duration", "rise_time", "rate_deg", "unit_time", "start_time", "cycles"},
          "forced");
   }
-  if (run.kind != "free") only({"equation", "a1", "a2", "a3", "rate0", "coupling"}, "free");
+  if (run.kind != "free") {
+    only({"equation", "a1", "a2", "a3", "rate0", "coupling", "translation"}, "free");
+  }
   if (run.kind == "steady") {
     for (auto key : {"duration", "time_step_convective"}) {
       if (r.has(key)) r.problem(key, "only for forced and free runs");
@@ -112,6 +115,10 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
     run.a2 = r.number_or("a2", 0.0, kAny, "per unit (t U / D)^2");
     run.a3 = r.number_or("a3", 1.0, kAny, "");
     run.rate0 = r.number_or("rate0", 0.0, kAny, "d theta / d(t U / D), rad");
+    run.translation = r.boolean("translation").value_or(false);
+    if (run.translation && run.equation != "pendulum") {
+      r.problem("translation", "only with equation = \"pendulum\" (Eqs. 2-3 need the masses)");
+    }
     run.coupling = r.choice("coupling", {"strong", "loose"}).value_or("strong") == "loose"
                        ? coupling::Coupling::loose
                        : coupling::Coupling::strong;

@@ -329,6 +329,28 @@ class Campaign {
     return e;
   }
 
+  // Eqs. (2)-(3) in the mesh frame moving with the initial velocity
+  // (coupling::TranslationEquation): paper formulation m_s X'' = F_x - m_t g, consistent m_t X'' =
+  // F_x - m_s g, in mesh units and s.
+  coupling::TranslationEquation translation_equation(const CampaignRun& run,
+                                                     datasets::RunRecord& record) const {
+    coupling::TranslationEquation t;
+    if (!run.translation) return t;
+    t.enabled = true;
+    const double m_s = c_.canopy_mass_kg + c_.payload_mass_kg;
+    const double m_t = m_s + c_.added_mass_kg;
+    const bool paper = c_.formulation == "paper";
+    const double inertia = paper ? m_s : m_t, weight = paper ? m_t : m_s;
+    const double scale =
+        c_.flow.reference.length * c_.diameter_m / (c_.speed_m_s * c_.speed_m_s * inertia);
+    const double q0 = 0.5 * c_.density_kg_m3 * c_.speed_m_s * c_.speed_m_s;
+    t.force_per_coefficient = scale * q0 * M_PI * c_.diameter_m * c_.diameter_m / 4.0;
+    t.gravity = -scale * c_.gravity_m_s2 * weight;
+    record.texts["translation"] = paper ? "Eqs. (2)-(3) as printed (m_s X'' = F_x - m_t g)"
+                                        : "consistent (m_t X'' = F_x - m_s g)";
+    return t;
+  }
+
   // Eq. (4), D / D_0 = 1 + q c_d D (1 - nu) / (4 E t), with the 2D drag coefficient: on q D per
   // unit span it is the mean pressure difference across the cross-section over q, which is what
   // the membrane formula needs. Empty for a rigid canopy.
@@ -403,8 +425,29 @@ class Campaign {
     int first_step = 1;
     const fs::path cp_file = checkpoint_path(run.id);
     auto record_sample = [&](double s, double theta, double rate, double acc,
-                             const coupling::BodyLoads& l, const rans::StepReport* step,
+                             const coupling::BodyLoads& loads, const rans::StepReport* step,
                              double coupling_change) {
+      coupling::BodyLoads l = loads;
+      if (run.translation && pitch) {
+        // The trajectory in the paper's terms: x along the descent from the release, z across
+        // (mesh y); speed, Mach and q relative to the air; coefficients on the current q.
+        const auto& st = pitch->state();
+        const double to_m = c_.diameter_m / c_.flow.reference.length;
+        const double x_dot = c_.speed_m_s * (1.0 - st.x_rate / c_.flow.reference.length);
+        const double z_dot = c_.speed_m_s * st.y_rate / c_.flow.reference.length;
+        const double speed = std::hypot(x_dot, z_dot);
+        rec.add("x", "m", c_.speed_m_s * s * tau - st.x * to_m);
+        rec.add("z", "m", st.y * to_m);
+        rec.add("x_dot", "m/s", x_dot);
+        rec.add("z_dot", "m/s", z_dot);
+        rec.add("speed", "m/s", speed);
+        rec.add("mach", "1", c_.flow.freestream.mach * speed / c_.speed_m_s);
+        rec.add("q", "Pa", 0.5 * c_.density_kg_m3 * speed * speed);
+        const double to_current_q = c_.speed_m_s * c_.speed_m_s / (speed * speed);
+        for (double* c : {&l.c_a, &l.c_n, &l.c_m, &l.c_d, &l.c_l, &l.c_x, &l.c_y}) {
+          *c *= to_current_q;
+        }
+      }
       rec.add("t", "s", s * tau);
       rec.add("s", "1 (t U / D)", s);
       rec.add("theta", "rad", theta);
@@ -434,12 +477,23 @@ class Campaign {
                    number(cp, "time", cp_file), done);
       rec.load(cp);
       if (run.kind == "free") {
-        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds);
+        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds,
+                                                      translation_equation(run, record));
+        coupling::PitchState st;
+        st.s = number(cp, "s", cp_file);
+        st.theta_rad = pose.theta_rad;
+        st.rate = number(cp, "rate", cp_file);
+        st.acceleration = number(cp, "acceleration", cp_file);
+        st.x = number(cp, "x", cp_file);
+        st.y = number(cp, "y", cp_file);
+        st.x_rate = number(cp, "x_rate", cp_file);
+        st.y_rate = number(cp, "y_rate", cp_file);
+        st.x_acceleration = number(cp, "x_acceleration", cp_file);
+        st.y_acceleration = number(cp, "y_acceleration", cp_file);
         pitch->restore(
-            {number(cp, "s", cp_file), pose.theta_rad, number(cp, "rate", cp_file),
-             number(cp, "acceleration", cp_file)},
-            {number(cp, "c_a", cp_file), number(cp, "c_n", cp_file), number(cp, "c_m", cp_file),
-             number(cp, "c_d", cp_file), number(cp, "c_l", cp_file)});
+            st, {number(cp, "c_a", cp_file), number(cp, "c_n", cp_file), number(cp, "c_m", cp_file),
+                 number(cp, "c_d", cp_file), number(cp, "c_l", cp_file), number(cp, "c_x", cp_file),
+                 number(cp, "c_y", cp_file)});
       }
       first_step = done + 1;
       fmt::print(out_, "  run {}: resumed from its checkpoint after step {} of {}\n", run.id, done,
@@ -448,7 +502,8 @@ class Campaign {
       flow.start(start_state, {run.theta0_rad});
       const auto l0 = flow.loads();
       if (run.kind == "free") {
-        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds);
+        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds,
+                                                      translation_equation(run, record));
         pitch->start(run.theta0_rad, run.rate0);
         const auto& st = pitch->state();
         record_sample(0.0, st.theta_rad, st.rate, st.acceleration, l0, nullptr, 0.0);
@@ -480,6 +535,14 @@ class Campaign {
         cp.numbers["c_m"] = l.c_m;
         cp.numbers["c_d"] = l.c_d;
         cp.numbers["c_l"] = l.c_l;
+        cp.numbers["c_x"] = l.c_x;
+        cp.numbers["c_y"] = l.c_y;
+        cp.numbers["x"] = st.x;
+        cp.numbers["y"] = st.y;
+        cp.numbers["x_rate"] = st.x_rate;
+        cp.numbers["y_rate"] = st.y_rate;
+        cp.numbers["x_acceleration"] = st.x_acceleration;
+        cp.numbers["y_acceleration"] = st.y_acceleration;
       }
       rec.save(cp);
       cp.texts["run"] = run.id;

@@ -66,7 +66,7 @@ BodyLoads BodyFlow::last_loads() const {
   ref.moment_y = frame_.pivot_y + pose_.shift_y;
   ref.axis_rad = pose_.theta_rad;
   const auto all = rans::wall_loads(disc_, ref).back().coefficients;
-  return {all.c_a, all.c_n, all.c_m, all.c_d, all.c_l};
+  return {all.c_a, all.c_n, all.c_m, all.c_d, all.c_l, all.c_x, all.c_y};
 }
 
 BodyLoads BodyFlow::loads() {

@@ -220,6 +220,19 @@ elseif(CHECK STREQUAL "generate_mpi")
     expect_h5dump("${dir}/dataset.h5" "complete" "run ${run} is not complete after the merge"
                   -a /runs/${run}/status)
   endforeach()
+elseif(CHECK STREQUAL "generate_trajectory")
+  # A free pendulum run with Eqs. (2)-(3): the drag exceeds the weight, the system slows and the
+  # flow's Mach number falls from 0.2 (by (F_x - m_t g) / m_s: about 1 %, measured 0.19797).
+  set(dir "${WORK_DIR}/generate-trajectory")
+  file(REMOVE_RECURSE "${dir}")
+  run_pararom(generate "${SOURCE_DIR}/tests/app/data/cylinder-trajectory.toml" -o "${dir}")
+  if(NOT code EQUAL 0)
+    message(FATAL_ERROR "the trajectory run exited ${code}: ${out} ${err}")
+  endif()
+  expect_h5dump("${dir}/dataset.h5" "SIMPLE { \\( 11 \\)" "no x_dot history" -H
+                -d /runs/descent/x_dot)
+  expect_h5dump("${dir}/dataset.h5" "0\\.2, 0\\.199[0-9]*,.* 0\\.19[78][0-9]*"
+                "the Mach number does not fall with the speed" -A 0 -d /runs/descent/mach)
 elseif(CHECK STREQUAL "demo")
   run_pararom(demo -o "${WORK_DIR}/demo")
   if(NOT code EQUAL 0 OR NOT EXISTS "${WORK_DIR}/demo/trajectory.h5")

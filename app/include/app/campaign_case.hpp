@@ -16,17 +16,20 @@ namespace app {
 
 struct CampaignRun {
   std::string id;
-  std::string kind;                ///< "steady", "forced", "free"
-  std::string role;                ///< "train", "heldout", "none"
-  double theta0_rad = 0.0;         ///< steady angle; forced motion's start; free release angle
-  coupling::MotionProfile motion;  ///< forced (its mean is theta0)
-  double duration = 0.0;           ///< forced, free: length in s = t U / D
+  std::string kind;                   ///< "steady", "forced", "free"
+  std::string role;                   ///< "train", "heldout", "none"
+  double theta0_rad = 0.0;            ///< steady angle; forced motion's start; free release angle
+  coupling::MotionProfile motion;     ///< forced (its mean is theta0)
+  double duration = 0.0;              ///< forced, free: length in s = t U / D
   double time_step_convective = 0.0;  ///< the run's own dt U / D (0: the campaign's [unsteady])
   // Free runs: "eq5" (theta'' + A1 theta' + A2 theta = A3 c_n cos theta, nondimensional s) or
   // "pendulum" (the paper's Eq. 1 with the [system] masses, dimensional).
   std::string equation = "eq5";
   double a1 = 0.0, a2 = 0.0, a3 = 1.0;
   double rate0 = 0.0;  ///< d theta / ds at release
+  /// Pendulum runs: the system's mass centre moves too (Eqs. 2-3 in the chosen formulation), so
+  /// the flow's speed, Mach number and dynamic pressure follow the trajectory.
+  bool translation = false;
   coupling::Coupling coupling = coupling::Coupling::strong;
 };
 

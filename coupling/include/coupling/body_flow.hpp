@@ -35,6 +35,7 @@ struct BodyPose {
 struct BodyLoads {
   double c_a = 0.0, c_n = 0.0, c_m = 0.0;  ///< body axes, about the pivot
   double c_d = 0.0, c_l = 0.0;             ///< free-stream axes
+  double c_x = 0.0, c_y = 0.0;             ///< mesh axes (x downstream)
 };
 
 class BodyFlow {

@@ -29,6 +29,19 @@ struct PitchEquation {
   std::function<double(const BodyLoads& loads)> breathing;
 };
 
+/// Translation of the system's mass centre (the paper's Eqs. 2-3, or their consistent form) in
+/// the mesh's frame, which moves with the system's initial velocity (the free stream comes in
+/// along +x at the initial speed):
+///   X'' = gravity + force_per_coefficient c_x,   Y'' = force_per_coefficient c_y
+/// in mesh units per unit s^2, c_x, c_y the walls' force coefficients in mesh axes on the initial
+/// dynamic pressure. As the system slows, the mesh falls back (X grows) and the flow sees a lower
+/// speed: the Mach number and dynamic pressure follow the trajectory through the ALE fluxes.
+struct TranslationEquation {
+  bool enabled = false;
+  double force_per_coefficient = 0.0;  ///< L_ref D q0 S / (U0^2 m_inertia)
+  double gravity = 0.0;                ///< -L_ref D g m_weight / (U0^2 m_inertia) (along -x)
+};
+
 /// The paper's Eq. (5): A1 theta' + A2 theta on the left, A3 c_n cos(theta) on the right.
 PitchEquation equation5(double a1, double a2, double a3 = 1.0);
 
@@ -37,6 +50,9 @@ enum class Coupling { strong, loose };
 struct PitchState {
   double s = 0.0;
   double theta_rad = 0.0, rate = 0.0, acceleration = 0.0;  ///< d/ds
+  /// With translation: the mass centre's displacement in the mesh frame (mesh units) and its
+  /// first two derivatives in s.
+  double x = 0.0, y = 0.0, x_rate = 0.0, y_rate = 0.0, x_acceleration = 0.0, y_acceleration = 0.0;
 };
 
 struct FreeStep {
@@ -52,7 +68,8 @@ struct FreeStep {
 class FreePitch {
  public:
   /// `ds`: the step in s (the flow's time step must equal ds times flow.time_unit()).
-  FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, double ds);
+  FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, double ds,
+            TranslationEquation translation = {});
 
   /// Starts from the flow's current state and pose with the given theta and rate (the pose's
   /// shift and scale are kept); the initial acceleration uses the loads of that state.
@@ -65,13 +82,16 @@ class FreePitch {
   const BodyLoads& loads() const { return loads_; }
 
  private:
-  BodyPose pose_of(double theta, const BodyLoads& loads) const;
+  BodyPose pose_of(const dynamics::NewmarkState& state, const BodyLoads& loads) const;
+  Eigen::VectorXd force(double theta, const BodyLoads& loads) const;
   dynamics::NewmarkState predict(const BodyLoads& loads, double theta_guess) const;
+  PitchState pitch_state(const dynamics::NewmarkState& n) const;
 
   BodyFlow& flow_;
   PitchEquation equation_;
   Coupling coupling_;
   double ds_;
+  TranslationEquation translation_;
   dynamics::Newmark newmark_;
   PitchState state_;
   BodyLoads loads_;
