@@ -143,11 +143,12 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
                     ": table [unsteady] is required (the time step and sub-iterations of the "
                     "forced and free runs)");
   }
-  TableReader sys = table(root, "system", source_name, false,
-                          {"pivot_x", "pivot_y", "diameter_m", "gas_constant", "speed_m_s",
-                           "density_kg_m3", "riser_length_m", "canopy_mass_kg", "payload_mass_kg",
-                           "added_mass_kg", "gravity_m_s2", "formulation", "checkpoint_every",
-                           "flexible", "fabric_modulus_pa", "poisson_ratio", "fabric_thickness_m"});
+  TableReader sys =
+      table(root, "system", source_name, false,
+            {"pivot_x", "pivot_y", "diameter_m", "gas_constant", "speed_m_s", "density_kg_m3",
+             "riser_length_m", "canopy_mass_kg", "payload_mass_kg", "added_mass_kg", "gravity_m_s2",
+             "formulation", "checkpoint_every", "flexible", "fabric_modulus_pa", "poisson_ratio",
+             "fabric_thickness_m", "atmosphere", "altitude_m"});
   c.pivot_x = sys.number_or("pivot_x", 0.0, kAny, "mesh units");
   c.pivot_y = sys.number_or("pivot_y", 0.0, kAny, "mesh units");
   c.diameter_m = sys.number_or("diameter_m", c.diameter_m, kPositive, "m");
@@ -156,6 +157,29 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
       std::sqrt(c.flow.freestream.gas.gamma * c.gas_constant * c.flow.freestream.temperature_k);
   c.speed_m_s = sys.number_or("speed_m_s", c.flow.freestream.mach * sound, kPositive, "m/s");
   c.density_kg_m3 = sys.number_or("density_kg_m3", c.density_kg_m3, kPositive, "kg/m^3");
+  if (const auto model = sys.choice("atmosphere", {"us76", "mars"})) {
+    // The free stream at the release altitude; trajectory runs follow the atmosphere down.
+    for (auto key : {"speed_m_s", "density_kg_m3", "gas_constant"}) {
+      if (sys.has(key)) sys.problem(key, "give atmosphere or the free stream's own values");
+    }
+    dynamics::AtmosphereOptions options;
+    options.model =
+        *model == "us76" ? dynamics::AtmosphereModel::us76 : dynamics::AtmosphereModel::mars;
+    c.atmosphere = options;
+    c.altitude_m = sys.required_number("altitude_m", {-5000.0, 86000.0}, "m at the release");
+    const dynamics::Atmosphere atmosphere(options);
+    const auto state = atmosphere.at(c.altitude_m);
+    c.speed_m_s = c.flow.freestream.mach * state.speed_of_sound_m_s;
+    c.density_kg_m3 = state.density_kg_m3;
+    c.gas_constant = atmosphere.gas_constant_j_kg_k();
+    if (std::abs(atmosphere.gamma() - c.flow.freestream.gas.gamma) > 1e-9) {
+      throw CaseError(fmt::format("{}: [flow] gamma = {} differs from the {} atmosphere's {}",
+                                  source_name, c.flow.freestream.gas.gamma, *model,
+                                  atmosphere.gamma()));
+    }
+  } else if (sys.has("altitude_m")) {
+    sys.problem("altitude_m", "only with atmosphere = \"us76\" or \"mars\"");
+  }
   c.riser_length_m = sys.number_or("riser_length_m", c.riser_length_m, kPositive, "m");
   c.canopy_mass_kg = sys.number_or("canopy_mass_kg", c.canopy_mass_kg, kPositive, "kg");
   c.payload_mass_kg = sys.number_or("payload_mass_kg", c.payload_mass_kg, kPositive, "kg");

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <functional>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -22,6 +23,7 @@
 #include "coupling/harmonic_analysis.hpp"
 #include "datasets/checkpoint.hpp"
 #include "datasets/dataset_file.hpp"
+#include "dynamics/atmosphere.hpp"
 #include "dynamics/equations_of_motion.hpp"
 #include "dynamics/pendulum_equation.hpp"
 #include "rans/loads.hpp"
@@ -103,7 +105,9 @@ class Campaign {
  public:
   Campaign(const CampaignCase& c, const fs::path& output_dir, const std::string& command_line,
            std::ostream& out)
-      : c_(c), dir_(output_dir), command_line_(command_line), out_(out) {}
+      : c_(c), dir_(output_dir), command_line_(command_line), out_(out) {
+    if (c_.atmosphere) atmosphere_.emplace(*c_.atmosphere);
+  }
 
   // Returns 0 when every run of the shard is complete, 1 when some failed.
   int run(int shard, int shards) {
@@ -329,6 +333,21 @@ class Campaign {
     return e;
   }
 
+  // The far field of a trajectory run takes the atmosphere's density and pressure at the
+  // system's altitude (relative to the release's, in the solver's units); its velocity stays the
+  // initial free stream's, the system's own deceleration being the mesh's motion.
+  void follow_atmosphere(rans::Discretisation& disc, const coupling::FreePitch& pitch, double s,
+                         double tau) const {
+    const auto& st = pitch.state();
+    const double x = c_.speed_m_s * s * tau - st.x * c_.diameter_m / c_.flow.reference.length;
+    const auto air = atmosphere_->at(c_.altitude_m - x);
+    const auto release = atmosphere_->at(c_.altitude_m);
+    rans::Primitive w = disc.freestream();
+    w.rho *= air.density_kg_m3 / release.density_kg_m3;
+    w.p *= air.pressure_pa / release.pressure_pa;
+    disc.set_farfield_state([w](double, double) { return w; });
+  }
+
   // Eqs. (2)-(3) in the mesh frame moving with the initial velocity
   // (coupling::TranslationEquation): paper formulation m_s X'' = F_x - m_t g, consistent m_t X'' =
   // F_x - m_s g, in mesh units and s.
@@ -436,14 +455,24 @@ class Campaign {
         const double x_dot = c_.speed_m_s * (1.0 - st.x_rate / c_.flow.reference.length);
         const double z_dot = c_.speed_m_s * st.y_rate / c_.flow.reference.length;
         const double speed = std::hypot(x_dot, z_dot);
-        rec.add("x", "m", c_.speed_m_s * s * tau - st.x * to_m);
+        const double x = c_.speed_m_s * s * tau - st.x * to_m;
+        // The air where the system is: the release's, or the atmosphere's at the altitude.
+        double density = c_.density_kg_m3, sound = c_.speed_m_s / c_.flow.freestream.mach;
+        if (atmosphere_) {
+          const auto air = atmosphere_->at(c_.altitude_m - x);
+          density = air.density_kg_m3;
+          sound = air.speed_of_sound_m_s;
+          rec.add("altitude", "m", c_.altitude_m - x);
+        }
+        rec.add("x", "m", x);
         rec.add("z", "m", st.y * to_m);
         rec.add("x_dot", "m/s", x_dot);
         rec.add("z_dot", "m/s", z_dot);
         rec.add("speed", "m/s", speed);
-        rec.add("mach", "1", c_.flow.freestream.mach * speed / c_.speed_m_s);
-        rec.add("q", "Pa", 0.5 * c_.density_kg_m3 * speed * speed);
-        const double to_current_q = c_.speed_m_s * c_.speed_m_s / (speed * speed);
+        rec.add("mach", "1", speed / sound);
+        rec.add("q", "Pa", 0.5 * density * speed * speed);
+        const double to_current_q =
+            c_.density_kg_m3 * c_.speed_m_s * c_.speed_m_s / (density * speed * speed);
         for (double* c : {&l.c_a, &l.c_n, &l.c_m, &l.c_d, &l.c_l, &l.c_x, &l.c_y}) {
           *c *= to_current_q;
         }
@@ -575,6 +604,7 @@ class Campaign {
         last_loads = flow.loads();
         record_sample(s, v.theta, v.rate, v.acceleration, last_loads, &step, 0.0);
       } else {
+        if (run.translation && atmosphere_) follow_atmosphere(disc, *pitch, s - ds, tau);
         const auto step = pitch->step();
         if (!step.flow.admissible) {
           failure = step.flow.message;
@@ -676,6 +706,7 @@ class Campaign {
   std::string command_line_;
   std::ostream& out_;
   fs::path dataset_;
+  std::optional<dynamics::Atmosphere> atmosphere_;
   rans::Mesh base_mesh_;
   std::string mesh_name_;
 };

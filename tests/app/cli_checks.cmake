@@ -233,6 +233,16 @@ elseif(CHECK STREQUAL "generate_trajectory")
                 -d /runs/descent/x_dot)
   expect_h5dump("${dir}/dataset.h5" "0\\.2, 0\\.199[0-9]*,.* 0\\.19[78][0-9]*"
                 "the Mach number does not fall with the speed" -A 0 -d /runs/descent/mach)
+  # The same descent in the US Standard Atmosphere from 23 km: the far field follows the altitude,
+  # which the run records (it falls by about 0.9 m per step at 59 m/s).
+  set(dir "${WORK_DIR}/generate-us76")
+  file(REMOVE_RECURSE "${dir}")
+  run_pararom(generate "${SOURCE_DIR}/tests/app/data/cylinder-descent-us76.toml" -o "${dir}")
+  if(NOT code EQUAL 0)
+    message(FATAL_ERROR "the US76 descent exited ${code}: ${out} ${err}")
+  endif()
+  expect_h5dump("${dir}/dataset.h5" "23000, 22999\\.[0-9]+, 22998\\."
+                "the altitude is not recorded falling" -A 0 -d /runs/descent/altitude)
 elseif(CHECK STREQUAL "demo")
   run_pararom(demo -o "${WORK_DIR}/demo")
   if(NOT code EQUAL 0 OR NOT EXISTS "${WORK_DIR}/demo/trajectory.h5")

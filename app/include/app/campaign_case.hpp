@@ -5,12 +5,14 @@
 // heldout).
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app/steady_case.hpp"
 #include "coupling/free_pitch.hpp"
 #include "coupling/motion_profile.hpp"
+#include "dynamics/atmosphere.hpp"
 
 namespace app {
 
@@ -50,6 +52,11 @@ struct CampaignCase {
   bool flexible = false;
   double fabric_modulus_pa = 90e6, poisson_ratio = 0.2, fabric_thickness_m = 1e-4;
   int checkpoint_every = 50;  ///< steps between checkpoints of forced and free runs
+  /// [system] atmosphere = "us76" | "mars" with altitude_m: the free stream (speed from the
+  /// Mach number, density, gas constant) at the release altitude, and in trajectory runs the
+  /// far field's density and pressure at the current altitude every step.
+  std::optional<dynamics::AtmosphereOptions> atmosphere;
+  double altitude_m = 0.0;
   std::vector<CampaignRun> runs;
   std::string text;
   std::string source_name;
