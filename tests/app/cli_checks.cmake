@@ -220,6 +220,28 @@ elseif(CHECK STREQUAL "generate_mpi")
     expect_h5dump("${dir}/dataset.h5" "complete" "run ${run} is not complete after the merge"
                   -a /runs/${run}/status)
   endforeach()
+  # The same numbers as one process with the same threads per process (the runs are independent).
+  set(single "${WORK_DIR}/generate-mpi-single")
+  file(REMOVE_RECURSE "${single}")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1 "${PARAROM}" generate
+                          "${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" -o "${single}"
+                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 0)
+    message(FATAL_ERROR "the single-process campaign exited ${code}: ${out} ${err}")
+  endif()
+  find_program(H5DUMP h5dump)
+  if(H5DUMP)
+    foreach(series steady-0/c_n sine/c_n sine/c_a free/theta free/c_n)
+      foreach(d dir single)
+        execute_process(COMMAND "${H5DUMP}" -m %.17g -A 0 -d /runs/${series} "${${d}}/dataset.h5"
+                        OUTPUT_VARIABLE dump_${d})
+        string(REGEX REPLACE "HDF5 \"[^\"]*\"" "" dump_${d} "${dump_${d}}")
+      endforeach()
+      if(NOT dump_dir STREQUAL dump_single OR NOT dump_dir MATCHES "DATA")
+        message(FATAL_ERROR "${series} differs between 2 ranks and one process:\n${dump_dir}\n${dump_single}")
+      endif()
+    endforeach()
+  endif()
 elseif(CHECK STREQUAL "generate_trajectory")
   # A free pendulum run with Eqs. (2)-(3): the drag exceeds the weight, the system slows and the
   # flow's Mach number falls from 0.2 (by (F_x - m_t g) / m_s: about 1 %, measured 0.19797).

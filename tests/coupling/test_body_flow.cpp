@@ -14,6 +14,14 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
+#ifdef PARAROM_SANITIZE_BUILD
+// The sanitizer build checks memory safety: the long physics checks below (minutes there) run in
+// the Release build only; "The coupled paths run clean" covers every path in a few steps.
+constexpr bool kPhysics = false;
+#else
+constexpr bool kPhysics = true;
+#endif
+
 rans::FreestreamConditions euler_m03() {
   rans::FreestreamConditions free;
   free.mach = 0.3;
@@ -57,6 +65,7 @@ rans::DualTimeOptions dual_time(double ds) {
 }  // namespace
 
 TEST_CASE("A slow forced sine's normal force approaches the steady curve as k falls") {
+  if (!kPhysics) return;
   // Prescribed-motion consistency (issue 4): the ellipse (chord 1, 20 % thick, Euler, M 0.3)
   // pitches about its centre, theta = 4 deg sin(k s). Over the half cycle after the first
   // peak, the largest gap between C_N(t) and the steady curve C_N(theta(t)) falls with k. The
@@ -99,6 +108,7 @@ TEST_CASE("A slow forced sine's normal force approaches the steady curve as k fa
 }
 
 TEST_CASE("A free-pitching body oscillates at the frequency its forced response predicts") {
+  if (!kPhysics) return;
   // theta'' = A3 c_n cos(theta) (Eq. 5 with A1 = A2 = 0): the flow alone supplies the
   // stiffness. Released at theta = 2 deg from the steady flow there, the strongly coupled run's
   // first period (from its zero crossings) is 10 % longer than the quasi-steady
@@ -208,6 +218,7 @@ TEST_CASE("A body turned by theta in the mesh sees the flow of a free stream tur
 }
 
 TEST_CASE("The coupled free response converges at second order in the time step") {
+  if (!kPhysics) return;
   // The time-step study of the paper's Fig. 8 on the Euler ellipse: theta'' = A3 c_n cos(theta)
   // released at 2 deg, strongly coupled (BDF2 flow, Newmark structure, sub-iterations to 6
   // orders), theta at s = 12 (about a quarter period) with ds = 2, 1, 0.5 against ds = 0.25.
@@ -240,4 +251,30 @@ TEST_CASE("The coupled free response converges at second order in the time step"
                            << reference << "); orders " << order_coarse << ", " << order_fine);
   CHECK(order_fine >= 1.8);
   CHECK(errors[2] < 0.01 * theta0);
+}
+
+TEST_CASE("The coupled paths run clean: forced, strongly and loosely coupled free steps") {
+  // A few steps of each path on the ellipse (memory safety under the sanitizers; the physics is
+  // in the tests above): forced pitch, free pitch strong and loose, free pitch with translation.
+  for (int variant = 0; variant < 4; ++variant) {
+    auto mesh = support::ellipse_mesh(40, 14);
+    rans::Discretisation disc(mesh, euler_m03(), {});
+    coupling::BodyFlow flow(mesh, disc, dual_time(0.5), {});
+    flow.start(disc.uniform_state(), {2.0 * kDeg});
+    if (variant == 0) {
+      for (int i = 1; i <= 3; ++i) REQUIRE(flow.step_to({2.0 * kDeg + 0.01 * i}).admissible);
+      continue;
+    }
+    coupling::TranslationEquation translation;
+    translation.enabled = variant == 3;
+    translation.force_per_coefficient = 0.01;
+    translation.gravity = -0.001;
+    coupling::FreePitch pitch(flow, coupling::equation5(0.0, 0.0, 0.005),
+                              variant == 2 ? coupling::Coupling::loose : coupling::Coupling::strong,
+                              0.5, translation);
+    pitch.start(2.0 * kDeg, 0.0);
+    for (int i = 0; i < 3; ++i) REQUIRE(pitch.step().flow.admissible);
+    CHECK(std::isfinite(pitch.state().theta_rad));
+    if (variant == 3) CHECK(pitch.state().x != 0.0);  // the mass centre moved
+  }
 }
