@@ -195,6 +195,13 @@ TEST_CASE("A wedge flying at Mach 2 through gas at Mach 0.5 sees the Mach 2 obli
   support::WedgeGeometry g;
   g.nx = 60;
   g.ny = 40;
+  int steps = 80;
+#ifdef PARAROM_SANITIZE_BUILD
+  // Memory safety of the translating ALE path in a few steps; the shock is checked in Release.
+  g.nx = 15;
+  g.ny = 10;
+  steps = 4;
+#endif
   auto mesh = support::wedge_mesh(g);
   const auto fixed_mesh = support::wedge_mesh(g);
   const auto cell = support::structured_to_mesh(mesh);
@@ -230,7 +237,7 @@ TEST_CASE("A wedge flying at Mach 2 through gas at Mach 0.5 sees the Mach 2 obli
   integrator.start(disc.uniform_state());
   const rans::MeshMotion motion(mesh);
   std::vector<double> x, y;
-  for (int i = 1; i <= 80; ++i) {
+  for (int i = 1; i <= steps; ++i) {
     rans::BodyPose pose;
     pose.shift_x = -1.5 * i * options.time_step;
     motion.positions(pose, x, y);
@@ -239,6 +246,9 @@ TEST_CASE("A wedge flying at Mach 2 through gas at Mach 0.5 sees the Mach 2 obli
   }
   const double moving = ramp_pressure(disc, integrator.state());
   INFO("ramp p2/p1: moving mesh " << moving << ", fixed mesh " << fixed);
+#ifdef PARAROM_SANITIZE_BUILD
+  return;
+#endif
   CHECK_THAT(moving, Catch::Matchers::WithinRel(1.7066, 0.01));
   CHECK_THAT(moving, Catch::Matchers::WithinRel(fixed, 1e-4));
 }
