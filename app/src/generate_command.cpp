@@ -126,9 +126,10 @@ class Campaign {
     fmt::print(out_, "  writing {}\n", dataset_.string());
     out_.flush();
     int failed = 0, done = 0, skipped = 0, index = 0;
+    // What is complete already is read once: this process writes the rest itself.
+    const datasets::Dataset existing = datasets::read_file(dataset_);
     for (const auto& run : c_.runs) {
       if (index++ % shards != shard) continue;
-      const datasets::Dataset existing = datasets::read_file(dataset_);
       if (const auto* r = existing.find(run.id); r && r->status == datasets::RunStatus::complete) {
         fmt::print(out_, "  run {}: complete already, skipped\n", run.id);
         ++skipped;
