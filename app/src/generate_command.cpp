@@ -230,7 +230,6 @@ class Campaign {
     if (fs::exists(cache)) {
       try {
         const auto cp = datasets::read_checkpoint(cache);
-        summary.status = rans::SolveStatus::converged;
         summary.iterations = static_cast<int>(number(cp, "iterations", cache));
         summary.orders_dropped = number(cp, "orders_dropped", cache);
         summary.message = cp.texts.count("message") ? cp.texts.at("message") : "";
@@ -334,13 +333,18 @@ class Campaign {
     return e;
   }
 
+  // Distance travelled along the descent since the release (m): the mesh frame's U0 t less the
+  // mass centre's falling back in it.
+  double descent(const coupling::PitchState& st, double s, double tau) const {
+    return c_.speed_m_s * s * tau - st.x * c_.diameter_m / c_.flow.reference.length;
+  }
+
   // The far field of a trajectory run takes the atmosphere's density and pressure at the
   // system's altitude (relative to the release's, in the solver's units); its velocity stays the
   // initial free stream's, the system's own deceleration being the mesh's motion.
   void follow_atmosphere(rans::Discretisation& disc, const coupling::FreePitch& pitch, double s,
                          double tau) const {
-    const auto& st = pitch.state();
-    const double x = c_.speed_m_s * s * tau - st.x * c_.diameter_m / c_.flow.reference.length;
+    const double x = descent(pitch.state(), s, tau);
     const auto air = atmosphere_->at(c_.altitude_m - x);
     const auto release = atmosphere_->at(c_.altitude_m);
     rans::Primitive w = disc.freestream();
@@ -456,7 +460,7 @@ class Campaign {
         const double x_dot = c_.speed_m_s * (1.0 - st.x_rate / c_.flow.reference.length);
         const double z_dot = c_.speed_m_s * st.y_rate / c_.flow.reference.length;
         const double speed = std::hypot(x_dot, z_dot);
-        const double x = c_.speed_m_s * s * tau - st.x * to_m;
+        const double x = descent(st, s, tau);
         // The air where the system is: the release's, or the atmosphere's at the altitude.
         double density = c_.density_kg_m3, sound = c_.speed_m_s / c_.flow.freestream.mach;
         if (atmosphere_) {

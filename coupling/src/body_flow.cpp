@@ -14,13 +14,7 @@ BodyFlow::BodyFlow(rans::Mesh& mesh, rans::Discretisation& discretisation,
   integrator_.enable_moving_mesh(mesh);
 }
 
-double BodyFlow::time_unit() const {
-  // U = M a_inf in solver units (a_inf = 1): t = s D / U.
-  const rans::Primitive& w = disc_.freestream();
-  return frame_.reference_length / std::hypot(w.u, w.v);
-}
-
-void BodyFlow::move_to(const BodyPose& pose) {
+void BodyFlow::move_to(const BodyPose& pose, bool reshaped) {
   rans::BodyPose p;
   p.angle_rad = pose.theta_rad;
   p.pivot_x = frame_.pivot_x;
@@ -29,33 +23,34 @@ void BodyFlow::move_to(const BodyPose& pose) {
   p.shift_y = pose.shift_y;
   p.scale = pose.scale;
   motion_.positions(p, x_, y_);
-  integrator_.move_mesh(x_, y_, pose.scale != pose_.scale);
+  integrator_.move_mesh(x_, y_, reshaped);
   pose_ = pose;
 }
 
 void BodyFlow::start(const rans::FlowState& state, const BodyPose& pose, double t0) {
-  pose_.scale = pose.scale == 1.0 ? 1.0 : -1.0;  // forces the wall distance when it breathes
-  move_to(pose);
+  move_to(pose, pose.scale != 1.0);  // the walls differ from the mesh as built
   integrator_.start(state, t0);
 }
 
 void BodyFlow::restart(const rans::FlowState& state, const rans::FlowState& previous,
                        const BodyPose& pose, const std::vector<double>& previous_x,
                        const std::vector<double>& previous_y, double t, int steps) {
-  pose_.scale = pose.scale == 1.0 ? 1.0 : -1.0;
-  move_to(pose);
+  move_to(pose, pose.scale != 1.0);
   integrator_.restart(state, previous, t, steps, previous_x, previous_y);
 }
 
 rans::StepReport BodyFlow::step_to(const BodyPose& pose) {
-  move_to(pose);
+  move_to(pose, pose.scale != pose_.scale);
   return integrator_.step();
 }
 
 rans::StepReport BodyFlow::step_coupled(const BodyPose& predictor, const Structure& structure) {
-  move_to(predictor);
+  move_to(predictor, predictor.scale != pose_.scale);
   if (!structure) return integrator_.step();
-  return integrator_.step([&](int sub) { move_to(structure(last_loads(), sub)); });
+  return integrator_.step([&](int sub) {
+    const BodyPose next = structure(last_loads(), sub);
+    move_to(next, next.scale != pose_.scale);
+  });
 }
 
 BodyLoads BodyFlow::last_loads() const {

@@ -42,15 +42,6 @@ std::array<double, 2> ghost_offset(const Mesh& m, int f) {
   return {d * m.face_nx()[f], d * m.face_ny()[f]};
 }
 
-// Distance from (px, py) to the segment a-b.
-double segment_distance(double px, double py, double ax, double ay, double bx, double by) {
-  const double ex = bx - ax, ey = by - ay;
-  const double len2 = ex * ex + ey * ey;
-  double t = len2 > 0.0 ? ((px - ax) * ex + (py - ay) * ey) / len2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(px - ax - t * ex, py - ay - t * ey);
-}
-
 // Exact distance of every cell centroid to the nearest wall face (a search over all wall faces;
 // their number grows like the square root of the cell count in 2D).
 std::vector<double> wall_distances(const Mesh& m) {

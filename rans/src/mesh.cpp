@@ -451,6 +451,14 @@ void Mesh::move_nodes(const std::vector<double>& x, const std::vector<double>& y
   }
 }
 
+double segment_distance(double px, double py, double ax, double ay, double bx, double by) {
+  const double ex = bx - ax, ey = by - ay;
+  const double len2 = ex * ex + ey * ey;
+  const double t =
+      len2 > 0.0 ? std::clamp(((px - ax) * ex + (py - ay) * ey) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(px - ax - t * ex, py - ay - t * ey);
+}
+
 double swept_area(double ax0, double ay0, double bx0, double by0, double ax1, double ay1,
                   double bx1, double by1) {
   // The quadrilateral a0, a1, b1, b0 has the area (b1 - a0) x (b0 - a1) / 2 (half the cross

@@ -6,17 +6,6 @@
 #include <stdexcept>
 
 namespace rans {
-namespace {
-
-double segment_distance(double px, double py, double ax, double ay, double bx, double by) {
-  const double ex = bx - ax, ey = by - ay;
-  const double len2 = ex * ex + ey * ey;
-  const double t =
-      len2 > 0.0 ? std::clamp(((px - ax) * ex + (py - ay) * ey) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(px - ax - t * ex, py - ay - t * ey);
-}
-
-}  // namespace
 
 MeshMotion::MeshMotion(const Mesh& mesh, BreathingOptions breathing)
     : x0_(mesh.node_x()),

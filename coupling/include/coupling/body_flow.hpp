@@ -69,11 +69,11 @@ class BodyFlow {
   const rans::DualTimeIntegrator& integrator() const { return integrator_; }
   const rans::Discretisation& discretisation() const { return disc_; }
   const rans::Mesh& mesh() const { return mesh_; }
-  /// Solver time per unit of s = t U / D.
-  double time_unit() const;
 
  private:
-  void move_to(const BodyPose& pose);
+  /// Moves the mesh to the pose; `reshaped`: the walls changed shape (breathing), so the wall
+  /// distance is recomputed.
+  void move_to(const BodyPose& pose, bool reshaped);
 
   rans::Mesh& mesh_;
   rans::Discretisation& disc_;

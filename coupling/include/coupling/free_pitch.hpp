@@ -67,7 +67,7 @@ struct FreeStep {
 
 class FreePitch {
  public:
-  /// `ds`: the step in s (the flow's time step must equal ds times flow.time_unit()).
+  /// `ds`: the step in s (the flow's time step must be ds D / U in solver units).
   FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, double ds,
             TranslationEquation translation = {});
 

@@ -117,6 +117,9 @@ class Mesh {
   int interior_faces_ = 0;
 };
 
+/// Distance from the point (px, py) to the segment a-b (wall distances, breathing weights).
+double segment_distance(double px, double py, double ax, double ay, double bx, double by);
+
 /// The signed area swept by a straight face whose ends move linearly from (a0, b0) to (a1, b1):
 /// positive when the face moves out of the cell on its left (for which a -> b runs
 /// counter-clockwise). Over a cell's faces these sum to the cell's change of area exactly (up to
