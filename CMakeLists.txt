@@ -34,11 +34,12 @@ find_library(GMSH_LIBRARY gmsh REQUIRED)
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 
 # One folder = one library. Dependencies point one way (DESIGN.md):
-#   datasets, dynamics, rans <- coupling <- app
+#   datasets, dynamics, rans <- coupling <- app;  datasets, dynamics <- rom <- app
 add_subdirectory(datasets)
 add_subdirectory(dynamics)
 add_subdirectory(rans)
 add_subdirectory(coupling)
+add_subdirectory(rom)
 add_subdirectory(app)
 
 if(PARAROM_BUILD_TESTS)

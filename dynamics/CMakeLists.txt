@@ -4,6 +4,8 @@ add_library(dynamics
   src/cvode_solver.cpp
   src/equations_of_motion.cpp
   src/flexibility.cpp
+  src/harmonic_analysis.cpp
+  src/motion_profile.cpp
   src/newmark.cpp
   src/parachute_system.cpp
   src/pendulum_equation.cpp

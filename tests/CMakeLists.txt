@@ -7,7 +7,7 @@ target_link_libraries(test_main PUBLIC Catch2::Catch2)
 add_executable(pararom_tests
   app/test_case_file.cpp
   coupling/test_body_flow.cpp
-  coupling/test_motion_and_analysis.cpp
+  dynamics/test_motion_and_analysis.cpp
   datasets/test_dataset_file.cpp
   dynamics/test_atmosphere.cpp
   dynamics/test_flexibility.cpp
@@ -22,9 +22,11 @@ add_executable(pararom_tests
   rans/test_mesh.cpp
   rans/test_moving_mesh.cpp
   rans/test_spalart_allmaras.cpp
-  rans/test_unsteady.cpp)
+  rans/test_unsteady.cpp
+  rom/test_rom_fit.cpp
+  rom/test_rom_models.cpp)
 target_include_directories(pararom_tests PRIVATE .)
-target_link_libraries(pararom_tests PRIVATE test_main pararom_app coupling dynamics datasets rans hdf5::hdf5
+target_link_libraries(pararom_tests PRIVATE test_main pararom_app coupling rom dynamics datasets rans hdf5::hdf5
                                             ${GMSH_LIBRARY})
 target_include_directories(pararom_tests SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})
 target_compile_definitions(pararom_tests PRIVATE
@@ -49,3 +51,4 @@ pararom_cli_test(generate_runs_resumes_and_shards_a_campaign generate)
 pararom_cli_test(generate_spreads_a_campaign_over_two_mpi_ranks generate_mpi)
 pararom_cli_test(generate_flies_the_trajectory_of_a_free_run generate_trajectory)
 pararom_cli_test(demo_runs_to_the_end demo)
+pararom_cli_test(synthetic_fit_validate_produce_a_report rom)

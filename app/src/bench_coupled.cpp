@@ -14,7 +14,7 @@
 #include "app/commands.hpp"
 #include "coupling/body_flow.hpp"
 #include "coupling/free_pitch.hpp"
-#include "coupling/motion_profile.hpp"
+#include "dynamics/motion_profile.hpp"
 #include "rans/canopy_mesh.hpp"
 #include "rans/steady_solver.hpp"
 
@@ -68,7 +68,7 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
                          "free pitch, strong coupling (ALE + Newmark)"};
   std::vector<double> seconds[variants];
   std::vector<double> krylov(variants, 0.0);
-  coupling::MotionProfile motion;
+  dynamics::MotionProfile motion;
   motion.amplitude_rad = 5.0 * M_PI / 180.0;
   motion.reduced_frequency = 0.15;
   for (int r = 0; r < repeats; ++r) {

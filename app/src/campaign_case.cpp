@@ -5,6 +5,7 @@
 
 #include "steady_tables.hpp"
 #include "toml_reader.hpp"
+#include "validation_table.hpp"
 
 namespace app {
 
@@ -82,9 +83,9 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
   if (run.kind == "forced") {
     const auto motion = r.choice("motion", {"sinusoid", "step", "ramp", "chirp", "3211"});
     if (!motion) r.missing("motion", "\"sinusoid\", \"step\", \"ramp\", \"chirp\" or \"3211\"");
-    m.kind = *coupling::motion_kind_from_string(*motion);
+    m.kind = *dynamics::motion_kind_from_string(*motion);
     m.mean_rad = run.theta0_rad;
-    m.amplitude_rad = r.number_or("amplitude_deg", m.kind == coupling::MotionKind::ramp ? 0.0 : 5.0,
+    m.amplitude_rad = r.number_or("amplitude_deg", m.kind == dynamics::MotionKind::ramp ? 0.0 : 5.0,
                                   {-89.0, 89.0}, "deg") *
                       kDegree;
     m.reduced_frequency =
@@ -99,7 +100,7 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
     if (auto p = m.validate()) r.problem("motion", *p);
     if (r.has("cycles") && r.has("duration")) r.problem("cycles", "give cycles or duration");
     if (r.has("cycles")) {
-      if (m.kind != coupling::MotionKind::sinusoid) r.problem("cycles", "only for sinusoids");
+      if (m.kind != dynamics::MotionKind::sinusoid) r.problem("cycles", "only for sinusoids");
       run.duration = r.number_or("cycles", 1.0, kPositive, "") * 2.0 * M_PI / m.reduced_frequency +
                      m.start_time;
       return run;
@@ -133,7 +134,8 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
                                  const std::filesystem::path& base_dir) {
   const toml::table root = toml_reader::parse(text, source_name);
   check_top_level(root, source_name,
-                  {"case", "mesh", "flow", "solver", "unsteady", "system", "runs"});
+                  {"case", "mesh", "flow", "solver", "unsteady", "system", "runs", "validation"});
+  parse_validation_table(root, source_name);  // checked now, used by `pararom validate`
   CampaignCase c;
   c.flow = parse_steady_tables(root, text, source_name, base_dir, true);
   c.text = std::string(text);

@@ -20,7 +20,7 @@
 #include "case_mesh.hpp"
 #include "coupling/body_flow.hpp"
 #include "coupling/free_pitch.hpp"
-#include "coupling/harmonic_analysis.hpp"
+#include "dynamics/harmonic_analysis.hpp"
 #include "datasets/checkpoint.hpp"
 #include "datasets/dataset_file.hpp"
 #include "dynamics/atmosphere.hpp"
@@ -434,7 +434,7 @@ class Campaign {
     record.texts["canopy"] = c_.flexible ? "flexible (Eq. 4, volume kept)" : "rigid";
     if (run.kind == "forced") {
       record.texts["motion"] = run.motion.describe();
-      record.texts["motion_kind"] = coupling::to_string(run.motion.kind);
+      record.texts["motion_kind"] = dynamics::to_string(run.motion.kind);
       record.numbers["amplitude_rad"] = run.motion.amplitude_rad;
       record.numbers["reduced_frequency"] = run.motion.reduced_frequency;
       record.numbers["start_time_convective"] = run.motion.start_time;
@@ -652,9 +652,9 @@ class Campaign {
       return;
     }
     record.status = datasets::RunStatus::complete;
-    if (run.kind == "forced" && run.motion.kind == coupling::MotionKind::sinusoid) {
+    if (run.kind == "forced" && run.motion.kind == dynamics::MotionKind::sinusoid) {
       try {
-        const auto r = coupling::analyse_forced_sinusoid(
+        const auto r = dynamics::analyse_forced_sinusoid(
             rec.values("s"), rec.values("theta"), rec.values("c_n"), run.motion.reduced_frequency,
             run.motion.start_time, 1.0);
         record.numbers["harmonic.cycles"] = r.cycles;
@@ -678,7 +678,7 @@ class Campaign {
     }
     if (run.kind == "free") {
       try {
-        const auto r = coupling::analyse_free_response(rec.values("s"), rec.values("theta"));
+        const auto r = dynamics::analyse_free_response(rec.values("s"), rec.values("theta"));
         record.numbers["response.period_convective"] = r.period;
         record.numbers["response.period_s"] = r.period * tau;
         record.numbers["response.growth_per_cycle"] = r.growth_per_cycle;

@@ -164,6 +164,34 @@ int main(int argc, char** argv) {
 
   auto* dump_demo = cli.add_subcommand("demo-case", "Print the built-in demo case file");
 
+  std::string synthetic_output;
+  rom::SyntheticOptions synthetic_options;
+  auto* synthetic = cli.add_subcommand(
+      "synthetic", "Write a dataset with known answers (a known indicial model + noise)");
+  synthetic->add_option("output", synthetic_output, "dataset file to write")->required();
+  synthetic->add_option("--noise", synthetic_options.noise, "noise on the loads (std. dev.)")
+      ->capture_default_str();
+  synthetic->add_option("--seed", synthetic_options.seed, "random seed")->capture_default_str();
+  synthetic->add_option("--mach", synthetic_options.machs, "training Mach numbers")
+      ->capture_default_str();
+
+  std::string fit_dataset, fit_model = "model.h5";
+  auto* fit = cli.add_subcommand(
+      "fit",
+      "Fit the ROMs (quasi-steady, frequency-domain, indicial) to a dataset's training runs");
+  fit->add_option("dataset", fit_dataset, "dataset file (pararom generate or synthetic)")
+      ->required();
+  fit->add_option("-o,--output", fit_model, "model file to write")->capture_default_str();
+
+  std::string validate_model, validate_dataset, validate_output = "validation", validate_thresholds;
+  auto* validate = cli.add_subcommand(
+      "validate", "Check every ROM against every held-out run; writes an HTML report");
+  validate->add_option("model", validate_model, "model file (pararom fit)")->required();
+  validate->add_option("dataset", validate_dataset, "dataset with the held-out runs")->required();
+  validate->add_option("-o,--output", validate_output, "report folder")->capture_default_str();
+  validate->add_option("--thresholds", validate_thresholds,
+                       "TOML file with a [validation] table (default: the dataset case's)");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -207,6 +235,14 @@ int main(int argc, char** argv) {
     if (*bench_rans) return app::run_bench_rans(bench_rans_options, std::cout);
     if (*bench_coupled) {
       return app::run_bench_coupled(coupled_steps, coupled_repeats, coupled_threads, std::cout);
+    }
+    if (*synthetic) {
+      return app::run_synthetic(synthetic_output, synthetic_options, command_line, std::cout);
+    }
+    if (*fit) return app::run_fit(fit_dataset, fit_model, command_line, std::cout);
+    if (*validate) {
+      return app::run_validate(validate_model, validate_dataset, validate_output,
+                               validate_thresholds, command_line, std::cout);
     }
     if (*dump_demo) {
       std::cout << app::demo_case_text();

@@ -1,6 +1,7 @@
 #include "datasets/dataset_file.hpp"
 
 #include "datasets/checkpoint.hpp"
+#include "datasets/document.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -202,41 +203,89 @@ void write_run(const fs::path& file, const RunRecord& run, const BeforeCommitHoo
   });
 }
 
-void write_checkpoint(const fs::path& file, const Checkpoint& checkpoint) {
+double Document::number_or(const std::string& key, double fallback) const {
+  const auto it = numbers.find(key);
+  return it == numbers.end() ? fallback : it->second;
+}
+
+std::string Document::text_or(const std::string& key, const std::string& fallback) const {
+  const auto it = texts.find(key);
+  return it == texts.end() ? fallback : it->second;
+}
+
+namespace {
+
+void write_document_group(hid_t group, const Document& document) {
+  for (const auto& [key, value] : document.numbers) h5::write_number_attribute(group, key, value);
+  for (const auto& [key, value] : document.texts) h5::write_text_attribute(group, key, value);
+  for (const auto& [key, values] : document.arrays) h5::write_series(group, key, values, "");
+  for (const auto& [key, child] : document.groups) {
+    if (document.arrays.count(key) != 0) {
+      throw h5::Error{"'" + key + "' is both an array and a group"};
+    }
+    const h5::Handle child_group = h5::create_group(group, key);
+    write_document_group(child_group.get(), child);
+  }
+}
+
+Document read_document_group(hid_t group) {
+  Document document;
+  h5::Attributes attributes = h5::read_attributes(group);
+  document.numbers = std::move(attributes.numbers);
+  document.texts = std::move(attributes.texts);
+  for (const auto& name : h5::child_names(group)) {
+    if (h5::is_group(group, name)) {
+      const h5::Handle child = h5::open_group(group, name);
+      document.groups[name] = read_document_group(child.get());
+    } else {
+      document.arrays[name] = h5::read_series(group, name);
+    }
+  }
+  return document;
+}
+
+}  // namespace
+
+void write_document(const fs::path& file, std::string_view format, const Document& document) {
+  if (document.texts.count("format") != 0) {
+    throw FormatError(file, "a document's root may not carry its own 'format' attribute");
+  }
   transaction(file, true, [&](hid_t handle) {
-    h5::write_text_attribute(handle, "format", kCheckpointFormatName);
-    for (const auto& [key, value] : checkpoint.numbers) {
-      h5::write_number_attribute(handle, key, value);
-    }
-    for (const auto& [key, value] : checkpoint.texts) h5::write_text_attribute(handle, key, value);
-    const h5::Handle arrays = h5::create_group(handle, "arrays");
-    for (const auto& [key, values] : checkpoint.arrays) {
-      h5::write_series(arrays.get(), key, values, "");
-    }
+    h5::write_text_attribute(handle, "format", std::string(format));
+    write_document_group(handle, document);
   });
 }
 
-Checkpoint read_checkpoint(const fs::path& file) {
+Document read_document(const fs::path& file, std::string_view format) {
   if (!fs::exists(file)) throw FormatError(file, "no such file");
   const h5::QuietErrors quiet;
   try {
     const h5::Handle handle = h5::open_file(file.string(), false);
-    h5::Attributes attributes = h5::read_attributes(handle.get());
-    if (attributes.texts["format"] != kCheckpointFormatName) {
-      throw h5::Error{"not a pararom checkpoint (no format attribute 'pararom-checkpoint')"};
+    if (!h5::has_attribute(handle.get(), "format") ||
+        h5::read_text_attribute(handle.get(), "format") != format) {
+      throw h5::Error{"not a " + std::string(format) + " file (no format attribute '" +
+                      std::string(format) + "')"};
     }
-    attributes.texts.erase("format");
-    Checkpoint c;
-    c.numbers = std::move(attributes.numbers);
-    c.texts = std::move(attributes.texts);
-    const h5::Handle arrays = h5::open_group(handle.get(), "arrays");
-    for (const auto& name : h5::child_names(arrays.get())) {
-      c.arrays[name] = h5::read_series(arrays.get(), name);
-    }
-    return c;
+    Document document = read_document_group(handle.get());
+    document.texts.erase("format");
+    return document;
   } catch (const h5::Error& e) {
     throw FormatError(file, e.what);
   }
+}
+
+void write_checkpoint(const fs::path& file, const Checkpoint& checkpoint) {
+  Document document{checkpoint.numbers, checkpoint.texts, {}, {}};
+  document.groups["arrays"].arrays = checkpoint.arrays;
+  write_document(file, kCheckpointFormatName, document);
+}
+
+Checkpoint read_checkpoint(const fs::path& file) {
+  Document document = read_document(file, kCheckpointFormatName);
+  const auto arrays = document.groups.find("arrays");
+  if (arrays == document.groups.end()) throw FormatError(file, "checkpoint without /arrays");
+  return Checkpoint{std::move(arrays->second.arrays), std::move(document.numbers),
+                    std::move(document.texts)};
 }
 
 Dataset read_file(const fs::path& file) {

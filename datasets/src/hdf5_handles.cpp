@@ -100,6 +100,12 @@ std::vector<std::string> child_names(hid_t group) {
   return names;
 }
 
+bool is_group(hid_t parent, const std::string& name) {
+  const Handle object(check_id(H5Oopen(parent, name.c_str(), H5P_DEFAULT), "cannot open " + name),
+                      H5Oclose);
+  return H5Iget_type(object.get()) == H5I_GROUP;
+}
+
 void write_text_attribute(hid_t object, const std::string& name, const std::string& value) {
   replace_attribute(object, name);
   const Handle type = utf8_string_type();

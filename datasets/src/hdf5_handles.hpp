@@ -56,6 +56,8 @@ bool has_link(hid_t parent, const std::string& name);
 void delete_link(hid_t parent, const std::string& name);
 /// Names of the links in a group, in name order.
 std::vector<std::string> child_names(hid_t group);
+/// Whether the link `name` of `parent` is a group (otherwise a dataset or other object).
+bool is_group(hid_t parent, const std::string& name);
 
 void write_text_attribute(hid_t object, const std::string& name, const std::string& value);
 void write_number_attribute(hid_t object, const std::string& name, double value);

@@ -3,8 +3,8 @@
 
 #include "coupling/body_flow.hpp"
 #include "coupling/free_pitch.hpp"
-#include "coupling/harmonic_analysis.hpp"
-#include "coupling/motion_profile.hpp"
+#include "dynamics/harmonic_analysis.hpp"
+#include "dynamics/motion_profile.hpp"
 #include "rans/steady_solver.hpp"
 #include "support/ellipse_mesh.hpp"
 
@@ -88,7 +88,7 @@ TEST_CASE("A slow forced sine's normal force approaches the steady curve as k fa
     const double ds = 0.05 / k;  // 126 steps per cycle at both frequencies
     coupling::BodyFlow flow(mesh, disc, dual_time(ds), {});
     flow.start(start, {});
-    coupling::MotionProfile motion;
+    dynamics::MotionProfile motion;
     motion.amplitude_rad = amp;
     motion.reduced_frequency = k;
     double gap = 0.0;
@@ -159,7 +159,7 @@ TEST_CASE("A free-pitching body oscillates at the frequency its forced response 
     const double ds = strong / 80.0;
     coupling::BodyFlow flow(mesh, disc, dual_time(ds), {});
     flow.start(steady_state(disc, false), {});
-    coupling::MotionProfile motion;
+    dynamics::MotionProfile motion;
     motion.amplitude_rad = theta0;
     motion.reduced_frequency = k;
     std::vector<double> s, theta, c_n;
@@ -170,7 +170,7 @@ TEST_CASE("A free-pitching body oscillates at the frequency its forced response 
       theta.push_back(th);
       c_n.push_back(flow.loads().c_n);
     }
-    const auto response = coupling::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 0.5);
+    const auto response = dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 0.5);
     REQUIRE(response.in_phase_per_rad < 0.0);
     predicted = 2 * M_PI / std::sqrt(-a3 * response.in_phase_per_rad);
   }

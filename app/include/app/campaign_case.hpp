@@ -11,7 +11,7 @@
 
 #include "app/steady_case.hpp"
 #include "coupling/free_pitch.hpp"
-#include "coupling/motion_profile.hpp"
+#include "dynamics/motion_profile.hpp"
 #include "dynamics/atmosphere.hpp"
 
 namespace app {
@@ -21,7 +21,7 @@ struct CampaignRun {
   std::string kind;                   ///< "steady", "forced", "free"
   std::string role;                   ///< "train", "heldout", "none"
   double theta0_rad = 0.0;            ///< steady angle; forced motion's start; free release angle
-  coupling::MotionProfile motion;     ///< forced (its mean is theta0)
+  dynamics::MotionProfile motion;     ///< forced (its mean is theta0)
   double duration = 0.0;              ///< forced, free: length in s = t U / D
   double time_step_convective = 0.0;  ///< the run's own dt U / D (0: the campaign's [unsteady])
   // Free runs: "eq5" (theta'' + A1 theta' + A2 theta = A3 c_n cos theta, nondimensional s) or

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "rom/synthetic.hpp"
+
 namespace app {
 
 /// `pararom simulate CASE.toml`: one trajectory into OUTPUT_DIR/trajectory.h5 and .csv.
@@ -41,6 +43,26 @@ int run_generate_ranks(const std::filesystem::path& case_file,
 /// complete (FormatError / CaseError, exit 2), and an existing output.
 int run_merge(const std::filesystem::path& output, const std::vector<std::filesystem::path>& shards,
               std::ostream& out);
+
+/// `pararom synthetic OUTPUT.h5`: a dataset with known answers (rom/synthetic.hpp) for trying
+/// and testing the fitters.
+int run_synthetic(const std::filesystem::path& output, const rom::SyntheticOptions& options,
+                  const std::string& command_line, std::ostream& out);
+
+/// `pararom fit DATASET.h5 -o MODEL.h5`: every model family the training runs allow; prints the
+/// parameters with their uncertainties. Bad datasets (no held-out runs, nothing to fit) throw
+/// CaseError.
+int run_fit(const std::filesystem::path& dataset, const std::filesystem::path& model,
+            const std::string& command_line, std::ostream& out);
+
+/// `pararom validate MODEL.h5 DATASET.h5`: every model against every held-out run, the report
+/// in OUTPUT_DIR (report.html, report.md, metrics.csv, plots/). Thresholds from
+/// `thresholds_file`'s [validation] (if given) or the dataset case's. Exit 0 when every required
+/// model passes, 1 otherwise.
+int run_validate(const std::filesystem::path& model, const std::filesystem::path& dataset,
+                 const std::filesystem::path& output_dir,
+                 const std::filesystem::path& thresholds_file, const std::string& command_line,
+                 std::ostream& out);
 
 /// `pararom mesh CASE.toml`: generates the case's mesh into OUTPUT_DIR/mesh.msh and writes its
 /// statistics (mesh.json); prints them.

@@ -2,20 +2,20 @@
 #include <cmath>
 #include <random>
 
-#include "coupling/harmonic_analysis.hpp"
-#include "coupling/motion_profile.hpp"
+#include "dynamics/harmonic_analysis.hpp"
+#include "dynamics/motion_profile.hpp"
 #include "dynamics/newmark.hpp"
 
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
-using coupling::MotionKind;
+using dynamics::MotionKind;
 
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-coupling::MotionProfile profile(MotionKind kind) {
-  coupling::MotionProfile p;
+dynamics::MotionProfile profile(MotionKind kind) {
+  dynamics::MotionProfile p;
   p.kind = kind;
   p.mean_rad = 2.0 * kDeg;
   p.amplitude_rad = 5.0 * kDeg;
@@ -46,12 +46,12 @@ TEST_CASE("Forced motions give theta with its rate and acceleration") {
       worst_acc =
           std::max(worst_acc, std::abs((plus.rate - minus.rate) / (2 * h) - v.acceleration));
     }
-    INFO(coupling::to_string(kind)
+    INFO(dynamics::to_string(kind)
          << ": rate error " << worst_rate << ", acceleration error " << worst_acc);
     CHECK(worst_rate < 1e-6);
     CHECK(worst_acc < 1e-5);
     CHECK(p.at(0.5).theta == p.mean_rad);  // at rest before the start
-    CHECK(coupling::motion_kind_from_string(coupling::to_string(kind)) == kind);
+    CHECK(dynamics::motion_kind_from_string(dynamics::to_string(kind)) == kind);
   }
   // Shapes: the step ends at mean + amplitude; the ramp's rate is `rate` after the rise and its
   // angle rate (s - start - rise/2); the 3211's levels are +1, -1, +1, -1, 0 steps.
@@ -86,7 +86,7 @@ TEST_CASE("The first harmonic of a forced response gives its phase lead and Eq. 
     c_n.push_back(c0 + a * amp * std::sin(k * t) + b * amp * std::cos(k * t) +
                   0.02 * std::sin(3.3 * k * t + 0.4) + noise(rng));
   }
-  const auto r = coupling::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 2.0);
+  const auto r = dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 2.0);
   CHECK(r.cycles == 5);  // the samples end just short of 8 periods: 2 transient + 5 whole
   CHECK_THAT(r.theta_amplitude_rad, WithinRel(amp, 1e-6));
   // Noise 0.01 over ~2800 samples: the per-radian parts to ~0.05 (a few standard errors).
@@ -96,7 +96,7 @@ TEST_CASE("The first harmonic of a forced response gives its phase lead and Eq. 
   CHECK_THAT(r.restoring_phase_lead_deg, WithinAbs(std::atan2(-b, -a) * 180.0 / M_PI, 1.0));
   CHECK_THAT(r.a2, WithinAbs(k * k + a, 0.05));
   CHECK_THAT(r.a1, WithinAbs(b / k, 0.2));
-  CHECK_THROWS_AS(coupling::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 7.5),
+  CHECK_THROWS_AS(dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 7.5),
                   std::invalid_argument);
 }
 
@@ -113,7 +113,7 @@ TEST_CASE("Eq. (5) with A1, A2 from a forced sine is neutral; A1 - 10 % diverges
     theta.push_back(amp * std::sin(k * t));
     c_n.push_back(a * amp * std::sin(k * t) + b_rate * amp * k * std::cos(k * t));
   }
-  const auto r = coupling::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 1.0);
+  const auto r = dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 1.0);
   CHECK_THAT(r.a1, WithinAbs(b_rate, 1e-6));
   CHECK_THAT(r.a2, WithinAbs(k * k + a, 1e-6));
   auto amplitude_ratio = [&](double a1) {
@@ -152,10 +152,10 @@ TEST_CASE("A free response's period and peak growth come from its zero crossings
     s.push_back(t);
     theta.push_back(0.01 + 0.05 * std::exp(-zeta * w * t) * std::sin(wd * t));
   }
-  const auto r = coupling::analyse_free_response(s, theta, 0.01, 0.1);
+  const auto r = dynamics::analyse_free_response(s, theta, 0.01, 0.1);
   CHECK_THAT(r.period, WithinRel(2 * M_PI / wd, 1e-3));
   CHECK_THAT(r.growth_per_cycle, WithinRel(std::exp(-2 * M_PI * zeta * w / wd), 5e-3));
   CHECK_THAT(r.damping_ratio, WithinRel(zeta * w / wd, 2e-2));
   CHECK(r.half_cycles >= 10);
-  CHECK_THROWS_AS(coupling::analyse_free_response({0, 1, 2}, {1, 1, 1}), std::invalid_argument);
+  CHECK_THROWS_AS(dynamics::analyse_free_response({0, 1, 2}, {1, 1, 1}), std::invalid_argument);
 }

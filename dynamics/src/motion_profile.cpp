@@ -1,10 +1,10 @@
-#include "coupling/motion_profile.hpp"
+#include "dynamics/motion_profile.hpp"
 
 #include <cmath>
 #include <numbers>
 #include <sstream>
 
-namespace coupling {
+namespace dynamics {
 namespace {
 
 // The quintic smoother step H(x) = 10 x^3 - 15 x^4 + 6 x^5 on [0, 1] with its derivatives: H, H'
@@ -174,4 +174,4 @@ std::string MotionProfile::describe() const {
   return o.str();
 }
 
-}  // namespace coupling
+}  // namespace dynamics

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-namespace coupling {
+namespace dynamics {
 
 enum class MotionKind { sinusoid, step, ramp, chirp, multistep_3211 };
 
@@ -43,4 +43,4 @@ struct MotionProfile {
   std::string describe() const;
 };
 
-}  // namespace coupling
+}  // namespace dynamics

@@ -1,11 +1,11 @@
-#include "coupling/harmonic_analysis.hpp"
+#include "dynamics/harmonic_analysis.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
-namespace coupling {
+namespace dynamics {
 
 double Harmonic::amplitude() const { return std::hypot(in_phase, quadrature); }
 double Harmonic::phase() const { return std::atan2(quadrature, in_phase); }
@@ -143,4 +143,4 @@ FreeResponse analyse_free_response(const std::vector<double>& s, const std::vect
   return r;
 }
 
-}  // namespace coupling
+}  // namespace dynamics

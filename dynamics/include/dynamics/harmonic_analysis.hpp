@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace coupling {
+namespace dynamics {
 
 /// y(s) ~ mean + in_phase sin(k s) + quadrature cos(k s): the least-squares fit over the window.
 struct Harmonic {
@@ -74,4 +74,4 @@ struct FreeResponse {
 FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,
                                    double mean = 0.0, double s_begin = 0.0);
 
-}  // namespace coupling
+}  // namespace dynamics

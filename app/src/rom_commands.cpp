@@ -1,0 +1,172 @@
+// `pararom synthetic`, `pararom fit` and `pararom validate`: the ROM half of the pipeline.
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <ostream>
+#include <sstream>
+
+#include "app/build_info.hpp"
+#include "app/case_file.hpp"
+#include "app/commands.hpp"
+#include "rom/model_file.hpp"
+#include "rom/synthetic.hpp"
+#include "rom/validation.hpp"
+#include "rom_report.hpp"
+#include "validation_table.hpp"
+
+namespace app {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The validation thresholds: a thresholds file's [validation], else the dataset case's.
+rom::ValidationThresholds thresholds_for(const std::string& case_text,
+                                         const fs::path& thresholds_file) {
+  if (!thresholds_file.empty()) {
+    const std::string text = toml_reader::read_text(thresholds_file);
+    const auto root = toml_reader::parse(text, thresholds_file.string());
+    toml_reader::check_top_level(root, thresholds_file.string(), {"validation"});
+    return parse_validation_table(root, thresholds_file.string());
+  }
+  try {
+    const auto root = toml::parse(std::string_view(case_text), std::string_view("dataset case"));
+    return parse_validation_table(root, "the dataset's case");
+  } catch (const toml::parse_error&) {
+    return {};  // a case text that is not TOML (an old dataset): the defaults
+  }
+}
+
+std::string plus_minus(const rom::CoefficientFit& f, std::size_t i) {
+  const std::size_t n = f.parameters.size();
+  if (f.covariance.size() != n * n) return fmt::format("{:.4g}", f.parameters[i]);
+  return fmt::format("{:.4g} ± {:.2g}", f.parameters[i], std::sqrt(f.covariance[i * n + i]));
+}
+
+}  // namespace
+
+int run_synthetic(const fs::path& output, const rom::SyntheticOptions& options,
+                  const std::string& command_line, std::ostream& out) {
+  if (const auto problem = options.validate()) throw CaseError("synthetic: " + *problem);
+  if (output.has_parent_path()) fs::create_directories(output.parent_path());
+  const std::string case_text = fmt::format(
+      "# A synthetic dataset with known answers (pararom synthetic): a nonlinear indicial\n"
+      "# model with R. T. Jones' two-exponential function, noise {} on the loads, seed {}.\n"
+      "[validation]\nc_n_nrmse_percent = 10.0\ntheta_nrmse_percent = 15.0\n",
+      options.noise, options.seed);
+  rom::write_synthetic_dataset(output, options, provenance_of(case_text, "", command_line));
+  const auto dataset = datasets::read_file(output);
+  int train = 0, heldout = 0;
+  for (const auto& r : dataset.runs) (r.role == "train" ? train : heldout) += 1;
+  fmt::print(out, "synthetic: {} runs ({} train, {} held out) at Mach {} into {}\n",
+             dataset.runs.size(), train, heldout, fmt::join(options.machs, ", "), output.string());
+  return 0;
+}
+
+int run_fit(const fs::path& dataset_file, const fs::path& model_file,
+            const std::string& command_line, std::ostream& out) {
+  const auto dataset = datasets::read_file(dataset_file);
+  rom::ModelSet set;
+  try {
+    set = rom::fit_models(dataset, dataset_file.string(), {});
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(fmt::format("{}: {}", dataset_file.string(), e.what()));
+  }
+  set.provenance = provenance_of("", dataset_file.string(), command_line);
+  if (model_file.has_parent_path()) fs::create_directories(model_file.parent_path());
+  rom::write_model_file(model_file, set);
+
+  fmt::print(out, "fit: {} training runs, {} held out (not seen by the fitters), {} skipped\n",
+             set.train_runs.size(), set.heldout_runs.size(), set.skipped_runs.size());
+  if (!set.quasi_steady.empty()) {
+    fmt::print(out, "  quasi-steady: {} Mach slice(s), alpha {:.1f}..{:.1f} deg{}\n",
+               set.quasi_steady.slices().size(), set.quasi_steady.alpha_min() / kDeg,
+               set.quasi_steady.alpha_max() / kDeg,
+               set.quasi_steady.mirrored() ? " (one-sided sweep mirrored by symmetry)" : "");
+  }
+  for (const auto& h : set.harmonics) {
+    fmt::print(out,
+               "  frequency-domain: {:<18} M {:.2f} k {:.3f}: in {:+.4f}, out {:+.4f} per rad, "
+               "lead {:+.1f} deg, A1 {:.4f}, A2 {:.4f}\n",
+               h.run_id, h.mach, h.reduced_frequency, h.in_phase_per_rad, h.out_of_phase_per_rad,
+               h.phase_lead_deg, h.a1, h.a2);
+  }
+  if (set.indicial) {
+    for (const auto& c : set.indicial->normal_candidates) {
+      fmt::print(out,
+                 "  indicial c_n candidate {} exp + {} rate lag: {} parameters, BIC {:.1f}{}\n",
+                 c.terms, c.rate_terms, c.parameters, c.bic, c.chosen ? "  <- chosen" : "");
+    }
+    for (const auto& m : set.indicial->per_mach) {
+      std::string params;
+      for (std::size_t i = 0; i < m.normal.parameters.size(); ++i) {
+        params += fmt::format("{}{} {}", i ? ", " : "", m.normal.parameter_names[i],
+                              plus_minus(m.normal, i));
+      }
+      fmt::print(out, "  indicial c_n at M {:.3f}: {} (rms residual {:.3g})\n", m.mach, params,
+                 m.normal.rms_residual);
+      params.clear();
+      for (std::size_t i = 0; i < m.axial.parameters.size(); ++i) {
+        params += fmt::format("{}{} {}", i ? ", " : "", m.axial.parameter_names[i],
+                              plus_minus(m.axial, i));
+      }
+      fmt::print(out, "  indicial c_a at M {:.3f}: {} (rms residual {:.3g})\n", m.mach, params,
+                 m.axial.rms_residual);
+    }
+  } else {
+    fmt::print(out, "  indicial: not fitted (needs steady and forced training runs)\n");
+  }
+  fmt::print(out, "fit: {} model(s) in {:.2f} s into {}\n", set.models().size(), set.fit_time_s,
+             model_file.string());
+  return 0;
+}
+
+int run_validate(const fs::path& model_file, const fs::path& dataset_file,
+                 const fs::path& output_dir, const fs::path& thresholds_file,
+                 const std::string& command_line, std::ostream& out) {
+  const auto set = rom::read_model_file(model_file);
+  const auto dataset = datasets::read_file(dataset_file);
+  const auto thresholds = thresholds_for(dataset.provenance.case_text, thresholds_file);
+  rom::ValidationReport report;
+  try {
+    report = rom::validate_models(set, dataset, thresholds);
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(fmt::format("{}: {}", dataset_file.string(), e.what()));
+  }
+  // A model validated on its own training runs would say nothing: refuse held-out runs that
+  // trained it.
+  for (const auto& c : report.comparisons) {
+    for (const auto& t : set.train_runs) {
+      if (c.run_id == t) {
+        throw CaseError(fmt::format("{}: run {} is held out here but trained the model {}",
+                                    dataset_file.string(), t, model_file.string()));
+      }
+    }
+  }
+  fs::create_directories(output_dir);
+  for (const auto& c : report.comparisons) {
+    std::string metrics;
+    for (const auto& m : c.metrics) {
+      if (m.threshold > 0.0) {
+        metrics += fmt::format("  {} {:.3g}{}", m.name, m.value, m.pass ? "" : " (FAIL)");
+      }
+    }
+    fmt::print(out, "  {:<16} {:<22} {:<11} {}{}\n", c.model, c.run_id, c.mode,
+               c.pass ? "pass" : "FAIL", metrics);
+    for (const auto& w : c.warnings) fmt::print(out, "  {:<16} {:<22} note: {}\n", "", "", w);
+  }
+  for (const auto& s : report.skipped) fmt::print(out, "  skipped: {}\n", s);
+  const auto written =
+      write_rom_report(output_dir, set, report, thresholds, model_file, dataset_file, command_line);
+  fmt::print(out, "validate: {} comparisons against held-out runs; {}\n", report.comparisons.size(),
+             report.all_required_pass ? "every required model passes"
+                                      : fmt::format("{} comparison(s) of required models FAIL",
+                                                    report.required_failures));
+  fmt::print(out, "report: {}\n", written.string());
+  return report.all_required_pass ? 0 : 1;
+}
+
+}  // namespace app

@@ -1,0 +1,475 @@
+#include "rom_report.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "rom/frequency_domain.hpp"
+#include "rom/indicial.hpp"
+
+namespace app {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string html_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) out += table[(v >> s) & 63];
+  }
+  if (i < bytes.size()) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string read_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool have_gnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+// Runs a gnuplot script; true when the PNG exists afterwards.
+bool gnuplot(const fs::path& script, const fs::path& png) {
+  const std::string command = fmt::format("gnuplot '{}' > /dev/null 2>&1", script.string());
+  return std::system(command.c_str()) == 0 && fs::exists(png);
+}
+
+std::string quote(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (c == '"' || c == '\\') ? ' ' : c;
+  return out;
+}
+
+struct Plot {
+  std::string title, file;  // file relative to the output folder
+};
+
+// One held-out run: RANS and every model's prediction, and their errors below.
+std::optional<Plot> run_plot(const fs::path& dir, const std::string& run_id,
+                             const std::vector<const rom::Comparison*>& cs) {
+  const auto* first = cs.front();
+  if (first->s.empty()) return std::nullopt;
+  const fs::path data = dir / "plots" / (run_id + ".dat");
+  {
+    std::ofstream out(data);
+    for (std::size_t k = 0; k < first->s.size(); ++k) {
+      fmt::print(out, "{:.6g} {:.6g}", first->s[k], first->reference[k]);
+      for (const auto* c : cs) fmt::print(out, " {:.6g}", c->prediction[k]);
+      out << '\n';
+    }
+  }
+  const bool angle = first->quantity == "theta";
+  const double scale = angle ? 1.0 / kDeg : 1.0;
+  const std::string label = angle ? "theta (deg)" : first->quantity;
+  const fs::path png = dir / "plots" / (run_id + ".png");
+  const fs::path script = dir / "plots" / (run_id + ".gp");
+  {
+    std::ofstream g(script);
+    fmt::print(g, "set terminal pngcairo size 1000,640 font 'sans,10'\nset output '{}'\n",
+               png.string());
+    fmt::print(g, "set multiplot layout 2,1 title \"{} ({}): RANS vs ROM\"\n", quote(run_id),
+               quote(first->mode));
+    fmt::print(g, "set grid\nset ylabel '{}'\nset key outside right\nunset xlabel\n", label);
+    std::string curves =
+        fmt::format("'{}' u 1:($2*{}) w l lw 2 lc rgb 'black' t 'RANS'", data.string(), scale);
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      curves += fmt::format(", '' u 1:(${}*{}) w l lw 1.5 t '{}'", i + 3, scale, cs[i]->model);
+    }
+    fmt::print(g, "plot {}\n", curves);
+    fmt::print(g, "set xlabel 's = t U / D'\nset ylabel 'ROM - RANS'\n");
+    curves.clear();
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      curves += fmt::format("{}'{}' u 1:((${}-$2)*{}) w l lw 1.2 t '{}'", i ? ", " : "",
+                            data.string(), i + 3, scale, cs[i]->model);
+    }
+    fmt::print(g, "plot {}\nunset multiplot\n", curves);
+  }
+  if (!gnuplot(script, png)) return std::nullopt;
+  return Plot{run_id + ": " + first->quantity + " (" + first->mode + ")",
+              "plots/" + run_id + ".png"};
+}
+
+// In-phase and out-of-phase c_n per radian against k: the RANS training sinusoids, and the
+// indicial model's response to 1-degree sinusoids computed here.
+std::optional<Plot> frequency_plot(const fs::path& dir, const rom::ModelSet& set) {
+  if (set.harmonics.empty()) return std::nullopt;
+  const fs::path points = dir / "plots" / "frequency_points.dat";
+  {
+    std::ofstream out(points);
+    for (const auto& h : set.harmonics) {
+      fmt::print(out, "{:.6g} {:.6g} {:.6g}\n", h.reduced_frequency, h.in_phase_per_rad,
+                 h.out_of_phase_per_rad);
+    }
+  }
+  const fs::path curve = dir / "plots" / "frequency_indicial.dat";
+  bool have_curve = false;
+  if (set.indicial) {
+    std::vector<rom::IndicialParameters> p;
+    for (const auto& m : set.indicial->per_mach) p.push_back(m.parameters);
+    const rom::IndicialModel model(set.quasi_steady, p);
+    const double mach = set.harmonics.front().mach;
+    std::ofstream out(curve);
+    double k_max = 0.0;
+    for (const auto& h : set.harmonics) k_max = std::max(k_max, h.reduced_frequency);
+    for (int i = 1; i <= 40; ++i) {
+      const double k = 1.5 * k_max * i / 40.0;
+      rom::RunSignals r;
+      r.kind = "forced";
+      r.motion_kind = "sinusoid";
+      r.reduced_frequency = k;
+      const double ds = std::min(0.05, 0.1 / k);
+      // The slowest lag must die out: at least 10 cycles and s >= 10 / b_min.
+      double b_min = 1.0;
+      for (double b : p.front().normal.b) b_min = std::min(b_min, b);
+      const double length = std::max(10.0 * 2.0 * std::numbers::pi / k, 12.0 / b_min);
+      for (double s = 0.0; s <= length; s += ds) {
+        r.s.push_back(s);
+        r.theta.push_back(1.0 * kDeg * std::sin(k * s));
+        r.rate.push_back(1.0 * kDeg * k * std::cos(k * s));
+      }
+      r.alpha = r.theta;
+      const auto loads = model.predict(r.s, r.alpha, r.rate, mach);
+      r.c_n = loads.c_n;
+      r.c_a = loads.c_a;
+      const double cycles = length * k / (2.0 * std::numbers::pi);
+      const auto h = rom::harmonic_points({r}, cycles - 2.0);
+      if (!h.empty()) {
+        fmt::print(out, "{:.6g} {:.6g} {:.6g}\n", k, h[0].in_phase_per_rad,
+                   h[0].out_of_phase_per_rad);
+        have_curve = true;
+      }
+    }
+  }
+  const fs::path png = dir / "plots" / "frequency_response.png";
+  const fs::path script = dir / "plots" / "frequency_response.gp";
+  {
+    std::ofstream g(script);
+    fmt::print(g, "set terminal pngcairo size 1000,420 font 'sans,10'\nset output '{}'\n",
+               png.string());
+    fmt::print(g, "set multiplot layout 1,2 title 'c_n first harmonic per rad of theta'\n");
+    fmt::print(g, "set grid\nset xlabel 'k = omega D / U'\nset key bottom right\n");
+    for (int col : {2, 3}) {
+      fmt::print(g, "set ylabel '{}'\n", col == 2 ? "in phase" : "out of phase");
+      fmt::print(g, "plot '{}' u 1:{} w p pt 7 ps 1.5 lc rgb 'black' t 'training sinusoids'{}\n",
+                 points.string(), col,
+                 have_curve
+                     ? fmt::format(", '{}' u 1:{} w l lw 2 t 'indicial ROM'", curve.string(), col)
+                     : "");
+    }
+    fmt::print(g, "unset multiplot\n");
+  }
+  if (!gnuplot(script, png)) return std::nullopt;
+  return Plot{"frequency response: training sinusoids and the indicial model",
+              "plots/frequency_response.png"};
+}
+
+// The indicial fit's RMS residual per training run (c_n and c_a).
+std::optional<Plot> residual_plot(const fs::path& dir, const rom::ModelSet& set) {
+  if (!set.indicial) return std::nullopt;
+  const fs::path data = dir / "plots" / "fit_residuals.dat";
+  {
+    std::ofstream out(data);
+    int i = 0;
+    for (const auto& m : set.indicial->per_mach) {
+      for (std::size_t r = 0; r < m.normal.run_rms.size(); ++r, ++i) {
+        const double c_a = r < m.axial.run_rms.size() ? m.axial.run_rms[r].second : 0.0;
+        fmt::print(out, "{} \"{}\" {:.6g} {:.6g}\n", i, quote(m.normal.run_rms[r].first),
+                   m.normal.run_rms[r].second, c_a);
+      }
+    }
+  }
+  const fs::path png = dir / "plots" / "fit_residuals.png";
+  const fs::path script = dir / "plots" / "fit_residuals.gp";
+  {
+    std::ofstream g(script);
+    fmt::print(g, "set terminal pngcairo size 1000,420 font 'sans,10'\nset output '{}'\n",
+               png.string());
+    fmt::print(g,
+               "set title 'indicial fit: RMS residual per training run'\nset style data "
+               "histograms\nset style fill solid 0.7\nset boxwidth 0.8\nset grid y\n"
+               "set xtics rotate by -30\nset ylabel 'RMS residual'\n");
+    fmt::print(g, "plot '{}' u 3:xtic(2) t 'c_n', '' u 4 t 'c_a'\n", data.string());
+  }
+  if (!gnuplot(script, png)) return std::nullopt;
+  return Plot{"fit residuals (training runs)", "plots/fit_residuals.png"};
+}
+
+std::string metric_value(const rom::Metric& m) { return fmt::format("{:.4g}", m.value); }
+
+}  // namespace
+
+fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
+                          const rom::ValidationReport& report,
+                          const rom::ValidationThresholds& thresholds, const fs::path& model_file,
+                          const fs::path& dataset_file, const std::string& command_line) {
+  fs::create_directories(dir / "plots");
+  std::vector<Plot> plots;
+  const bool plotting = have_gnuplot();
+  std::map<std::string, std::vector<const rom::Comparison*>> by_run;
+  std::vector<std::string> run_order;
+  for (const auto& c : report.comparisons) {
+    if (c.s.empty()) continue;
+    if (by_run.count(c.run_id) == 0) run_order.push_back(c.run_id);
+    by_run[c.run_id].push_back(&c);
+  }
+  if (plotting) {
+    for (const auto& id : run_order) {
+      if (auto p = run_plot(dir, id, by_run[id])) plots.push_back(*p);
+    }
+    if (auto p = frequency_plot(dir, set)) plots.push_back(*p);
+    if (auto p = residual_plot(dir, set)) plots.push_back(*p);
+  }
+
+  // metrics.csv: one row per metric, for scripts.
+  {
+    std::ofstream csv(dir / "metrics.csv");
+    csv << "model,run,mode,metric,value,threshold,pass\n";
+    for (const auto& c : report.comparisons) {
+      for (const auto& m : c.metrics) {
+        fmt::print(csv, "{},{},{},{},{:.6g},{:.6g},{}\n", c.model, c.run_id, c.mode, m.name,
+                   m.value, m.threshold, m.pass ? 1 : 0);
+      }
+    }
+  }
+
+  // The Markdown summary.
+  std::ostringstream md;
+  fmt::print(md, "# ROM validation report\n\n");
+  fmt::print(md,
+             "Model `{}` against the held-out runs of `{}`; every number is a free-run "
+             "comparison (open loop on the RANS motion for forced runs, closed loop through "
+             "the run's structural equation for free runs), never a one-step-ahead fit error.\n\n",
+             model_file.string(), dataset_file.string());
+  fmt::print(md, "Verdict: **{}**\n\n",
+             report.all_required_pass ? "every required model passes"
+                                      : fmt::format("{} comparison(s) of required models fail",
+                                                    report.required_failures));
+  fmt::print(
+      md,
+      "| model | run | mode | result | metrics (threshold) | notes |\n|---|---|---|---|---|---|\n");
+  for (const auto& c : report.comparisons) {
+    std::string metrics;
+    for (const auto& m : c.metrics) {
+      metrics += fmt::format("{}{} {}{}", metrics.empty() ? "" : "; ", m.name, metric_value(m),
+                             m.threshold > 0.0 ? fmt::format(" (≤ {:g})", m.threshold) : "");
+    }
+    std::string notes;
+    for (const auto& w : c.warnings) notes += (notes.empty() ? "" : "; ") + w;
+    fmt::print(md, "| {} | {} | {} | {} | {} | {} |\n", c.model, c.run_id, c.mode,
+               c.pass ? "pass" : (c.required ? "**FAIL**" : "fail (not required)"), metrics, notes);
+  }
+  for (const auto& s : report.skipped) fmt::print(md, "\n- skipped: {}", s);
+  fmt::print(md, "\n\nRequired models: {}.\n",
+             thresholds.required_models.empty()
+                 ? std::string("all")
+                 : fmt::format("{}", fmt::join(thresholds.required_models, ", ")));
+  {
+    std::ofstream out(dir / "report.md");
+    out << md.str();
+  }
+
+  // The HTML page.
+  std::ostringstream h;
+  fmt::print(h,
+             "<!DOCTYPE html><html><head><meta charset='utf-8'><title>pararom ROM "
+             "validation</title><style>body{{font-family:sans-serif;max-width:1100px;margin:"
+             "auto;padding:1em}}table{{border-collapse:collapse;margin:0.5em 0}}td,th{{border:"
+             "1px solid #bbb;padding:3px 6px;font-size:90%}}.pass{{background:#dfd}}.fail{{"
+             "background:#fdd}}.info{{background:#eee}}code{{background:#f4f4f4}}</style>"
+             "</head><body>\n");
+  fmt::print(h,
+             "<h1>ROM validation report</h1>\n<p>Model <code>{}</code>, dataset <code>{}"
+             "</code>. Every number below compares a ROM <em>simulation</em> with a held-out "
+             "RANS run the fitters never saw: open loop on the RANS motion for forced runs, "
+             "closed loop through the run's structural equation (Eq. 5) from its initial "
+             "conditions for free runs.</p>\n",
+             html_escape(model_file.string()), html_escape(dataset_file.string()));
+  fmt::print(h, "<p class='{}'><b>{}</b></p>\n", report.all_required_pass ? "pass" : "fail",
+             report.all_required_pass
+                 ? "Every required model passes its thresholds."
+                 : fmt::format("{} comparison(s) of required models fail their thresholds.",
+                               report.required_failures));
+  fmt::print(h,
+             "<h2>Metrics</h2><table><tr><th>model</th><th>run</th><th>mode</th><th>result"
+             "</th><th>metrics (threshold)</th><th>notes</th></tr>\n");
+  for (const auto& c : report.comparisons) {
+    std::string metrics;
+    for (const auto& m : c.metrics) {
+      metrics += fmt::format(
+          "{}{} <b>{}</b>{}", metrics.empty() ? "" : "<br>", html_escape(m.name), metric_value(m),
+          m.threshold > 0.0 ? fmt::format(" (≤ {:g}{})", m.threshold, m.pass ? "" : ", FAIL") : "");
+    }
+    std::string notes;
+    for (const auto& w : c.warnings) notes += (notes.empty() ? "" : "<br>") + html_escape(w);
+    fmt::print(h,
+               "<tr class='{}'><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}"
+               "</td></tr>\n",
+               c.pass ? "pass" : (c.required ? "fail" : "info"), c.model, html_escape(c.run_id),
+               c.mode, c.pass ? "pass" : (c.required ? "FAIL" : "fail (not required)"), metrics,
+               notes);
+  }
+  fmt::print(h, "</table>\n");
+  for (const auto& s : report.skipped) fmt::print(h, "<p>Skipped: {}</p>\n", html_escape(s));
+  fmt::print(h,
+             "<p>Thresholds: c_n NRMSE {:g} %, c_a NRMSE {:g} %, theta NRMSE {:g} %, "
+             "harmonic phase {:g} deg, amplitude {:g} %, period {:g} %, damping ratio {:g}; "
+             "neutral within {:g} growth per cycle. Required models: {}.</p>\n",
+             thresholds.c_n_nrmse_percent, thresholds.c_a_nrmse_percent,
+             thresholds.theta_nrmse_percent, thresholds.phase_error_deg,
+             thresholds.amplitude_error_percent, thresholds.period_error_percent,
+             thresholds.damping_ratio_error, thresholds.verdict_tolerance,
+             thresholds.required_models.empty()
+                 ? std::string("all")
+                 : fmt::format("{}", fmt::join(thresholds.required_models, ", ")));
+
+  fmt::print(h, "<h2>Plots</h2>\n");
+  if (!plotting)
+    fmt::print(h, "<p>No plots: gnuplot (Debian package gnuplot-nox) is missing.</p>\n");
+  for (const auto& p : plots) {
+    fmt::print(h,
+               "<h3>{}</h3><img alt='{}' style='max-width:100%' src='data:image/png;base64,{}'>\n",
+               html_escape(p.title), html_escape(p.title), base64(read_bytes(dir / p.file)));
+  }
+
+  fmt::print(h, "<h2>Models and parameters</h2>\n");
+  if (!set.quasi_steady.empty()) {
+    fmt::print(h,
+               "<h3>quasi-steady</h3><p>{} Mach slice(s) (M {:.3f}..{:.3f}), incidence "
+               "{:.1f}..{:.1f} deg, monotone cubic in incidence, linear in Mach{}.</p>\n",
+               set.quasi_steady.slices().size(), set.quasi_steady.mach_min(),
+               set.quasi_steady.mach_max(), set.quasi_steady.alpha_min() / kDeg,
+               set.quasi_steady.alpha_max() / kDeg,
+               set.quasi_steady.mirrored() ? "; the one-sided sweep mirrored by symmetry" : "");
+  }
+  if (!set.harmonics.empty()) {
+    fmt::print(h,
+               "<h3>frequency-domain</h3><p>Reference k* = {:.3f} for motions that are not "
+               "sinusoids.</p><table><tr><th>run</th><th>M</th><th>k</th><th>amplitude "
+               "deg</th><th>in phase /rad</th><th>out of phase /rad</th><th>lead deg</th><th>"
+               "A1</th><th>A2</th></tr>\n",
+               set.reference_reduced_frequency);
+    for (const auto& p : set.harmonics) {
+      fmt::print(h,
+                 "<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{:+.4f}</td>"
+                 "<td>{:+.4f}</td><td>{:+.1f}</td><td>{:.4f}</td><td>{:.4f}</td></tr>\n",
+                 html_escape(p.run_id), p.mach, p.reduced_frequency, p.amplitude_rad / kDeg,
+                 p.in_phase_per_rad, p.out_of_phase_per_rad, p.phase_lead_deg, p.a1, p.a2);
+    }
+    fmt::print(h, "</table>\n");
+  }
+  if (set.indicial) {
+    fmt::print(h,
+               "<h3>indicial</h3><p>phi(s) = 1 - sum a_i exp(-b_i s), s = t U / D; c_n = "
+               "C_N,qs(alpha_e) + C_Nq q_e, c_a = C_A,qs(alpha_e^A). Parameters with one "
+               "standard deviation from the Ceres covariance (scaled by the residual "
+               "variance; the samples of a run are correlated, so these are lower bounds).</p>"
+               "<table><tr><th>coefficient</th><th>structure</th><th>parameters</th><th>BIC"
+               "</th></tr>\n");
+    for (const auto* list : {&set.indicial->normal_candidates, &set.indicial->axial_candidates}) {
+      for (const auto& c : *list) {
+        fmt::print(h,
+                   "<tr class='{}'><td>{}</td><td>{} exp{}</td><td>{}</td><td>{:.1f}{}</td>"
+                   "</tr>\n",
+                   c.chosen ? "pass" : "", list == &set.indicial->normal_candidates ? "c_n" : "c_a",
+                   c.terms, c.rate_terms ? " + 1 rate lag" : "", c.parameters, c.bic,
+                   c.chosen ? " (chosen)" : "");
+      }
+    }
+    fmt::print(h,
+               "</table><table><tr><th>Mach</th><th>coefficient</th><th>parameter</th><th>"
+               "value</th><th>std. dev.</th></tr>\n");
+    for (const auto& m : set.indicial->per_mach) {
+      for (const auto* f : {&m.normal, &m.axial}) {
+        const std::size_t n = f->parameters.size();
+        for (std::size_t i = 0; i < n; ++i) {
+          const double sd =
+              f->covariance.size() == n * n ? std::sqrt(f->covariance[i * n + i]) : NAN;
+          fmt::print(h,
+                     "<tr><td>{:.3f}</td><td>{}</td><td>{}</td><td>{:.5g}</td><td>{:.2g}</td>"
+                     "</tr>\n",
+                     m.mach, f == &m.normal ? "c_n" : "c_a", f->parameter_names[i],
+                     f->parameters[i], sd);
+        }
+        fmt::print(h,
+                   "<tr class='info'><td colspan='5'>{} fit: RMS residual {:.3g} over {} "
+                   "samples; {}</td></tr>\n",
+                   f == &m.normal ? "c_n" : "c_a", f->rms_residual, f->samples,
+                   html_escape(f->message));
+      }
+    }
+    fmt::print(h, "</table>\n");
+  }
+  const auto& e = set.envelope;
+  fmt::print(h,
+             "<h2>Training envelope</h2><p>Mach {:.3f}..{:.3f}; incidence {:.1f}..{:.1f} deg; "
+             "largest forced excursion {:.1f} deg; sinusoid k {:.3f}..{:.3f}; largest rate "
+             "|dtheta/ds| {:.4f}. Predictions outside it are flagged in the notes.</p>\n",
+             e.mach_min, e.mach_max, e.alpha_min_rad / kDeg, e.alpha_max_rad / kDeg,
+             e.amplitude_max_rad / kDeg, e.reduced_frequency_min, e.reduced_frequency_max,
+             e.rate_max);
+  fmt::print(h,
+             "<h2>Data lineage</h2><p>Dataset <code>{}</code> (created {}, pararom {}); "
+             "model written {} by <code>{}</code> (pararom {} {}).</p>\n",
+             html_escape(set.dataset_path), html_escape(set.dataset_created_utc),
+             html_escape(set.dataset_git_revision), html_escape(set.provenance.created_utc),
+             html_escape(set.provenance.command), html_escape(set.provenance.program_version),
+             html_escape(set.provenance.git_revision));
+  fmt::print(h, "<p><b>Trained on</b> ({}): {}</p><p><b>Held out</b> ({}): {}</p>\n",
+             set.train_runs.size(), html_escape(fmt::format("{}", fmt::join(set.train_runs, ", "))),
+             set.heldout_runs.size(),
+             html_escape(fmt::format("{}", fmt::join(set.heldout_runs, ", "))));
+  if (!set.skipped_runs.empty()) {
+    fmt::print(h, "<p><b>Not used</b>: {}</p>\n",
+               html_escape(fmt::format("{}", fmt::join(set.skipped_runs, "; "))));
+  }
+  fmt::print(h, "<p>This report: <code>{}</code></p></body></html>\n", html_escape(command_line));
+  const fs::path html = dir / "report.html";
+  std::ofstream(html) << h.str();
+  return html;
+}
+
+}  // namespace app

@@ -1,0 +1,77 @@
+#pragma once
+// The nonlinear indicial model. The response of a coefficient to a unit step of an input u
+// (the incidence alpha, or the nondimensional rate q = theta' D / U) in nondimensional time
+// s = t U / D is phi(s) = 1 - sum_i a_i exp(-b_i s), b_i > 0 ordered. By Duhamel's integral the
+// response to any input history is that of an effective input
+//   u_e(s) = (1 - sum a_i) u(s) + sum a_i w_i(s),   w_i' = b_i (u - w_i),
+// i.e. the convolution realised as first-order aerodynamic lag states w_i (so CVODE can carry
+// them). The loads are then
+//   c_n = C_N,qs(alpha_e, M) + C_Nq(M) q_e,   c_a = C_A,qs(alpha_e^A, M),   c_m = C_m,qs(alpha_e,
+//   M)
+// with the quasi-steady curves giving the amplitude nonlinearity and the parameters interpolated
+// linearly in Mach between the training Mach numbers.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dynamics/aero_model.hpp"
+#include "rom/quasi_steady.hpp"
+
+namespace rom {
+
+/// phi(s) = 1 - sum a_i exp(-b_i s); an empty sum is an instantaneous (quasi-steady) response.
+struct ExponentialSum {
+  std::vector<double> a, b;
+  int terms() const { return static_cast<int>(a.size()); }
+  double value(double s) const;
+  /// Empty when b_i > 0, increasing, and the sizes agree.
+  std::optional<std::string> validate() const;
+};
+
+/// The effective input of a sampled history u(s) (piecewise linear between the samples, the
+/// lag states starting in equilibrium with u(s_0)): the exact solution of the lag equations.
+std::vector<double> effective_input(const ExponentialSum& phi, const std::vector<double>& s,
+                                    const std::vector<double>& u);
+
+/// The model's parameters at one training Mach number.
+struct IndicialParameters {
+  double mach = 0.0;
+  ExponentialSum normal;         ///< c_n's response to alpha
+  double rate_derivative = 0.0;  ///< C_Nq: c_n per unit q = theta' D / U
+  ExponentialSum rate;           ///< the lag of q (often empty)
+  ExponentialSum axial;          ///< c_a's response to alpha
+};
+
+/// Sampled inputs and the predicted loads of an open-loop run.
+struct OpenLoopPrediction {
+  std::vector<double> c_a, c_n, c_m;
+};
+
+class IndicialModel final : public dynamics::AeroModel {
+ public:
+  /// All parameter sets need the same numbers of terms (std::invalid_argument otherwise).
+  IndicialModel(QuasiSteadyTable quasi_steady, std::vector<IndicialParameters> parameters);
+  std::string name() const override { return "indicial"; }
+  int internal_state_count() const override;
+  void initial_internal_states(const dynamics::AeroInput& input,
+                               std::span<double> states) const override;
+  dynamics::AeroCoefficients evaluate(const dynamics::AeroInput& input,
+                                      std::span<const double> states,
+                                      std::span<double> state_rates) const override;
+
+  /// The parameters at a Mach number (linear between training Machs, held outside).
+  IndicialParameters at_mach(double mach) const;
+  /// Open loop on sampled s, alpha, q = d theta / d s and Mach (constant over the run).
+  OpenLoopPrediction predict(const std::vector<double>& s, const std::vector<double>& alpha,
+                             const std::vector<double>& rate, double mach) const;
+
+  const QuasiSteadyTable& quasi_steady() const { return quasi_steady_; }
+  const std::vector<IndicialParameters>& parameters() const { return parameters_; }
+
+ private:
+  QuasiSteadyTable quasi_steady_;
+  std::vector<IndicialParameters> parameters_;
+};
+
+}  // namespace rom

@@ -1,0 +1,70 @@
+#pragma once
+// Identification of the indicial model with Ceres: a time-domain output-error fit of the Duhamel
+// response (through its exact lag-state realisation) to every training forced run, steps and
+// arbitrary motions alike, per training Mach number. b_i > 0 and ordered by construction
+// (b_i = b_{i-1} + exp(g_i)); a robust (Huber) loss scaled by the first pass's residuals; the
+// number of terms chosen by the Bayesian information criterion over all Mach numbers; the
+// parameter covariance from Ceres (scaled by the residual variance, delta method to a, b).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rom/indicial.hpp"
+#include "rom/training_data.hpp"
+
+namespace rom {
+
+struct IndicialFitOptions {
+  int max_normal_terms = 3;  ///< c_n: 1..max exponentials in alpha are tried
+  int max_axial_terms = 2;   ///< c_a: 1..max
+  bool try_rate_lag = true;  ///< also try one lag term on the rate input
+  bool robust = true;        ///< Huber loss after a plain least-squares pass
+  double mach_tolerance = 1e-3;
+  int max_iterations = 200;
+  std::optional<std::string> validate() const;
+};
+
+/// One structure tried for one coefficient (summed over the Mach numbers).
+struct TermCandidate {
+  int terms = 0;       ///< exponentials in alpha
+  int rate_terms = 0;  ///< exponentials in q (c_n only)
+  int parameters = 0;
+  double rss = 0.0;  ///< sum of squared residuals
+  double bic = 0.0;  ///< N ln(RSS / N) + P ln N
+  bool chosen = false;
+};
+
+/// The fit of one coefficient at one Mach number.
+struct CoefficientFit {
+  std::vector<std::string> parameter_names;  ///< a1, b1, ..., C_Nq, c1, d1
+  std::vector<double> parameters;
+  /// Row-major covariance of `parameters` (empty when Ceres could not compute it).
+  std::vector<double> covariance;
+  int samples = 0;
+  double rms_residual = 0.0;
+  std::vector<std::pair<std::string, double>> run_rms;  ///< per training run
+  bool converged = false;
+  std::string message;  ///< Ceres' summary line
+};
+
+struct MachFit {
+  double mach = 0.0;
+  std::vector<std::string> runs;  ///< the training runs at this Mach
+  IndicialParameters parameters;
+  CoefficientFit normal, axial;
+};
+
+struct IndicialFit {
+  std::vector<MachFit> per_mach;  ///< increasing Mach
+  std::vector<TermCandidate> normal_candidates, axial_candidates;
+  double fit_time_s = 0.0;
+};
+
+/// Fits the forced training runs of `train` (free runs are ignored: their motion depends on the
+/// loads) on the quasi-steady table. Throws std::invalid_argument when there is no forced run,
+/// or a training Mach outside the table's slices by more than the tolerance.
+IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteadyTable& table,
+                         const IndicialFitOptions& options);
+
+}  // namespace rom

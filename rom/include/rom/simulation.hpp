@@ -1,0 +1,32 @@
+#pragma once
+// Flying any AeroModel through its interface in nondimensional time (speed 1, length 1, so that
+// t = s): open loop on a prescribed motion, and closed loop on the paper's Eq. (5),
+//   theta'' + A1 theta' + A2 theta = A3 c_n cos(theta),
+// the structural equation of the coupled free RANS runs. Classical RK4 on the sample grid with
+// sub-steps of at most `max_step`; the inputs are linear between the samples.
+
+#include <vector>
+
+#include "dynamics/aero_model.hpp"
+
+namespace rom {
+
+struct SimulatedLoads {
+  std::vector<double> theta, rate, c_a, c_n, c_m;
+};
+
+/// The loads on the prescribed alpha(s) and q(s) = d theta / ds (theta = alpha).
+SimulatedLoads open_loop(const dynamics::AeroModel& model, const std::vector<double>& s,
+                         const std::vector<double>& alpha, const std::vector<double>& rate,
+                         double mach, double max_step = 0.02);
+
+struct Equation5 {
+  double a1 = 0.0, a2 = 0.0, a3 = 1.0;
+  double theta0_rad = 0.0, rate0 = 0.0;  ///< at s[0]; the lag states start in equilibrium
+};
+
+/// The free response sampled at s; stops early (shorter vectors) if theta leaves |theta| < pi.
+SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5& equation,
+                              const std::vector<double>& s, double mach, double max_step = 0.02);
+
+}  // namespace rom

@@ -1,0 +1,51 @@
+#pragma once
+// Datasets with known answers, for developing and testing the fitters and the validation without
+// RANS: the runs of a campaign (a steady sweep, forced steps, sinusoids, a chirp, a 3211 and a
+// free Eq. (5) response) computed from a known nonlinear indicial model, with Gaussian noise on
+// the loads. Written through `datasets` like a campaign of `pararom generate`.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "datasets/dataset_file.hpp"
+#include "rom/indicial.hpp"
+
+namespace rom {
+
+struct SyntheticOptions {
+  std::vector<double> machs = {0.3};
+  /// The known quasi-steady curves: c_n = c_n_alpha sin(alpha) + c_n_cubic alpha^3,
+  /// c_a = c_a0 + c_a2 alpha^2, c_m = c_m_alpha alpha.
+  double c_n_alpha = 0.45, c_n_cubic = -0.6, c_a0 = 1.7, c_a2 = -0.8, c_m_alpha = -0.1;
+  /// c_n's indicial function: R. T. Jones' two-exponential approximation of Wagner's function
+  /// (s in half-chords there; here in D / U).
+  ExponentialSum normal{{0.165, 0.335}, {0.0455, 0.3}};
+  double rate_derivative = 0.35;  ///< C_Nq
+  ExponentialSum axial{{0.5}, {0.2}};
+  /// Per unit Mach above the first: the parameters drift (b scaled by 1 + mach_drift dM).
+  double mach_drift = 0.5;
+  double noise = 0.002;  ///< standard deviation of the noise on c_a, c_n, c_m
+  std::uint64_t seed = 1;
+  double time_step = 0.1;  ///< sampling in s
+  /// The free run's structure (Eq. 5), its start (a kick in rate from theta = 0, which excites
+  /// the oscillation rather than the slow aperiodic mode of the slowest lag) and length.
+  double a1 = 0.25, a2 = 0.49, a3 = 1.0, free_theta0_deg = 0.0, free_rate0 = 0.04,
+         free_duration = 150.0;
+  std::optional<std::string> validate() const;
+};
+
+/// The known model at a Mach number.
+IndicialParameters synthetic_truth(const SyntheticOptions& options, double mach);
+/// The known quasi-steady table (dense sweep, no noise).
+QuasiSteadyTable synthetic_quasi_steady(const SyntheticOptions& options);
+
+/// Writes the campaign into `file` (replacing it). Training runs: a steady sweep 0..20 deg, a
+/// 2-deg step, sinusoids k 0.1 / 0.2 / 0.4 of 5 deg, a chirp k 0.05 -> 0.5; held out: a steady
+/// point at 7 deg, a sinusoid k 0.3 of 8 deg, a 3211 of 3 deg, a free response.
+void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticOptions& options,
+                             const datasets::Provenance& provenance);
+
+}  // namespace rom

@@ -1,0 +1,39 @@
+#pragma once
+// The signals the fitters and the validation read from a dataset: runs as nondimensional time
+// histories (s = t U / D, incidence, rate q = d theta / d s, loads), split by role. Fitters see
+// only the `train` runs; the `heldout` ones are kept for validation.
+
+#include <string>
+#include <vector>
+
+#include "datasets/dataset_file.hpp"
+#include "rom/quasi_steady.hpp"
+
+namespace rom {
+
+struct RunSignals {
+  std::string id, kind, role;
+  std::string motion_kind;  ///< forced runs: sinusoid, step, ramp, chirp, 3211
+  double mach = 0.0;
+  double reduced_frequency = 0.0;  ///< forced sinusoids and chirps (start value)
+  double amplitude_rad = 0.0;
+  double start_time = 0.0;  ///< s at which the forced motion starts
+  std::vector<double> s, theta, alpha, rate, c_a, c_n, c_m;
+  /// Free runs: the structural equation (Eq. 5: theta'' + a1 theta' + a2 theta = a3 c_n cos
+  /// theta) and the initial conditions; `equation` is empty for runs a ROM cannot fly here.
+  std::string equation;
+  double a1 = 0.0, a2 = 0.0, a3 = 1.0, theta0_rad = 0.0, rate0 = 0.0;
+};
+
+struct SplitDataset {
+  std::vector<SteadyPoint> steady_train, steady_heldout;
+  std::vector<RunSignals> train, heldout;  ///< forced and free runs
+  /// Runs left out, each with the reason (failed, incomplete, no loads, ...).
+  std::vector<std::string> skipped;
+};
+
+/// Reads the complete runs of a dataset; throws std::invalid_argument with a one-line reason for
+/// a run whose series are inconsistent (lengths differ, no time axis).
+SplitDataset split_dataset(const datasets::Dataset& dataset);
+
+}  // namespace rom

@@ -1,0 +1,140 @@
+#include "rom/frequency_domain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "dynamics/harmonic_analysis.hpp"
+
+namespace rom {
+namespace {
+
+HarmonicPoint mix(const HarmonicPoint& lo, const HarmonicPoint& hi, double w) {
+  HarmonicPoint p = lo;
+  const auto f = [w](double a, double b) { return (1 - w) * a + w * b; };
+  p.mach = f(lo.mach, hi.mach);
+  p.reduced_frequency = f(lo.reduced_frequency, hi.reduced_frequency);
+  p.theta_mean_rad = f(lo.theta_mean_rad, hi.theta_mean_rad);
+  p.c_n_mean = f(lo.c_n_mean, hi.c_n_mean);
+  p.c_a_mean = f(lo.c_a_mean, hi.c_a_mean);
+  p.in_phase_per_rad = f(lo.in_phase_per_rad, hi.in_phase_per_rad);
+  p.out_of_phase_per_rad = f(lo.out_of_phase_per_rad, hi.out_of_phase_per_rad);
+  p.phase_lead_deg = f(lo.phase_lead_deg, hi.phase_lead_deg);
+  p.a1 = f(lo.a1, hi.a1);
+  p.a2 = f(lo.a2, hi.a2);
+  p.run_id.clear();
+  return p;
+}
+
+// Linear in k over the points of one Mach (sorted by k), held outside.
+HarmonicPoint along_k(const std::vector<HarmonicPoint>& at_mach, double k) {
+  if (at_mach.size() == 1 || k <= at_mach.front().reduced_frequency) return at_mach.front();
+  if (k >= at_mach.back().reduced_frequency) return at_mach.back();
+  std::size_t i = 1;
+  while (at_mach[i].reduced_frequency < k) ++i;
+  const auto &lo = at_mach[i - 1], &hi = at_mach[i];
+  const double w = (k - lo.reduced_frequency) / (hi.reduced_frequency - lo.reduced_frequency);
+  return mix(lo, hi, w);
+}
+
+}  // namespace
+
+std::vector<HarmonicPoint> harmonic_points(const std::vector<RunSignals>& runs,
+                                           double transient_cycles) {
+  std::vector<HarmonicPoint> points;
+  for (const auto& r : runs) {
+    if (r.kind != "forced" || r.motion_kind != "sinusoid" || !(r.reduced_frequency > 0.0)) continue;
+    const auto response = dynamics::analyse_forced_sinusoid(
+        r.s, r.theta, r.c_n, r.reduced_frequency, r.start_time, transient_cycles);
+    const auto c_a =
+        dynamics::first_harmonic(r.s, r.c_a, r.reduced_frequency, response.s_begin, response.s_end);
+    HarmonicPoint p;
+    p.run_id = r.id;
+    p.mach = r.mach;
+    p.reduced_frequency = r.reduced_frequency;
+    p.amplitude_rad = response.theta_amplitude_rad;
+    p.theta_mean_rad = response.theta.mean;
+    p.c_n_mean = response.c_n.mean;
+    p.c_a_mean = c_a.mean;
+    p.in_phase_per_rad = response.in_phase_per_rad;
+    p.out_of_phase_per_rad = response.out_of_phase_per_rad;
+    p.phase_lead_deg = response.phase_lead_deg;
+    p.a1 = response.a1;
+    p.a2 = response.a2;
+    p.cycles = response.cycles;
+    points.push_back(p);
+  }
+  return points;
+}
+
+FrequencyDomainModel::FrequencyDomainModel(std::vector<HarmonicPoint> points, double reference_k,
+                                           QuasiSteadyTable quasi_steady)
+    : points_(std::move(points)),
+      reference_k_(reference_k),
+      quasi_steady_(std::move(quasi_steady)) {
+  if (points_.empty()) {
+    throw std::invalid_argument("no forced sinusoids to build a frequency-domain model from");
+  }
+  std::sort(points_.begin(), points_.end(), [](const HarmonicPoint& a, const HarmonicPoint& b) {
+    return a.mach != b.mach ? a.mach < b.mach : a.reduced_frequency < b.reduced_frequency;
+  });
+  if (!(reference_k_ > 0.0)) {
+    reference_k_ = points_.front().reduced_frequency;
+    for (const auto& p : points_) reference_k_ = std::min(reference_k_, p.reduced_frequency);
+  }
+}
+
+HarmonicPoint FrequencyDomainModel::at(double reduced_frequency, double mach) const {
+  // The Mach groups (points within 1e-3 in Mach).
+  std::vector<std::vector<HarmonicPoint>> groups;
+  for (const auto& p : points_) {
+    if (groups.empty() || p.mach - groups.back().front().mach > 1e-3) groups.emplace_back();
+    groups.back().push_back(p);
+  }
+  std::vector<HarmonicPoint> per_mach;
+  for (const auto& g : groups) per_mach.push_back(along_k(g, reduced_frequency));
+  if (per_mach.size() == 1 || mach <= per_mach.front().mach) return per_mach.front();
+  if (mach >= per_mach.back().mach) return per_mach.back();
+  std::size_t i = 1;
+  while (per_mach[i].mach < mach) ++i;
+  const double w = (mach - per_mach[i - 1].mach) / (per_mach[i].mach - per_mach[i - 1].mach);
+  return mix(per_mach[i - 1], per_mach[i], w);
+}
+
+dynamics::AeroCoefficients FrequencyDomainModel::evaluate(const dynamics::AeroInput& input,
+                                                          std::span<const double>,
+                                                          std::span<double>) const {
+  const auto p = at(reference_k_, input.mach);
+  const double rate =
+      input.speed_m_s > 0.0 ? input.theta_rate_rad_s * input.diameter_m / input.speed_m_s : 0.0;
+  dynamics::AeroCoefficients c;
+  c.c_n = p.c_n_mean + p.in_phase_per_rad * (input.angle_of_attack_rad - p.theta_mean_rad) +
+          p.out_of_phase_per_rad / p.reduced_frequency * rate;
+  c.c_a = quasi_steady_.empty() ? p.c_a_mean
+                                : quasi_steady_.at(input.angle_of_attack_rad, input.mach).c_a;
+  return c;
+}
+
+std::vector<double> FrequencyDomainModel::predict_c_n(const std::vector<double>& alpha,
+                                                      const std::vector<double>& rate, double mach,
+                                                      double k_run) const {
+  const auto p = at(k_run > 0.0 ? k_run : reference_k_, mach);
+  std::vector<double> out(alpha.size());
+  for (std::size_t k = 0; k < alpha.size(); ++k) {
+    out[k] = p.c_n_mean + p.in_phase_per_rad * (alpha[k] - p.theta_mean_rad) +
+             p.out_of_phase_per_rad / p.reduced_frequency * rate[k];
+  }
+  return out;
+}
+
+std::vector<double> FrequencyDomainModel::predict_c_a(const std::vector<double>& alpha,
+                                                      double mach) const {
+  const auto p = at(reference_k_, mach);
+  std::vector<double> out(alpha.size());
+  for (std::size_t k = 0; k < alpha.size(); ++k) {
+    out[k] = quasi_steady_.empty() ? p.c_a_mean : quasi_steady_.at(alpha[k], mach).c_a;
+  }
+  return out;
+}
+
+}  // namespace rom

@@ -1,0 +1,430 @@
+#include "rom/indicial_fit.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "lag_filter.hpp"
+
+namespace rom {
+namespace {
+
+constexpr int kMaxTerms = 4;
+
+double scalar(double x) { return x; }
+template <typename J>
+double scalar(const J& x) {
+  return x.a;
+}
+
+/// What is fitted: c_n (alpha lags, a rate derivative, optional rate lags) or c_a (alpha lags).
+struct Structure {
+  bool normal = true;
+  int terms = 1;
+  int rate_terms = 0;
+  int parameter_count() const { return normal ? 2 * terms + 1 + 2 * rate_terms : 2 * terms; }
+};
+
+// The parameter vector: a_1..a_n, g_1..g_n (b_i = b_{i-1} + exp(g_i)), then for c_n C_Nq and the
+// rate lags c_j, h_j likewise.
+struct LoadResidual {
+  std::vector<const RunSignals*> runs;
+  const QuasiSteadyTable* table = nullptr;
+  double mach = 0.0;
+  Structure structure;
+
+  template <typename T>
+  T quasi_steady(const T& alpha) const {
+    const double a = scalar(alpha);
+    const auto v = table->at(a, mach);
+    const auto d = table->slope(a, mach);
+    // value + slope (x - x0): exact for doubles, first order (all a Jet carries) for Jets.
+    return structure.normal ? T(v.c_n) + d.c_n * (alpha - T(a)) : T(v.c_a) + d.c_a * (alpha - T(a));
+  }
+
+  template <typename T>
+  bool operator()(T const* const* parameters, T* residuals) const {
+    using std::exp;
+    const T* p = parameters[0];
+    const int n = structure.terms, m = structure.rate_terms;
+    T a[kMaxTerms], b[kMaxTerms], c[kMaxTerms], d[kMaxTerms];
+    T a_sum(0.0), c_sum(0.0);
+    for (int i = 0; i < n; ++i) {
+      a[i] = p[i];
+      b[i] = (i == 0 ? T(0.0) : b[i - 1]) + exp(p[n + i]);
+      a_sum += a[i];
+    }
+    T rate_derivative(0.0);
+    if (structure.normal) {
+      rate_derivative = p[2 * n];
+      for (int j = 0; j < m; ++j) {
+        c[j] = p[2 * n + 1 + j];
+        d[j] = (j == 0 ? T(0.0) : d[j - 1]) + exp(p[2 * n + 1 + m + j]);
+        c_sum += c[j];
+      }
+    }
+    int r = 0;
+    for (const RunSignals* run : runs) {
+      T w[kMaxTerms], v[kMaxTerms];
+      for (int i = 0; i < n; ++i) w[i] = T(run->alpha[0]);
+      for (int j = 0; j < m; ++j) v[j] = T(run->rate[0]);
+      const auto& target = structure.normal ? run->c_n : run->c_a;
+      for (std::size_t k = 0; k < run->s.size(); ++k) {
+        if (k > 0) {
+          const double h = run->s[k] - run->s[k - 1];
+          for (int i = 0; i < n; ++i) {
+            w[i] = detail::lag_step(w[i], run->alpha[k - 1], run->alpha[k], h, b[i]);
+          }
+          for (int j = 0; j < m; ++j) {
+            v[j] = detail::lag_step(v[j], run->rate[k - 1], run->rate[k], h, d[j]);
+          }
+        }
+        T alpha_e = (T(1.0) - a_sum) * run->alpha[k];
+        for (int i = 0; i < n; ++i) alpha_e += a[i] * w[i];
+        T load = quasi_steady(alpha_e);
+        if (structure.normal) {
+          T rate_e = (T(1.0) - c_sum) * run->rate[k];
+          for (int j = 0; j < m; ++j) rate_e += c[j] * v[j];
+          load += rate_derivative * rate_e;
+        }
+        residuals[r++] = load - target[k];
+      }
+    }
+    return true;
+  }
+};
+
+struct Solution {
+  std::vector<double> p;
+  double cost = std::numeric_limits<double>::infinity();
+  bool converged = false;
+  std::string message;
+};
+
+std::vector<std::vector<double>> starting_points(const Structure& st) {
+  // Spreads of the time constants: the lags of a bluff body's wake span s ~ 0.3 to 100.
+  const double spreads[][2] = {{0.05, 1.0}, {0.2, 4.0}, {0.01, 0.3}};
+  std::vector<std::vector<double>> starts;
+  for (const auto& spread : spreads) {
+    std::vector<double> p(st.parameter_count(), 0.0);
+    const int n = st.terms;
+    double previous = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double b = n == 1 ? std::sqrt(spread[0] * spread[1])
+                              : spread[0] * std::pow(spread[1] / spread[0], double(i) / (n - 1));
+      p[i] = 0.6 / n;
+      p[n + i] = std::log(b - previous);
+      previous = b;
+    }
+    if (st.normal) {
+      p[2 * n] = 0.0;
+      double prev = 0.0;
+      for (int j = 0; j < st.rate_terms; ++j) {
+        const double d = 1.0 * (j + 1);
+        p[2 * n + 1 + j] = 0.5;
+        p[2 * n + 1 + st.rate_terms + j] = std::log(d - prev);
+        prev = d;
+      }
+    }
+    starts.push_back(p);
+  }
+  return starts;
+}
+
+// One residual block per run (so that Ceres evaluates the runs in parallel), all on the one
+// parameter block `p`.
+void add_runs(ceres::Problem& problem, const LoadResidual& functor, std::vector<double>& p,
+              ceres::LossFunction* loss) {
+  for (const RunSignals* run : functor.runs) {
+    LoadResidual one = functor;
+    one.runs = {run};
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<LoadResidual, 4>(new LoadResidual(one));
+    cost->AddParameterBlock(static_cast<int>(p.size()));
+    cost->SetNumResiduals(static_cast<int>(run->s.size()));
+    problem.AddResidualBlock(cost, loss, p.data());
+  }
+}
+
+Solution solve(const LoadResidual& functor, std::vector<double> p, double huber_scale,
+               int max_iterations) {
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (huber_scale > 0.0) loss = std::make_unique<ceres::HuberLoss>(huber_scale);
+  add_runs(problem, functor, p, loss.get());
+  const int n = functor.structure.terms;
+  for (int i = 0; i < n; ++i) {
+    problem.SetParameterLowerBound(p.data(), i, -3.0);
+    problem.SetParameterUpperBound(p.data(), i, 3.0);
+    problem.SetParameterLowerBound(p.data(), n + i, -9.0);  // b gaps from 1e-4 ...
+    problem.SetParameterUpperBound(p.data(), n + i, 4.0);   // ... to 55
+  }
+  if (functor.structure.normal) {
+    const int m = functor.structure.rate_terms;
+    for (int j = 0; j < m; ++j) {
+      problem.SetParameterLowerBound(p.data(), 2 * n + 1 + m + j, -9.0);
+      problem.SetParameterUpperBound(p.data(), 2 * n + 1 + m + j, 4.0);
+    }
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = max_iterations;
+  options.function_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  options.gradient_tolerance = 1e-14;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  options.num_threads = 2;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  Solution s;
+  s.p = p;
+  s.cost = summary.final_cost;
+  s.converged = summary.termination_type == ceres::CONVERGENCE;
+  s.message = summary.BriefReport();
+  if (!std::isfinite(s.cost)) s.cost = std::numeric_limits<double>::infinity();
+  return s;
+}
+
+std::vector<double> residuals_at(const LoadResidual& functor, int count,
+                                 const std::vector<double>& p) {
+  std::vector<double> r(count);
+  const double* blocks[] = {p.data()};
+  functor(blocks, r.data());
+  return r;
+}
+
+// Covariance of the internal parameters (J^T J)^-1 sigma^2, empty when rank-deficient beyond
+// repair.
+std::vector<double> internal_covariance(const LoadResidual& functor, std::vector<double> p,
+                                        double sigma2) {
+  ceres::Problem problem;
+  add_runs(problem, functor, p, nullptr);
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::DENSE_SVD;
+  options.null_space_rank = -1;
+  options.min_reciprocal_condition_number = 1e-14;
+  ceres::Covariance covariance(options);
+  std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
+  if (!covariance.Compute(blocks, &problem)) return {};
+  std::vector<double> c(p.size() * p.size());
+  if (!covariance.GetCovarianceBlock(p.data(), p.data(), c.data())) return {};
+  for (double& v : c) v *= sigma2;
+  return c;
+}
+
+// Internal (a, g, ...) to physical (a, b, ...) parameters, and the Jacobian of that map.
+void physical(const Structure& st, const std::vector<double>& p, std::vector<double>& out,
+              Eigen::MatrixXd& jacobian) {
+  const int size = st.parameter_count();
+  out = p;
+  jacobian = Eigen::MatrixXd::Identity(size, size);
+  const auto cumulate = [&](int offset, int count) {
+    double total = 0.0;
+    for (int i = 0; i < count; ++i) {
+      total += std::exp(p[offset + i]);
+      out[offset + i] = total;
+      for (int j = 0; j <= i; ++j) jacobian(offset + i, offset + j) = std::exp(p[offset + j]);
+    }
+  };
+  cumulate(st.terms, st.terms);
+  if (st.normal) cumulate(2 * st.terms + 1 + st.rate_terms, st.rate_terms);
+}
+
+std::vector<std::string> parameter_names(const Structure& st) {
+  std::vector<std::string> names;
+  // (appending, not operator+: GCC 12 warns falsely on short literal + to_string)
+  const auto numbered = [&names](char letter, int count) {
+    for (int i = 1; i <= count; ++i) names.emplace_back(1, letter).append(std::to_string(i));
+  };
+  numbered('a', st.terms);
+  numbered('b', st.terms);
+  if (st.normal) {
+    names.emplace_back("C_Nq");
+    numbered('c', st.rate_terms);
+    numbered('d', st.rate_terms);
+  }
+  return names;
+}
+
+double median_abs(std::vector<double> r) {
+  for (double& v : r) v = std::abs(v);
+  std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+  return r[r.size() / 2];
+}
+
+struct GroupResult {
+  CoefficientFit fit;
+  double rss = 0.0;
+  std::vector<double> p_physical;
+};
+
+GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSteadyTable& table,
+                      double mach, const Structure& st, const IndicialFitOptions& options) {
+  LoadResidual functor{runs, &table, mach, st};
+  int count = 0;
+  for (const auto* r : runs) count += static_cast<int>(r->s.size());
+  Solution best;
+  for (const auto& start : starting_points(st)) {
+    Solution s = solve(functor, start, 0.0, options.max_iterations);
+    if (s.cost < best.cost) best = s;
+  }
+  if (options.robust && std::isfinite(best.cost)) {
+    // Huber's 1.345 sigma, sigma from the median absolute residual of the plain fit (1.4826 MAD).
+    const double sigma = 1.4826 * median_abs(residuals_at(functor, count, best.p));
+    if (sigma > 0.0) {
+      Solution robust = solve(functor, best.p, 1.345 * sigma, options.max_iterations);
+      if (std::isfinite(robust.cost)) best = robust;
+    }
+  }
+  GroupResult g;
+  const auto r = residuals_at(functor, count, best.p);
+  for (double v : r) g.rss += v * v;
+  g.fit.samples = count;
+  g.fit.rms_residual = std::sqrt(g.rss / std::max(count, 1));
+  g.fit.converged = best.converged;
+  g.fit.message = best.message;
+  g.fit.parameter_names = parameter_names(st);
+  int k = 0;
+  for (const auto* run : runs) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < run->s.size(); ++i, ++k) sum += r[k] * r[k];
+    g.fit.run_rms.emplace_back(run->id, std::sqrt(sum / static_cast<double>(run->s.size())));
+  }
+  Eigen::MatrixXd jacobian;
+  physical(st, best.p, g.p_physical, jacobian);
+  g.fit.parameters = g.p_physical;
+  const int size = st.parameter_count();
+  const double sigma2 = g.rss / std::max(count - size, 1);
+  const auto c = internal_covariance(functor, best.p, sigma2);
+  if (!c.empty()) {
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        internal(c.data(), size, size);
+    const Eigen::MatrixXd phys = jacobian * internal * jacobian.transpose();
+    g.fit.covariance.resize(size * size);
+    for (int i = 0; i < size; ++i) {
+      for (int j = 0; j < size; ++j) g.fit.covariance[i * size + j] = phys(i, j);
+    }
+  }
+  return g;
+}
+
+ExponentialSum exponential_sum(const std::vector<double>& p, int offset_a, int offset_b, int n) {
+  ExponentialSum e;
+  for (int i = 0; i < n; ++i) {
+    e.a.push_back(p[offset_a + i]);
+    e.b.push_back(p[offset_b + i]);
+  }
+  return e;
+}
+
+}  // namespace
+
+std::optional<std::string> IndicialFitOptions::validate() const {
+  if (max_normal_terms < 1 || max_normal_terms > kMaxTerms) {
+    return "max_normal_terms must be 1 to " + std::to_string(kMaxTerms);
+  }
+  if (max_axial_terms < 1 || max_axial_terms > kMaxTerms) {
+    return "max_axial_terms must be 1 to " + std::to_string(kMaxTerms);
+  }
+  if (!(mach_tolerance > 0.0)) return "mach_tolerance must be positive";
+  if (max_iterations < 1) return "max_iterations must be at least 1";
+  return std::nullopt;
+}
+
+IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteadyTable& table,
+                         const IndicialFitOptions& options) {
+  if (const auto problem = options.validate()) throw std::invalid_argument(*problem);
+  if (table.empty()) {
+    throw std::invalid_argument(
+        "the indicial model needs steady training runs (its quasi-steady "
+        "curve)");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  // Group the forced training runs by Mach number.
+  std::vector<const RunSignals*> forced;
+  for (const auto& r : train) {
+    if (r.kind == "forced" && r.role == "train") forced.push_back(&r);
+  }
+  if (forced.empty()) {
+    throw std::invalid_argument("no forced training runs to fit an indicial model from");
+  }
+  std::sort(forced.begin(), forced.end(),
+            [](const RunSignals* a, const RunSignals* b) { return a->mach < b->mach; });
+  std::vector<std::vector<const RunSignals*>> groups;
+  for (const auto* r : forced) {
+    if (groups.empty() || r->mach - groups.back().front()->mach > options.mach_tolerance) {
+      groups.emplace_back();
+    }
+    groups.back().push_back(r);
+  }
+  std::vector<double> machs;
+  for (const auto& g : groups) {
+    double m = 0.0;
+    for (const auto* r : g) m += r->mach / static_cast<double>(g.size());
+    machs.push_back(m);
+  }
+
+  // Each structure fitted at every Mach; the one with the least summed BIC is kept.
+  const auto choose = [&](bool normal, int max_terms, bool rate_lag,
+                          std::vector<TermCandidate>& candidates) {
+    std::vector<Structure> structures;
+    for (int n = 1; n <= max_terms; ++n) {
+      structures.push_back({normal, n, 0});
+      if (normal && rate_lag) structures.push_back({normal, n, 1});
+    }
+    std::vector<std::vector<GroupResult>> results;
+    int best = -1;
+    for (const auto& st : structures) {
+      TermCandidate c;
+      c.terms = st.terms;
+      c.rate_terms = st.rate_terms;
+      c.parameters = st.parameter_count();
+      std::vector<GroupResult> per_group;
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        per_group.push_back(fit_group(groups[g], table, machs[g], st, options));
+        const double n_samples = per_group.back().fit.samples;
+        c.rss += per_group.back().rss;
+        c.bic += n_samples * std::log(std::max(per_group.back().rss, 1e-300) / n_samples) +
+                 c.parameters * std::log(n_samples);
+      }
+      candidates.push_back(c);
+      results.push_back(std::move(per_group));
+      if (best < 0 || c.bic < candidates[best].bic) best = static_cast<int>(candidates.size()) - 1;
+    }
+    candidates[best].chosen = true;
+    return std::make_pair(structures[best], results[best]);
+  };
+
+  IndicialFit fit;
+  const auto [normal_st, normal_results] =
+      choose(true, options.max_normal_terms, options.try_rate_lag, fit.normal_candidates);
+  const auto [axial_st, axial_results] =
+      choose(false, options.max_axial_terms, false, fit.axial_candidates);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    MachFit m;
+    m.mach = machs[g];
+    for (const auto* r : groups[g]) m.runs.push_back(r->id);
+    m.normal = normal_results[g].fit;
+    m.axial = axial_results[g].fit;
+    const auto& pn = normal_results[g].p_physical;
+    const int n = normal_st.terms, k = normal_st.rate_terms;
+    m.parameters.mach = machs[g];
+    m.parameters.normal = exponential_sum(pn, 0, n, n);
+    m.parameters.rate_derivative = pn[2 * n];
+    m.parameters.rate = exponential_sum(pn, 2 * n + 1, 2 * n + 1 + k, k);
+    const auto& pa = axial_results[g].p_physical;
+    m.parameters.axial = exponential_sum(pa, 0, axial_st.terms, axial_st.terms);
+    fit.per_mach.push_back(std::move(m));
+  }
+  fit.fit_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return fit;
+}
+
+}  // namespace rom

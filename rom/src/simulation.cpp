@@ -1,0 +1,113 @@
+#include "rom/simulation.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace rom {
+namespace {
+
+dynamics::AeroInput input_at(double s, double alpha, double rate, double mach) {
+  dynamics::AeroInput in;
+  in.time_s = s;
+  in.theta_rad = alpha;
+  in.angle_of_attack_rad = alpha;
+  in.theta_rate_rad_s = rate;
+  in.mach = mach;
+  in.speed_m_s = 1.0;
+  in.diameter_m = 1.0;
+  in.dynamic_pressure_pa = 1.0;
+  return in;
+}
+
+// One RK4 step of y' = f(s, y).
+template <typename F>
+void rk4(std::vector<double>& y, double s, double h, F&& f) {
+  const std::size_t n = y.size();
+  std::vector<double> k1(n), k2(n), k3(n), k4(n), tmp(n);
+  f(s, y, k1);
+  for (std::size_t i = 0; i < n; ++i) tmp[i] = y[i] + 0.5 * h * k1[i];
+  f(s + 0.5 * h, tmp, k2);
+  for (std::size_t i = 0; i < n; ++i) tmp[i] = y[i] + 0.5 * h * k2[i];
+  f(s + 0.5 * h, tmp, k3);
+  for (std::size_t i = 0; i < n; ++i) tmp[i] = y[i] + h * k3[i];
+  f(s + h, tmp, k4);
+  for (std::size_t i = 0; i < n; ++i) y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
+void record(SimulatedLoads& out, double theta, double rate, const dynamics::AeroCoefficients& c) {
+  out.theta.push_back(theta);
+  out.rate.push_back(rate);
+  out.c_a.push_back(c.c_a);
+  out.c_n.push_back(c.c_n);
+  out.c_m.push_back(c.c_m);
+}
+
+}  // namespace
+
+SimulatedLoads open_loop(const dynamics::AeroModel& model, const std::vector<double>& s,
+                         const std::vector<double>& alpha, const std::vector<double>& rate,
+                         double mach, double max_step) {
+  SimulatedLoads out;
+  if (s.empty()) return out;
+  const int n = model.internal_state_count();
+  std::vector<double> x(n), dx(n);
+  model.initial_internal_states(input_at(s[0], alpha[0], rate[0], mach), x);
+  record(out, alpha[0], rate[0], model.evaluate(input_at(s[0], alpha[0], rate[0], mach), x, dx));
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const double h_total = s[k] - s[k - 1];
+    const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
+    const double h = h_total / sub;
+    const auto inputs = [&](double sv) {
+      const double w = (sv - s[k - 1]) / h_total;
+      return input_at(sv, (1 - w) * alpha[k - 1] + w * alpha[k],
+                      (1 - w) * rate[k - 1] + w * rate[k], mach);
+    };
+    for (int j = 0; j < sub; ++j) {
+      if (n > 0) {
+        rk4(x, s[k - 1] + j * h, h,
+            [&](double sv, const std::vector<double>& y, std::vector<double>& dy) {
+              model.evaluate(inputs(sv), y, dy);
+            });
+      }
+    }
+    record(out, alpha[k], rate[k], model.evaluate(input_at(s[k], alpha[k], rate[k], mach), x, dx));
+  }
+  return out;
+}
+
+SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5& eq,
+                              const std::vector<double>& s, double mach, double max_step) {
+  SimulatedLoads out;
+  if (s.empty()) return out;
+  const int n = model.internal_state_count();
+  // y = theta, theta', lag states
+  std::vector<double> y(2 + n), scratch(n);
+  y[0] = eq.theta0_rad;
+  y[1] = eq.rate0;
+  std::vector<double> x(n);
+  model.initial_internal_states(input_at(s[0], y[0], y[1], mach), x);
+  std::copy(x.begin(), x.end(), y.begin() + 2);
+  const auto rhs = [&](double sv, const std::vector<double>& yv, std::vector<double>& dy) {
+    const std::span<const double> states(yv.data() + 2, n);
+    const std::span<double> rates(dy.data() + 2, n);
+    const auto c = model.evaluate(input_at(sv, yv[0], yv[1], mach), states, rates);
+    dy[0] = yv[1];
+    dy[1] = -eq.a1 * yv[1] - eq.a2 * yv[0] + eq.a3 * c.c_n * std::cos(yv[0]);
+  };
+  const auto loads_now = [&](double sv) {
+    return model.evaluate(input_at(sv, y[0], y[1], mach), std::span<const double>(y.data() + 2, n),
+                          scratch);
+  };
+  record(out, y[0], y[1], loads_now(s[0]));
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const double h_total = s[k] - s[k - 1];
+    const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
+    const double h = h_total / sub;
+    for (int j = 0; j < sub; ++j) rk4(y, s[k - 1] + j * h, h, rhs);
+    if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi) break;
+    record(out, y[0], y[1], loads_now(s[k]));
+  }
+  return out;
+}
+
+}  // namespace rom

@@ -1,0 +1,234 @@
+#include "rom/synthetic.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "dynamics/motion_profile.hpp"
+#include "rom/simulation.hpp"
+
+namespace rom {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kSpeed = 100.0;   // m/s, so that t = s D / U with D = 1 m
+constexpr double kDiameter = 1.0;  // m
+constexpr int kFine = 10;          // the truth is computed on a grid ten times finer
+
+struct Truth {
+  const SyntheticOptions& o;
+  dynamics::AeroCoefficients at(double alpha) const {
+    return {o.c_a0 + o.c_a2 * alpha * alpha,
+            o.c_n_alpha * std::sin(alpha) + o.c_n_cubic * alpha * alpha * alpha,
+            o.c_m_alpha * alpha};
+  }
+};
+
+class Noise {
+ public:
+  Noise(std::uint64_t seed, double sigma) : engine_(seed), normal_(0.0, sigma), sigma_(sigma) {}
+  double operator()() { return sigma_ > 0.0 ? normal_(engine_) : 0.0; }
+
+ private:
+  std::mt19937_64 engine_;
+  std::normal_distribution<double> normal_;
+  double sigma_;
+};
+
+datasets::RunRecord base_record(const std::string& id, const std::string& kind,
+                                const std::string& role, double mach, double ds) {
+  datasets::RunRecord r;
+  r.id = id;
+  r.kind = kind;
+  r.role = role;
+  r.status = datasets::RunStatus::complete;
+  r.numbers["mach"] = mach;
+  r.numbers["time_step_convective"] = ds;
+  r.numbers["time_step_s"] = ds * kDiameter / kSpeed;
+  return r;
+}
+
+void add_series(datasets::RunRecord& r, const std::vector<double>& s,
+                const std::vector<double>& theta, const std::vector<double>& rate,
+                const std::vector<double>& c_a, const std::vector<double>& c_n,
+                const std::vector<double>& c_m) {
+  std::vector<double> t(s.size()), theta_dot(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    t[k] = s[k] * kDiameter / kSpeed;
+    theta_dot[k] = rate[k] * kSpeed / kDiameter;
+  }
+  r.series = {{"t", "s", t},           {"s", "1", s},
+              {"theta", "rad", theta}, {"theta_dot", "rad/s", theta_dot},
+              {"c_a", "1", c_a},       {"c_n", "1", c_n},
+              {"c_m", "1", c_m}};
+  r.numbers["steps"] = static_cast<double>(s.size() - 1);
+  r.numbers["duration_convective"] = s.back() - s.front();
+}
+
+}  // namespace
+
+std::optional<std::string> SyntheticOptions::validate() const {
+  if (machs.empty()) return "machs: at least one Mach number";
+  for (std::size_t i = 1; i < machs.size(); ++i) {
+    if (!(machs[i] > machs[i - 1])) return "machs must increase";
+  }
+  for (const auto* phi : {&normal, &axial}) {
+    if (const auto p = phi->validate()) return "indicial function: " + *p;
+  }
+  if (noise < 0.0) return "noise must be >= 0";
+  if (!(time_step > 0.0)) return "time_step must be positive";
+  if (!(free_duration > 0.0)) return "free_duration must be positive";
+  return std::nullopt;
+}
+
+IndicialParameters synthetic_truth(const SyntheticOptions& o, double mach) {
+  IndicialParameters p;
+  p.mach = mach;
+  const double scale = 1.0 + o.mach_drift * (mach - o.machs.front());
+  p.normal = o.normal;
+  p.axial = o.axial;
+  for (double& b : p.normal.b) b *= scale;
+  for (double& b : p.axial.b) b *= scale;
+  p.rate_derivative = o.rate_derivative;
+  return p;
+}
+
+QuasiSteadyTable synthetic_quasi_steady(const SyntheticOptions& o) {
+  const Truth truth{o};
+  std::vector<SteadyPoint> points;
+  for (double mach : o.machs) {
+    for (int i = -120; i <= 120; ++i) {
+      const double alpha = 0.25 * i * kDeg;
+      const auto c = truth.at(alpha);
+      points.push_back({"truth", mach, alpha, c.c_a, c.c_n, c.c_m});
+    }
+  }
+  return QuasiSteadyTable(points, {.mirror_one_sided = false});
+}
+
+void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticOptions& o,
+                             const datasets::Provenance& provenance) {
+  if (const auto problem = o.validate()) throw std::invalid_argument(*problem);
+  const Truth truth{o};
+  datasets::CaseAttributes attributes;
+  attributes.numbers["mach"] = o.machs.front();
+  attributes.numbers["reference_length"] = 1.0;
+  attributes.numbers["canopy_diameter_m"] = kDiameter;
+  attributes.numbers["speed_m_s"] = kSpeed;
+  attributes.numbers["synthetic.noise"] = o.noise;
+  attributes.texts["coefficient_reference"] = "synthetic (known nonlinear indicial model)";
+  attributes.texts["source"] = "pararom synthetic";
+  datasets::create_file(file, provenance, attributes, true);
+  Noise noise(o.seed, o.noise);
+
+  for (double mach : o.machs) {
+    const std::string tag = "m" + std::to_string(static_cast<int>(std::lround(mach * 100)));
+    // The truth: the indicial model on the known quasi-steady curves.
+    const IndicialModel model(synthetic_quasi_steady(o), {synthetic_truth(o, mach)});
+
+    const auto steady = [&](const std::string& id, const std::string& role, double theta_deg) {
+      auto r = base_record(id, "steady", role, mach, o.time_step);
+      const auto c = truth.at(theta_deg * kDeg);
+      // A steady load is a mean over many samples: a tenth of the noise of one sample.
+      const double c_a = c.c_a + 0.1 * noise(), c_n = c.c_n + 0.1 * noise(),
+                   c_m = c.c_m + 0.1 * noise();
+      r.numbers["theta0_rad"] = theta_deg * kDeg;
+      r.numbers["c_a"] = c_a;
+      r.numbers["c_n"] = c_n;
+      r.numbers["c_m"] = c_m;
+      r.series = {{"theta", "rad", {theta_deg * kDeg}},
+                  {"c_a", "1", {c_a}},
+                  {"c_n", "1", {c_n}},
+                  {"c_m", "1", {c_m}}};
+      datasets::write_run(file, r);
+    };
+    for (int deg = 0; deg <= 20; deg += 2) {
+      steady(tag + "-steady-" + std::to_string(deg), "train", deg);
+    }
+    steady(tag + "-steady-7", "heldout", 7.0);
+
+    const auto forced = [&](const std::string& id, const std::string& role,
+                            const dynamics::MotionProfile& motion, double duration) {
+      const double h = o.time_step / kFine;
+      const int n = static_cast<int>(std::lround(duration / o.time_step));
+      std::vector<double> s_fine, alpha_fine, rate_fine;
+      for (int k = 0; k <= n * kFine; ++k) {
+        const auto v = motion.at(k * h);
+        s_fine.push_back(k * h);
+        alpha_fine.push_back(v.theta);
+        rate_fine.push_back(v.rate);
+      }
+      const auto loads = model.predict(s_fine, alpha_fine, rate_fine, mach);
+      std::vector<double> s, theta, rate, c_a, c_n, c_m;
+      for (int k = 0; k <= n; ++k) {
+        const int f = k * kFine;
+        s.push_back(s_fine[f]);
+        theta.push_back(alpha_fine[f]);
+        rate.push_back(rate_fine[f]);
+        c_a.push_back(loads.c_a[f] + noise());
+        c_n.push_back(loads.c_n[f] + noise());
+        c_m.push_back(loads.c_m[f] + noise());
+      }
+      auto r = base_record(id, "forced", role, mach, o.time_step);
+      r.texts["motion"] = motion.describe();
+      r.texts["motion_kind"] = dynamics::to_string(motion.kind);
+      r.numbers["amplitude_rad"] = motion.amplitude_rad;
+      r.numbers["reduced_frequency"] = motion.reduced_frequency;
+      r.numbers["start_time_convective"] = motion.start_time;
+      r.numbers["theta0_rad"] = motion.mean_rad;
+      add_series(r, s, theta, rate, c_a, c_n, c_m);
+      datasets::write_run(file, r);
+    };
+    using dynamics::MotionKind;
+    dynamics::MotionProfile step{
+        .kind = MotionKind::step, .amplitude_rad = 2.0 * kDeg, .rise_time = 0.5, .start_time = 1.0};
+    forced(tag + "-step-2deg", "train", step, 80.0);
+    dynamics::MotionProfile ramp{
+        .kind = MotionKind::ramp, .rise_time = 1.0, .rate = 0.005, .start_time = 1.0};
+    forced(tag + "-ramp", "train", ramp, 40.0);
+    for (double k : {0.1, 0.2, 0.4}) {
+      dynamics::MotionProfile sine{
+          .kind = MotionKind::sinusoid, .amplitude_rad = 5.0 * kDeg, .reduced_frequency = k};
+      const std::string name = tag + "-sine-k" + std::to_string(static_cast<int>(k * 100));
+      forced(name, "train", sine, 3.0 * 2.0 * std::numbers::pi / k);
+    }
+    dynamics::MotionProfile chirp{.kind = MotionKind::chirp,
+                                  .amplitude_rad = 4.0 * kDeg,
+                                  .reduced_frequency = 0.05,
+                                  .final_reduced_frequency = 0.5,
+                                  .duration = 150.0};
+    forced(tag + "-chirp", "train", chirp, 150.0);
+    dynamics::MotionProfile held_sine{
+        .kind = MotionKind::sinusoid, .amplitude_rad = 8.0 * kDeg, .reduced_frequency = 0.3};
+    forced(tag + "-sine-k30-8deg", "heldout", held_sine, 3.0 * 2.0 * std::numbers::pi / 0.3);
+    dynamics::MotionProfile m3211{.kind = MotionKind::multistep_3211,
+                                  .amplitude_rad = 3.0 * kDeg,
+                                  .rise_time = 0.5,
+                                  .unit_time = 4.0,
+                                  .start_time = 1.0};
+    forced(tag + "-3211", "heldout", m3211, 60.0);
+
+    // The free response of Eq. (5) with the true model.
+    Equation5 eq{o.a1, o.a2, o.a3, o.free_theta0_deg * kDeg, o.free_rate0};
+    std::vector<double> s;
+    for (int k = 0; k * o.time_step <= o.free_duration + 1e-9; ++k) s.push_back(k * o.time_step);
+    auto free = free_equation5(model, eq, s, mach, o.time_step / kFine);
+    s.resize(free.theta.size());
+    for (auto* v : {&free.c_a, &free.c_n, &free.c_m}) {
+      for (double& x : *v) x += noise();
+    }
+    auto r = base_record(tag + "-free", "free", "heldout", mach, o.time_step);
+    r.texts["equation"] = "eq5";
+    r.texts["coupling"] = "exact (synthetic)";
+    r.numbers["a1"] = o.a1;
+    r.numbers["a2"] = o.a2;
+    r.numbers["a3"] = o.a3;
+    r.numbers["theta0_rad"] = eq.theta0_rad;
+    r.numbers["rate0"] = o.free_rate0;
+    add_series(r, s, free.theta, free.rate, free.c_a, free.c_n, free.c_m);
+    datasets::write_run(file, r);
+  }
+}
+
+}  // namespace rom

@@ -1,0 +1,131 @@
+#include "rom/training_data.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rom {
+namespace {
+
+double number_or(const std::map<std::string, double>& m, const std::string& key, double fallback) {
+  const auto it = m.find(key);
+  return it == m.end() ? fallback : it->second;
+}
+
+std::string text_or(const std::map<std::string, std::string>& m, const std::string& key) {
+  const auto it = m.find(key);
+  return it == m.end() ? std::string() : it->second;
+}
+
+std::vector<double> series_or_empty(const datasets::RunRecord& run, const char* name) {
+  const auto* s = run.find(name);
+  return s == nullptr ? std::vector<double>() : s->values;
+}
+
+RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Dataset& dataset) {
+  RunSignals r;
+  r.id = run.id;
+  r.kind = run.kind;
+  r.role = run.role;
+  r.mach = number_or(run.numbers, "mach", number_or(dataset.case_attributes.numbers, "mach", 0.0));
+  r.motion_kind = text_or(run.texts, "motion_kind");
+  r.reduced_frequency = number_or(run.numbers, "reduced_frequency", 0.0);
+  r.amplitude_rad = number_or(run.numbers, "amplitude_rad", 0.0);
+  r.start_time = number_or(run.numbers, "start_time_convective", 0.0);
+  r.theta = series_or_empty(run, "theta");
+  r.c_n = series_or_empty(run, "c_n");
+  r.c_a = series_or_empty(run, "c_a");
+  r.c_m = series_or_empty(run, "c_m");
+  const auto n = r.theta.size();
+  if (n < 2 || r.c_n.size() != n || r.c_a.size() != n) {
+    throw std::invalid_argument("run " + run.id + ": theta, c_n and c_a missing or of different " +
+                                "lengths");
+  }
+  if (r.c_m.size() != n) r.c_m.assign(n, 0.0);
+  r.s = series_or_empty(run, "s");
+  const auto t = series_or_empty(run, "t");
+  // Seconds per unit s: from the stored step sizes, or from the two time axes.
+  double seconds_per_s = 0.0;
+  const double ds = number_or(run.numbers, "time_step_convective", 0.0);
+  const double dt = number_or(run.numbers, "time_step_s", 0.0);
+  if (ds > 0.0 && dt > 0.0) seconds_per_s = dt / ds;
+  if (r.s.size() != n) {
+    if (t.size() != n || seconds_per_s <= 0.0) {
+      throw std::invalid_argument("run " + run.id + ": no nondimensional time s (series 's', or " +
+                                  "'t' with time_step_s and time_step_convective)");
+    }
+    r.s.resize(n);
+    for (std::size_t k = 0; k < n; ++k) r.s[k] = (t[k] - t[0]) / seconds_per_s;
+  } else if (seconds_per_s <= 0.0 && t.size() == n && r.s.back() > r.s.front()) {
+    seconds_per_s = (t.back() - t.front()) / (r.s.back() - r.s.front());
+  }
+  for (std::size_t k = 1; k < n; ++k) {
+    if (!(r.s[k] > r.s[k - 1])) {
+      throw std::invalid_argument("run " + run.id + ": time does not increase");
+    }
+  }
+  const auto alpha = series_or_empty(run, "alpha");
+  r.alpha = alpha.size() == n ? alpha : r.theta;  // a fixed free stream: alpha = theta
+  const auto theta_dot = series_or_empty(run, "theta_dot");
+  r.rate.resize(n);
+  if (theta_dot.size() == n && seconds_per_s > 0.0) {
+    for (std::size_t k = 0; k < n; ++k) r.rate[k] = theta_dot[k] * seconds_per_s;
+  } else {  // second-order differences of theta in s
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t lo = k == 0 ? 0 : k - 1, hi = k + 1 == n ? k : k + 1;
+      r.rate[k] = (r.theta[hi] - r.theta[lo]) / (r.s[hi] - r.s[lo]);
+    }
+  }
+  if (run.kind == "free") {
+    const std::string eq = text_or(run.texts, "equation");
+    if (eq == "eq5") {
+      r.equation = eq;
+      r.a1 = number_or(run.numbers, "a1", 0.0);
+      r.a2 = number_or(run.numbers, "a2", 0.0);
+      r.a3 = number_or(run.numbers, "a3", 1.0);
+    }
+    r.theta0_rad = number_or(run.numbers, "theta0_rad", r.theta.front());
+    r.rate0 = number_or(run.numbers, "rate0", r.rate.front());
+  }
+  return r;
+}
+
+}  // namespace
+
+SplitDataset split_dataset(const datasets::Dataset& dataset) {
+  SplitDataset out;
+  for (const auto& run : dataset.runs) {
+    if (run.status != datasets::RunStatus::complete) {
+      out.skipped.push_back(run.id + ": " + std::string(datasets::to_string(run.status)));
+      continue;
+    }
+    if (run.role != "train" && run.role != "heldout") {
+      out.skipped.push_back(run.id + ": role " + run.role);
+      continue;
+    }
+    const bool train = run.role == "train";
+    if (run.kind == "steady") {
+      SteadyPoint p;
+      p.run_id = run.id;
+      p.mach =
+          number_or(run.numbers, "mach", number_or(dataset.case_attributes.numbers, "mach", 0.0));
+      p.alpha_rad = number_or(run.numbers, "theta0_rad", 0.0);
+      const auto* theta = run.find("theta");
+      if (theta != nullptr && !theta->values.empty()) p.alpha_rad = theta->values.front();
+      if (run.numbers.count("c_n") == 0 || run.numbers.count("c_a") == 0) {
+        out.skipped.push_back(run.id + ": steady run without c_a, c_n");
+        continue;
+      }
+      p.c_a = run.numbers.at("c_a");
+      p.c_n = run.numbers.at("c_n");
+      p.c_m = number_or(run.numbers, "c_m", 0.0);
+      (train ? out.steady_train : out.steady_heldout).push_back(p);
+    } else if (run.kind == "forced" || run.kind == "free") {
+      (train ? out.train : out.heldout).push_back(unsteady_signals(run, dataset));
+    } else {
+      out.skipped.push_back(run.id + ": kind " + run.kind);
+    }
+  }
+  return out;
+}
+
+}  // namespace rom

@@ -1,0 +1,203 @@
+#include "rom/validation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "rom/simulation.hpp"
+#include "rom/training_data.hpp"
+
+namespace rom {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+void add(Comparison& c, const std::string& name, double value, double threshold) {
+  const Metric m{name, value, threshold, threshold <= 0.0 || std::abs(value) <= threshold};
+  c.pass = c.pass && m.pass;
+  c.metrics.push_back(m);
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+void envelope_warnings(const TrainingEnvelope& e, const RunSignals& r, Comparison& c) {
+  if (r.mach < e.mach_min - 1e-3 || r.mach > e.mach_max + 1e-3) {
+    c.warnings.push_back("Mach " + fixed(r.mach, 3) + " outside the training range [" +
+                         fixed(e.mach_min, 3) + ", " + fixed(e.mach_max, 3) + "]");
+  }
+  const auto [lo, hi] = std::minmax_element(r.alpha.begin(), r.alpha.end());
+  if (*lo < e.alpha_min_rad - 1e-9 || *hi > e.alpha_max_rad + 1e-9) {
+    c.warnings.push_back("incidence " + fixed(*lo / kDeg, 1) + ".." + fixed(*hi / kDeg, 1) +
+                         " deg leaves the trained " + fixed(e.alpha_min_rad / kDeg, 1) + ".." +
+                         fixed(e.alpha_max_rad / kDeg, 1) + " deg");
+  }
+  const double excursion = std::max(*hi - r.alpha.front(), r.alpha.front() - *lo);
+  if (r.kind == "forced" && e.amplitude_max_rad > 0.0 && excursion > 1.05 * e.amplitude_max_rad) {
+    c.warnings.push_back("forced excursion " + fixed(excursion / kDeg, 1) +
+                         " deg above the trained " + fixed(e.amplitude_max_rad / kDeg, 1) +
+                         " deg (the amplitude nonlinearity comes from the steady curve only)");
+  }
+  double rate = 0.0;
+  for (double q : r.rate) rate = std::max(rate, std::abs(q));
+  if (e.rate_max > 0.0 && rate > 1.05 * e.rate_max) {
+    c.warnings.push_back("rate |q| " + fixed(rate, 4) + " above the trained " +
+                         fixed(e.rate_max, 4));
+  }
+  if (r.motion_kind == "sinusoid" && e.reduced_frequency_max > 0.0 &&
+      (r.reduced_frequency < e.reduced_frequency_min - 1e-9 ||
+       r.reduced_frequency > e.reduced_frequency_max + 1e-9)) {
+    c.warnings.push_back("k " + fixed(r.reduced_frequency, 3) + " outside the trained " +
+                         fixed(e.reduced_frequency_min, 3) + ".." +
+                         fixed(e.reduced_frequency_max, 3));
+  }
+}
+
+}  // namespace
+
+std::optional<std::string> ValidationThresholds::validate() const {
+  for (double v : {c_n_nrmse_percent, c_a_nrmse_percent, theta_nrmse_percent, phase_error_deg,
+                   amplitude_error_percent, period_error_percent, damping_ratio_error}) {
+    if (v < 0.0) return "thresholds must be >= 0";
+  }
+  if (!(verdict_tolerance > 0.0)) return "verdict_tolerance must be positive";
+  return std::nullopt;
+}
+
+ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& dataset,
+                                 const ValidationThresholds& t) {
+  if (const auto problem = t.validate()) throw std::invalid_argument(*problem);
+  const SplitDataset data = split_dataset(dataset);
+  if (data.heldout.empty() && data.steady_heldout.empty()) {
+    throw std::invalid_argument("the dataset has no complete held-out runs to validate against");
+  }
+  ValidationReport report;
+  const auto models = set.models();
+  if (models.empty()) throw std::invalid_argument("the model file holds no models");
+  for (const auto& model : models) {
+    const std::string name = model->name();
+    const bool required = t.required_models.empty() ||
+                          std::find(t.required_models.begin(), t.required_models.end(), name) !=
+                              t.required_models.end();
+    for (const auto& p : data.steady_heldout) {
+      Comparison c;
+      c.model = name;
+      c.run_id = p.run_id;
+      c.run_kind = c.mode = "steady";
+      c.required = required;
+      std::vector<double> x(model->internal_state_count()), dx(x.size());
+      dynamics::AeroInput in;
+      in.angle_of_attack_rad = in.theta_rad = p.alpha_rad;
+      in.mach = p.mach;
+      in.speed_m_s = in.diameter_m = 1.0;
+      model->initial_internal_states(in, x);
+      const auto loads = model->evaluate(in, x, dx);
+      add(c, "c_n error", loads.c_n - p.c_n, 0.0);
+      add(c, "c_a error", loads.c_a - p.c_a, 0.0);
+      c.quantity = "c_n";
+      report.comparisons.push_back(std::move(c));
+    }
+    for (const auto& r : data.heldout) {
+      Comparison c;
+      c.model = name;
+      c.run_id = r.id;
+      c.run_kind = r.kind;
+      c.mode = r.kind == "free" ? "closed loop" : "open loop";
+      c.required = required;
+      envelope_warnings(set.envelope, r, c);
+      c.s = r.s;
+      if (r.kind == "forced") {
+        SimulatedLoads loads;
+        if (const auto* fd = dynamic_cast<const FrequencyDomainModel*>(model.get())) {
+          // A frequency-domain model answers a sinusoid at the sinusoid's own k.
+          loads.c_n = fd->predict_c_n(r.alpha, r.rate, r.mach,
+                                      r.motion_kind == "sinusoid" ? r.reduced_frequency : 0.0);
+          loads.c_a = fd->predict_c_a(r.alpha, r.mach);
+        } else {
+          loads = open_loop(*model, r.s, r.alpha, r.rate, r.mach);
+        }
+        const auto en = signal_error(r.c_n, loads.c_n);
+        const auto ea = signal_error(r.c_a, loads.c_a);
+        add(c, "c_n NRMSE %", en.nrmse_percent, t.c_n_nrmse_percent);
+        add(c, "c_n max error %", en.max_error_percent, 0.0);
+        add(c, "c_a NRMSE %", ea.nrmse_percent, t.c_a_nrmse_percent);
+        add(c, "c_a max error %", ea.max_error_percent, 0.0);
+        if (r.motion_kind == "sinusoid" && r.reduced_frequency > 0.0) {
+          const double period = 2.0 * std::numbers::pi / r.reduced_frequency;
+          const double s_end = r.s.back();
+          const int cycles = static_cast<int>(std::floor((s_end - r.start_time) / period - 1.0));
+          if (cycles >= 1) {
+            const auto h = harmonic_error(r.s, r.c_n, loads.c_n, r.reduced_frequency,
+                                          s_end - cycles * period, s_end);
+            add(c, "c_n harmonic amplitude error %", h.amplitude_error_percent,
+                t.amplitude_error_percent);
+            add(c, "c_n harmonic phase error deg", h.phase_error_deg, t.phase_error_deg);
+          }
+        }
+        c.quantity = "c_n";
+        c.reference = r.c_n;
+        c.prediction = loads.c_n;
+        c.c_a_reference = r.c_a;
+        c.c_a_prediction = loads.c_a;
+      } else if (r.equation == "eq5") {
+        const auto loads = free_equation5(
+            *model, {r.a1, r.a2, r.a3, r.theta.front(), r.rate.front()}, r.s, r.mach);
+        std::vector<double> theta = loads.theta;
+        if (theta.size() < r.s.size()) {
+          c.warnings.push_back("the predicted motion left |theta| < 180 deg at s = " +
+                               fixed(r.s[theta.size() - 1], 1));
+          theta.resize(r.s.size(), theta.back());
+        }
+        const auto e = signal_error(r.theta, theta);
+        add(c, "theta NRMSE %", e.nrmse_percent, t.theta_nrmse_percent);
+        add(c, "theta max error %", e.max_error_percent, 0.0);
+        const auto cmp = compare_free_responses(r.s, r.theta, theta, 0.0, t.verdict_tolerance);
+        if (cmp.message.empty()) {
+          add(c, "period error %", cmp.period_error_percent, t.period_error_percent);
+          add(c, "damping ratio error", cmp.damping_ratio_error, t.damping_ratio_error);
+          add(c, "envelope error %", cmp.envelope_error_percent, 0.0);
+          add(c, "damping ratio (RANS)", cmp.damping_ratio_reference, 0.0);
+          const bool agree = cmp.verdicts_agree;
+          add(c, "verdict agrees (1 yes)", agree ? 1.0 : 0.0, 0.0);
+          if (!agree) c.pass = false;
+          c.warnings.push_back("verdict: RANS " + cmp.verdict_reference + ", model " +
+                               cmp.verdict_prediction);
+        } else {
+          c.warnings.push_back(cmp.message);
+          if (cmp.reference_measured) {
+            add(c, "verdict agrees (1 yes)", 0.0, 0.0);
+            c.pass = false;
+          }
+        }
+        c.quantity = "theta";
+        c.reference = r.theta;
+        c.prediction = theta;
+      } else {
+        report.skipped.push_back(r.id +
+                                 ": free run with a structural equation the ROM cannot "
+                                 "fly here (only Eq. 5 runs so far)");
+        continue;
+      }
+      report.comparisons.push_back(std::move(c));
+    }
+  }
+  for (const auto& c : report.comparisons) {
+    if (c.required && !c.pass) {
+      report.all_required_pass = false;
+      ++report.required_failures;
+    }
+  }
+  std::sort(report.skipped.begin(), report.skipped.end());
+  report.skipped.erase(std::unique(report.skipped.begin(), report.skipped.end()),
+                       report.skipped.end());
+  return report;
+}
+
+}  // namespace rom

@@ -1,0 +1,115 @@
+// The fitters on synthetic datasets with known answers (rom/synthetic.hpp): the parameters of a
+// known indicial function are recovered from noisy runs, the model file keeps them, and datasets
+// a model cannot be fitted from get a clear error.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+
+#include "rom/model_file.hpp"
+#include "rom/synthetic.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_file(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "pararom-rom-tests";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+}  // namespace
+
+TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy synthetic runs") {
+  rom::SyntheticOptions options;  // Jones' a = 0.165, 0.335, b = 0.0455, 0.3; C_Nq 0.35
+  options.noise = 0.002;          // ~5 % of the c_n amplitude of a 5-degree sine
+  const auto file = temp_file("jones.h5");
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  const auto dataset = datasets::read_file(file);
+  const auto set = rom::fit_models(dataset, file.string(), {});
+  REQUIRE(set.indicial);
+  const auto& fit = set.indicial->per_mach.at(0);
+  const auto& p = fit.parameters;
+  for (const auto& c : set.indicial->normal_candidates) {
+    UNSCOPED_INFO("candidate " << c.terms << "+" << c.rate_terms << ": rss " << c.rss << " bic "
+                               << c.bic);
+  }
+  INFO("a = " << p.normal.a[0] << ", " << (p.normal.terms() > 1 ? p.normal.a[1] : 0.0)
+              << "; b = " << p.normal.b[0] << ", " << (p.normal.terms() > 1 ? p.normal.b[1] : 0.0)
+              << "; C_Nq " << p.rate_derivative << "; rms " << fit.normal.rms_residual);
+  // The information criterion picks the true structure: two exponentials, no rate lag.
+  CHECK(p.normal.terms() == 2);
+  CHECK(p.rate.terms() == 0);
+  REQUIRE(p.normal.terms() == 2);
+  CHECK(p.normal.a[0] == Approx(0.165).margin(0.02));
+  CHECK(p.normal.a[1] == Approx(0.335).margin(0.02));
+  CHECK(p.normal.b[0] == Approx(0.0455).epsilon(0.15));
+  CHECK(p.normal.b[1] == Approx(0.3).epsilon(0.1));
+  CHECK(p.rate_derivative == Approx(0.35).epsilon(0.03));
+  // The residual is the noise: the model misses nothing systematic.
+  CHECK(fit.normal.rms_residual == Approx(options.noise).epsilon(0.1));
+  // Each parameter lies within four of its standard deviations from the truth (the covariance
+  // is honest, not overconfident by orders of magnitude).
+  REQUIRE(fit.normal.covariance.size() ==
+          fit.normal.parameters.size() * fit.normal.parameters.size());
+  const std::vector<double> truth = {0.165, 0.335, 0.0455, 0.3, 0.35};
+  const std::size_t n = fit.normal.parameters.size();
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const double sd = std::sqrt(fit.normal.covariance[i * n + i]);
+    INFO(fit.normal.parameter_names[i] << " = " << fit.normal.parameters[i] << " +- " << sd);
+    CHECK(std::abs(fit.normal.parameters[i] - truth[i]) < 4.0 * sd + 1e-12);
+  }
+  // c_a's single lag (a 0.5, b 0.2) through its quadratic quasi-steady curve.
+  REQUIRE(p.axial.terms() >= 1);
+
+  // The model file keeps everything the models need.
+  const auto model_path = temp_file("jones-model.h5");
+  write_model_file(model_path, set);
+  const auto back = rom::read_model_file(model_path);
+  REQUIRE(back.indicial);
+  CHECK(back.indicial->per_mach[0].parameters.normal.b == p.normal.b);
+  CHECK(back.heldout_runs == set.heldout_runs);
+  CHECK(back.harmonics.size() == set.harmonics.size());
+  const auto models = set.models(), models_back = back.models();
+  REQUIRE(models.size() == 3);
+  REQUIRE(models_back.size() == 3);
+  dynamics::AeroInput in;
+  in.angle_of_attack_rad = 0.1;
+  in.theta_rate_rad_s = 0.5;
+  in.speed_m_s = 100.0;
+  in.diameter_m = 1.0;
+  in.mach = 0.3;
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    std::vector<double> x(models[m]->internal_state_count(), 0.05), dx(x.size()), dy(x.size());
+    const auto c1 = models[m]->evaluate(in, x, dx);
+    const auto c2 = models_back[m]->evaluate(in, x, dy);
+    CHECK(c1.c_n == c2.c_n);
+    CHECK(c1.c_a == c2.c_a);
+  }
+}
+
+TEST_CASE("A dataset without held-out runs or without fittable runs gets a clear error") {
+  rom::SyntheticOptions options;
+  const auto file = temp_file("roles.h5");
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  auto dataset = datasets::read_file(file);
+  auto no_heldout = dataset;
+  for (auto& r : no_heldout.runs) {
+    if (r.role == "heldout") r.role = "train";
+  }
+  CHECK_THROWS_WITH(rom::fit_models(no_heldout, "x", {}),
+                    Catch::Contains("no complete held-out runs"));
+  auto nothing = dataset;
+  for (auto& r : nothing.runs) {
+    if (r.role == "train") r.role = "none";
+  }
+  CHECK_THROWS_WITH(rom::fit_models(nothing, "x", {}),
+                    Catch::Contains("no complete training runs"));
+  auto only_free = dataset;
+  for (auto& r : only_free.runs) {
+    if (r.kind != "free") r.role = "heldout";
+    if (r.kind == "free") r.role = "train";
+  }
+  CHECK_THROWS_WITH(rom::fit_models(only_free, "x", {}), Catch::Contains("nothing a model can be"));
+  CHECK_THROWS_AS(rom::read_model_file(file), datasets::FormatError);  // a dataset, not a model
+}

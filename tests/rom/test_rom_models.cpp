@@ -1,0 +1,184 @@
+// The ROM building blocks against closed forms: the monotone interpolant, the lag-state
+// realisation of Duhamel's integral, the frequency response of a linear indicial model, the
+// closed-loop integrator, the metrics.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "rom/frequency_domain.hpp"
+#include "rom/indicial.hpp"
+#include "rom/metrics.hpp"
+#include "rom/quasi_steady.hpp"
+#include "rom/simulation.hpp"
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// A linear quasi-steady table c_n = c_n_alpha alpha, c_a = c_a0 (two points suffice: PCHIP of
+// two points is the line).
+rom::QuasiSteadyTable linear_table(double c_n_alpha, double c_a0, double mach = 0.3) {
+  return rom::QuasiSteadyTable({{"a", mach, -0.5, c_a0, -0.5 * c_n_alpha, 0.0},
+                                {"b", mach, 0.5, c_a0, 0.5 * c_n_alpha, 0.0}},
+                               {.mirror_one_sided = false});
+}
+
+}  // namespace
+
+TEST_CASE("The monotone interpolant keeps lines exact, adds no overshoot and converges on sin") {
+  const rom::MonotoneCurve line({0.0, 1.0, 3.0, 4.0}, {1.0, 3.0, 7.0, 9.0});
+  for (double x : {-1.0, 0.3, 2.2, 3.9, 5.0}) CHECK(line.value(x) == Approx(1.0 + 2.0 * x));
+  // A step-like monotone data set: the interpolant stays inside [0, 1] and monotone.
+  const rom::MonotoneCurve step({0, 1, 2, 3, 4}, {0, 0, 0.1, 1, 1});
+  double previous = -1.0;
+  for (int i = 0; i <= 400; ++i) {
+    const double v = step.value(i * 0.01);
+    CHECK(v >= -1e-15);
+    CHECK(v <= 1.0 + 1e-15);
+    CHECK(v >= previous - 1e-15);
+    previous = v;
+  }
+  // sin on 2-degree breakpoints: PCHIP is third order in h away from extrema (Fritsch & Carlson
+  // 1980); the error at h = 2 deg is below 1e-5 of the function's unit range.
+  std::vector<double> x, y;
+  for (int i = -10; i <= 10; ++i) {
+    x.push_back(2.0 * i * kDeg);
+    y.push_back(std::sin(x.back()));
+  }
+  const rom::MonotoneCurve curve(x, y);
+  double worst = 0.0;
+  for (int i = -190; i <= 190; ++i) {
+    const double a = 0.1 * i * kDeg;
+    worst = std::max(worst, std::abs(curve.value(a) - std::sin(a)));
+  }
+  CHECK(worst < 1e-5);
+}
+
+TEST_CASE("The lag states realise Duhamel's convolution of the indicial function") {
+  // R. T. Jones' approximation of Wagner's function (NACA Report 681, 1940).
+  const rom::ExponentialSum phi{{0.165, 0.335}, {0.0455, 0.3}};
+  const auto u = [](double s) { return 0.05 * std::sin(0.3 * s) + 0.002 * s; };
+  const auto du = [](double s) { return 0.015 * std::cos(0.3 * s) + 0.002; };
+  std::vector<double> s, samples;
+  for (int k = 0; k <= 3000; ++k) {
+    s.push_back(0.01 * k);
+    samples.push_back(u(s.back()));
+  }
+  const auto effective = rom::effective_input(phi, s, samples);
+  // u_e(s) = u(0) phi(s) + int_0^s phi(s - sigma) u'(sigma) d sigma by the trapezoidal rule on a
+  // grid 20 times finer (quadrature error ~1e-9).
+  for (double at : {5.0, 12.5, 30.0}) {
+    const int n = static_cast<int>(at / 0.0005);
+    const double h = at / n;
+    double integral = 0.0;
+    for (int j = 0; j <= n; ++j) {
+      const double sigma = j * h;
+      integral += (j == 0 || j == n ? 0.5 : 1.0) * phi.value(at - sigma) * du(sigma) * h;
+    }
+    const double direct = u(0.0) * phi.value(at) + integral;
+    const auto k = static_cast<std::size_t>(std::lround(at / 0.01));
+    // First-order hold of a smooth input: error O(h^2 u'') ~ 1e-6 here.
+    CHECK(effective[k] == Approx(direct).margin(2e-6));
+  }
+
+  // The same model flown through the AeroModel interface (its states integrated by RK4) equals
+  // the exact discrete realisation.
+  const rom::IndicialModel model(linear_table(0.5, 1.7),
+                                 {{0.3, phi, 0.2, {{0.4}, {1.5}}, {{0.5}, {0.2}}}});
+  std::vector<double> rate(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) rate[k] = du(s[k]);
+  const auto exact = model.predict(s, samples, rate, 0.3);
+  const auto flown = rom::open_loop(model, s, samples, rate, 0.3);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < s.size(); ++k)
+    worst = std::max(worst, std::abs(exact.c_n[k] - flown.c_n[k]));
+  CHECK(worst < 1e-9);
+}
+
+TEST_CASE("A linear indicial model's first harmonics give its closed-form A1 and A2") {
+  // c_n = C alpha_e + C_q q with alpha_e = H(ik) alpha, H = (1 - sum a) + sum a b / (b + i k):
+  // in phase C Re H, out of phase C Im H + C_q k, so A1 = out / k, A2 = k^2 + in (Eq. 5).
+  const double c = 0.45, cq = 0.35, k = 0.2;
+  const rom::ExponentialSum phi{{0.165, 0.335}, {0.0455, 0.3}};
+  const rom::IndicialModel model(linear_table(c, 1.7), {{0.3, phi, cq, {}, {}}});
+  std::complex<double> h = 1.0 - 0.165 - 0.335;
+  for (int i = 0; i < 2; ++i) h += phi.a[i] * phi.b[i] / (phi.b[i] + std::complex<double>(0, k));
+  std::vector<double> s, theta, rate;
+  for (int j = 0; j * 0.05 <= 12.0 * 2 * std::numbers::pi / k; ++j) {
+    s.push_back(j * 0.05);
+    theta.push_back(2.0 * kDeg * std::sin(k * s.back()));
+    rate.push_back(2.0 * kDeg * k * std::cos(k * s.back()));
+  }
+  const auto loads = model.predict(s, theta, rate, 0.3);
+  rom::RunSignals run;
+  run.id = "sine";
+  run.kind = "forced";
+  run.motion_kind = "sinusoid";
+  run.reduced_frequency = k;
+  run.s = s;
+  run.theta = run.alpha = theta;
+  run.rate = rate;
+  run.c_n = loads.c_n;
+  run.c_a = loads.c_a;
+  run.c_m = loads.c_m;
+  // The slowest lag (b = 0.0455) decays as exp(-0.0455 s): 8 cycles (s ~ 250) leave 1e-5.
+  const auto points = rom::harmonic_points({run}, 8.0);
+  REQUIRE(points.size() == 1);
+  CHECK(points[0].in_phase_per_rad == Approx(c * h.real()).margin(2e-4));
+  CHECK(points[0].out_of_phase_per_rad == Approx(c * h.imag() + cq * k).margin(2e-4));
+  CHECK(points[0].a1 == Approx((c * h.imag() + cq * k) / k).margin(1e-3));
+  CHECK(points[0].a2 == Approx(k * k + c * h.real()).margin(2e-4));
+}
+
+TEST_CASE("The closed-loop Eq. 5 integrator gives the damped oscillator's closed form") {
+  // Quasi-steady c_n = C alpha at a small amplitude: theta'' + A1 theta' + (A2 - C) theta = 0
+  // (cos theta = 1 - 5e-9 at 1e-4 rad).
+  const double c = 0.45, a1 = 0.1, a2 = 0.6;
+  const rom::QuasiSteadyModel model(linear_table(c, 1.7));
+  std::vector<double> s;
+  for (int j = 0; j <= 1000; ++j) s.push_back(0.1 * j);
+  const double theta0 = 1e-4;
+  const auto r = rom::free_equation5(model, {a1, a2, 1.0, theta0, 0.0}, s, 0.3);
+  REQUIRE(r.theta.size() == s.size());
+  const double zeta_w = a1 / 2.0, wd = std::sqrt(a2 - c - zeta_w * zeta_w);
+  double worst = 0.0;
+  for (std::size_t j = 0; j < s.size(); ++j) {
+    const double exact = theta0 * std::exp(-zeta_w * s[j]) *
+                         (std::cos(wd * s[j]) + zeta_w / wd * std::sin(wd * s[j]));
+    worst = std::max(worst, std::abs(r.theta[j] - exact));
+  }
+  CHECK(worst < 1e-9 * 1e4 * theta0);  // 1e-9 relative
+}
+
+TEST_CASE("The metrics measure known errors exactly") {
+  std::vector<double> s, ref, offset, shifted;
+  const double k = 0.25;
+  for (int j = 0; j <= 4000; ++j) {
+    s.push_back(0.05 * j);
+    ref.push_back(std::sin(k * s.back()));
+    offset.push_back(ref.back() + 0.02);
+    shifted.push_back(1.1 * std::sin(k * s.back() + 10.0 * kDeg));
+  }
+  const auto e = rom::signal_error(ref, offset);
+  CHECK(e.nrmse_percent == Approx(100.0 * 0.02 / 2.0).epsilon(1e-3));
+  CHECK(e.max_error_percent == Approx(1.0).epsilon(1e-3));
+  const auto h = rom::harmonic_error(s, ref, shifted, k, 0.0, 8 * std::numbers::pi / k);
+  CHECK(h.amplitude_error_percent == Approx(10.0).margin(1e-6));
+  CHECK(h.phase_error_deg == Approx(10.0).margin(1e-6));
+  // Free responses of known damping ratios 0.02 and 0.05 at the same frequency.
+  std::vector<double> a, b;
+  for (double x : s) {
+    a.push_back(std::exp(-0.02 * 0.5 * x) * std::cos(0.5 * x));
+    b.push_back(std::exp(-0.05 * 0.5 * x) * std::cos(0.5 * x));
+  }
+  const auto c = rom::compare_free_responses(s, a, b, 0.0, 0.02);
+  CHECK(c.message.empty());
+  CHECK(c.period_error_percent == Approx(0.0).margin(0.2));
+  CHECK(c.damping_ratio_reference == Approx(0.02).margin(5e-4));
+  CHECK(c.damping_ratio_error == Approx(0.03).margin(1e-3));
+  CHECK(c.verdict_reference == "stable");
+  CHECK(c.verdicts_agree);
+  CHECK(rom::stability_verdict(1.01, 0.02) == "neutral");
+  CHECK(rom::stability_verdict(1.05, 0.02) == "unstable");
+}
