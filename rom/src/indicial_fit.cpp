@@ -160,14 +160,17 @@ Solution solve(const LoadResidual& functor, std::vector<double> p, double huber_
   add_runs(problem, functor, p, loss.get());
   const int n = functor.structure.terms;
   for (int i = 0; i < n; ++i) {
-    problem.SetParameterLowerBound(p.data(), i, -3.0);
-    problem.SetParameterUpperBound(p.data(), i, 3.0);
+    // 0 <= a_i <= 1: each lag a part of the final response, none overshooting it.
+    problem.SetParameterLowerBound(p.data(), i, 0.0);
+    problem.SetParameterUpperBound(p.data(), i, 1.0);
     problem.SetParameterLowerBound(p.data(), n + i, -9.0);  // b gaps from 1e-4 ...
     problem.SetParameterUpperBound(p.data(), n + i, 4.0);   // ... to 55
   }
   if (functor.structure.normal) {
     const int m = functor.structure.rate_terms;
     for (int j = 0; j < m; ++j) {
+      problem.SetParameterLowerBound(p.data(), 2 * n + 1 + j, 0.0);
+      problem.SetParameterUpperBound(p.data(), 2 * n + 1 + j, 1.0);
       problem.SetParameterLowerBound(p.data(), 2 * n + 1 + m + j, -9.0);
       problem.SetParameterUpperBound(p.data(), 2 * n + 1 + m + j, 4.0);
     }
