@@ -10,6 +10,7 @@ add_custom_target(pararom_build_info
 add_library(pararom_app
   src/bench_coupled.cpp
   src/bench_rans.cpp
+  src/bench_rom.cpp
   src/campaign_case.cpp
   src/generate_command.cpp
   src/case_file.cpp

@@ -2,6 +2,7 @@
 # metrics against held-out runs, and reports. Sees data only through datasets (DESIGN.md).
 find_package(Ceres REQUIRED)
 add_library(rom
+  src/arx.cpp
   src/frequency_domain.cpp
   src/indicial.cpp
   src/indicial_fit.cpp

@@ -162,6 +162,13 @@ int main(int argc, char** argv) {
   bench_coupled->add_option("--threads", coupled_threads, "OpenMP threads (0: default)")
       ->capture_default_str();
 
+  int rom_repeats = 5, rom_trajectories = 200;
+  auto* bench_rom = bench->add_subcommand(
+      "rom", "Fit time of the ROMs, cost of one evaluation and of a 60 s ROM descent");
+  bench_rom->add_option("-r,--repeats", rom_repeats, "repeats (medians reported)")
+      ->capture_default_str();
+  bench_rom->add_option("-n,--count", rom_trajectories, "descents per repeat")
+      ->capture_default_str();
   auto* dump_demo = cli.add_subcommand("demo-case", "Print the built-in demo case file");
 
   std::string synthetic_output;
@@ -236,6 +243,7 @@ int main(int argc, char** argv) {
     if (*bench_coupled) {
       return app::run_bench_coupled(coupled_steps, coupled_repeats, coupled_threads, std::cout);
     }
+    if (*bench_rom) return app::run_bench_rom(rom_repeats, rom_trajectories, std::cout);
     if (*synthetic) {
       return app::run_synthetic(synthetic_output, synthetic_options, command_line, std::cout);
     }

@@ -116,9 +116,18 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
       fmt::print(out, "  indicial c_a at M {:.3f}: {} (rms residual {:.3g})\n", m.mach, params,
                  m.axial.rms_residual);
     }
-  } else {
-    fmt::print(out, "  indicial: not fitted (needs steady and forced training runs)\n");
   }
+  if (set.arx) {
+    for (const auto& c : set.arx->candidates) {
+      fmt::print(out, "  arx candidate order {}: simulation RSS {:.4g}, BIC {:.1f}{}{}\n", c.order,
+                 c.simulation_rss, c.bic, c.stable ? "" : " (unstable)",
+                 c.chosen ? "  <- chosen" : "");
+    }
+    fmt::print(out, "  arx c_n at M {:.3f} from {}: order {}, simulation rms {:.3g}\n",
+               set.arx->mach, fmt::join(set.arx->runs, ", "), set.arx->order,
+               set.arx->simulation_rms);
+  }
+  for (const auto& n : set.notes) fmt::print(out, "  {}\n", n);
   fmt::print(out, "fit: {} model(s) in {:.2f} s into {}\n", set.models().size(), set.fit_time_s,
              model_file.string());
   return 0;

@@ -443,6 +443,23 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
     }
     fmt::print(h, "</table>\n");
   }
+  if (set.arx) {
+    const auto& a = *set.arx;
+    fmt::print(h,
+               "<h3>arx (independent cross-check)</h3><p>Linear ARX model of c_n in alpha, q "
+               "and a bias, identified by least squares from {} at M {:.3f} (sample step "
+               "{:g}), order by the BIC of its simulation error, flown through its "
+               "continuous (Tustin) realisation.</p><table><tr><th>order</th><th>simulation "
+               "RSS</th><th>BIC</th><th>stable</th></tr>\n",
+               html_escape(fmt::format("{}", fmt::join(a.runs, ", "))), a.mach, a.sample_step);
+    for (const auto& c : a.candidates) {
+      fmt::print(h, "<tr class='{}'><td>{}</td><td>{:.4g}</td><td>{:.1f}{}</td><td>{}</td></tr>\n",
+                 c.chosen ? "pass" : "", c.order, c.simulation_rss, c.bic,
+                 c.chosen ? " (chosen)" : "", c.stable ? "yes" : "no");
+    }
+    fmt::print(h, "</table>\n");
+  }
+  for (const auto& n : set.notes) fmt::print(h, "<p>{}</p>\n", html_escape(n));
   const auto& e = set.envelope;
   fmt::print(h,
              "<h2>Training envelope</h2><p>Mach {:.3f}..{:.3f}; incidence {:.1f}..{:.1f} deg; "

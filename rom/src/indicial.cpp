@@ -118,7 +118,14 @@ void IndicialModel::initial_internal_states(const dynamics::AeroInput& input,
 dynamics::AeroCoefficients IndicialModel::evaluate(const dynamics::AeroInput& input,
                                                    std::span<const double> states,
                                                    std::span<double> state_rates) const {
-  const IndicialParameters p = at_mach(input.mach);
+  // No copy (and no allocation) outside the Mach range or with one training Mach.
+  IndicialParameters between;
+  const bool inside = parameters_.size() > 1 && input.mach > parameters_.front().mach &&
+                      input.mach < parameters_.back().mach;
+  if (inside) between = at_mach(input.mach);
+  const IndicialParameters& p =
+      inside ? between
+             : (input.mach <= parameters_.front().mach ? parameters_.front() : parameters_.back());
   // ds/dt = U / D turns the lag equations in s into equations in t.
   const double s_per_t = input.diameter_m > 0.0 ? input.speed_m_s / input.diameter_m : 0.0;
   const double rate = s_per_t > 0.0 ? input.theta_rate_rad_s / s_per_t : 0.0;

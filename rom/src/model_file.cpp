@@ -184,6 +184,7 @@ std::vector<std::shared_ptr<const dynamics::AeroModel>> ModelSet::models() const
     for (const auto& m : indicial->per_mach) p.push_back(m.parameters);
     out.push_back(std::make_shared<IndicialModel>(quasi_steady, p));
   }
+  if (arx) out.push_back(std::make_shared<ArxModel>(*arx, quasi_steady));
   return out;
 }
 
@@ -230,6 +231,15 @@ ModelSet fit_models(const datasets::Dataset& dataset, const std::string& dataset
   }
   if (!set.quasi_steady.empty() && any_forced) {
     set.indicial = fit_indicial(data.train, set.quasi_steady, options.indicial);
+  } else {
+    set.notes.push_back("indicial: not fitted (needs steady and forced training runs)");
+  }
+  if (any_forced) {
+    try {
+      set.arx = fit_arx(data.train, options.arx);
+    } catch (const std::invalid_argument& e) {
+      set.notes.push_back(std::string("arx: not fitted: ") + e.what());
+    }
   }
   set.envelope = envelope_of(data, set.harmonics, set.quasi_steady);
   set.fit_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -305,6 +315,32 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
       g.groups["axial_fit"] = coefficient_document(mf.axial);
     }
   }
+  if (m.arx) {
+    auto& g = d.groups["arx"];
+    const auto& a = *m.arx;
+    g.numbers = {{"mach", a.mach},
+                 {"sample_step", a.sample_step},
+                 {"order", a.order},
+                 {"bias", a.bias},
+                 {"simulation_rms", a.simulation_rms}};
+    g.arrays = {{"a", a.a},
+                {"b_alpha", a.b_alpha},
+                {"b_rate", a.b_rate},
+                {"A", a.A},
+                {"B", a.B},
+                {"C", a.C},
+                {"D", a.D}};
+    g.texts["runs"] = join(a.runs);
+    auto& c = g.groups["candidates"];
+    for (const auto& x : a.candidates) {
+      c.arrays["order"].push_back(x.order);
+      c.arrays["simulation_rss"].push_back(x.simulation_rss);
+      c.arrays["bic"].push_back(x.bic);
+      c.arrays["stable"].push_back(x.stable ? 1.0 : 0.0);
+      c.arrays["chosen"].push_back(x.chosen ? 1.0 : 0.0);
+    }
+  }
+  lineage.texts["notes"] = join(m.notes);
   datasets::write_document(file, kFormat, d);
 }
 
@@ -384,6 +420,31 @@ ModelSet read_model_file(const std::filesystem::path& file) {
       }
       m.indicial = std::move(fit);
     }
+    if (const auto arx = d.groups.find("arx"); arx != d.groups.end()) {
+      const auto& g = arx->second;
+      ArxFit a;
+      a.mach = g.number_or("mach", 0);
+      a.sample_step = g.number_or("sample_step", 0);
+      a.order = static_cast<int>(g.number_or("order", 0));
+      a.bias = g.number_or("bias", 0);
+      a.simulation_rms = g.number_or("simulation_rms", 0);
+      a.a = g.arrays.at("a");
+      a.b_alpha = g.arrays.at("b_alpha");
+      a.b_rate = g.arrays.at("b_rate");
+      a.A = g.arrays.at("A");
+      a.B = g.arrays.at("B");
+      a.C = g.arrays.at("C");
+      a.D = g.arrays.at("D");
+      a.runs = split_lines(g.text_or("runs", ""));
+      const auto& c = g.groups.at("candidates");
+      for (std::size_t i = 0; i < c.arrays.at("order").size(); ++i) {
+        a.candidates.push_back({static_cast<int>(c.arrays.at("order")[i]),
+                                c.arrays.at("simulation_rss")[i], c.arrays.at("bic")[i],
+                                c.arrays.at("stable")[i] != 0.0, c.arrays.at("chosen")[i] != 0.0});
+      }
+      m.arx = std::move(a);
+    }
+    m.notes = split_lines(lineage.text_or("notes", ""));
     return m;
   } catch (const std::out_of_range&) {
     throw datasets::FormatError(file, "incomplete model file (a group or array is missing)");

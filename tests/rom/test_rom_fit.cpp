@@ -71,8 +71,8 @@ TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy syn
   CHECK(back.heldout_runs == set.heldout_runs);
   CHECK(back.harmonics.size() == set.harmonics.size());
   const auto models = set.models(), models_back = back.models();
-  REQUIRE(models.size() == 3);
-  REQUIRE(models_back.size() == 3);
+  REQUIRE(models.size() == 4);  // quasi-steady, frequency-domain, indicial, arx
+  REQUIRE(models_back.size() == 4);
   dynamics::AeroInput in;
   in.angle_of_attack_rad = 0.1;
   in.theta_rate_rad_s = 0.5;

@@ -6,6 +6,7 @@
 #include <complex>
 #include <numbers>
 
+#include "rom/arx.hpp"
 #include "rom/frequency_domain.hpp"
 #include "rom/indicial.hpp"
 #include "rom/metrics.hpp"
@@ -181,4 +182,61 @@ TEST_CASE("The metrics measure known errors exactly") {
   CHECK(c.verdicts_agree);
   CHECK(rom::stability_verdict(1.01, 0.02) == "neutral");
   CHECK(rom::stability_verdict(1.05, 0.02) == "unstable");
+}
+
+TEST_CASE("The ARX fit recovers a known discrete system and its continuous realisation flies it") {
+  // y[k] = 1.6 y[k-1] - 0.64 y[k-2] + b . alpha + g0 q[k] + c0 (a double pole at 0.8 per step).
+  rom::RunSignals run;
+  run.id = "chirp";
+  run.kind = "forced";
+  run.role = "train";
+  run.motion_kind = "chirp";
+  run.mach = 0.3;
+  const double h = 0.1;
+  for (int k = 0; k <= 3000; ++k) {
+    const double s = k * h;
+    const double phase = 0.05 * s + 0.5 * (0.5 - 0.05) / 300.0 * s * s;  // k 0.05 -> 0.5
+    const double k_now = 0.05 + (0.5 - 0.05) / 300.0 * s;
+    run.s.push_back(s);
+    run.alpha.push_back(4.0 * kDeg * std::sin(phase));
+    run.rate.push_back(4.0 * kDeg * k_now * std::cos(phase));
+  }
+  run.theta = run.alpha;
+  const double a1 = 1.6, a2 = -0.64, b[3] = {0.02, 0.01, 0.005}, g[3] = {0.01, 0.0, 0.0};
+  const double c0 = 0.001;
+  run.c_n.assign(run.s.size(), 0.0);
+  for (std::size_t k = 2; k < run.s.size(); ++k) {
+    run.c_n[k] = a1 * run.c_n[k - 1] + a2 * run.c_n[k - 2] + c0;
+    for (int j = 0; j <= 2; ++j) {
+      run.c_n[k] += b[j] * run.alpha[k - j] + g[j] * run.rate[k - j];
+    }
+  }
+  run.c_a.assign(run.s.size(), 1.7);
+  run.c_m.assign(run.s.size(), 0.0);
+  const auto fit = rom::fit_arx({run}, {.max_order = 4, .sample_step = 0.0});
+  // Noise-free data of order 2: orders 2 and up fit exactly; the criterion keeps order 2 or a
+  // higher one with the same simulation (its extra poles cancel); the coefficients of order 2 are
+  // exact to round-off.
+  REQUIRE(fit.order >= 2);
+  if (fit.order == 2) {
+    CHECK(fit.a[0] == Approx(a1).margin(1e-8));
+    CHECK(fit.a[1] == Approx(a2).margin(1e-8));
+    CHECK(fit.b_alpha[0] == Approx(b[0]).margin(1e-8));
+    CHECK(fit.b_rate[0] == Approx(g[0]).margin(1e-8));
+    CHECK(fit.bias == Approx(c0).margin(1e-9));
+  }
+  const auto discrete = rom::simulate_arx(fit, run);
+  double worst_discrete = 0.0;
+  for (std::size_t k = 0; k < discrete.size(); ++k) {
+    worst_discrete = std::max(worst_discrete, std::abs(discrete[k] - run.c_n[k]));
+  }
+  CHECK(worst_discrete < 1e-8);
+  // The continuous (Tustin) realisation, flown by RK4 from the equilibrium of the first input,
+  // follows the discrete system to O((omega h)^2): within 1 % of the signal's range after the
+  // start transient (the discrete run starts from rest, not from equilibrium).
+  const rom::ArxModel model(fit, linear_table(0.45, 1.7));
+  const auto flown = rom::open_loop(model, run.s, run.alpha, run.rate, 0.3);
+  std::vector<double> ref(run.c_n.begin() + 200, run.c_n.end()),
+      got(flown.c_n.begin() + 200, flown.c_n.end());
+  CHECK(rom::signal_error(ref, got).max_error_percent < 1.0);
 }

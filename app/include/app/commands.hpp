@@ -80,6 +80,10 @@ const char* demo_case_text();
 /// `repeats` times, at the given relative tolerance; prints the median cost per trajectory.
 int run_bench_trajectories(int count, int repeats, double relative_tolerance, std::ostream& out);
 
+/// `pararom bench rom`: fit time of all ROMs on a synthetic campaign, cost of one evaluation of
+/// each, and of a 60 s descent with the indicial ROM (`trajectories` per repeat).
+int run_bench_rom(int repeats, int trajectories, std::ostream& out);
+
 struct BenchRansOptions {
   int nx = 300, ny = 200;  ///< ramp mesh size (cells)
   int iterations = 40;     ///< nonlinear iterations per repeat

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "datasets/dataset_file.hpp"
+#include "rom/arx.hpp"
 #include "rom/frequency_domain.hpp"
 #include "rom/indicial_fit.hpp"
 #include "rom/quasi_steady.hpp"
@@ -28,6 +29,7 @@ struct TrainingEnvelope {
 
 struct FitOptions {
   IndicialFitOptions indicial;
+  ArxOptions arx;
   QuasiSteadyOptions quasi_steady;
   double reference_reduced_frequency = 0.0;  ///< frequency-domain model's k*; <= 0: lowest
   std::optional<std::string> validate() const { return indicial.validate(); }
@@ -43,10 +45,12 @@ struct ModelSet {
   std::vector<HarmonicPoint> harmonics;
   double reference_reduced_frequency = 0.0;
   std::optional<IndicialFit> indicial;
+  std::optional<ArxFit> arx;
+  std::vector<std::string> notes;  ///< model families not fitted, and why
   double fit_time_s = 0.0;
 
   /// The models the set holds, each flyable by the trajectory simulator: quasi-steady,
-  /// frequency-domain (when there were sinusoids), indicial (when fitted).
+  /// frequency-domain (when there were sinusoids), indicial and arx (when fitted).
   std::vector<std::shared_ptr<const dynamics::AeroModel>> models() const;
 };
 
