@@ -385,19 +385,33 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
                set.quasi_steady.alpha_max() / kDeg,
                set.quasi_steady.mirrored() ? "; the one-sided sweep mirrored by symmetry" : "");
   }
+  if (!set.quasi_steady_leave_one_out.empty()) {
+    fmt::print(h,
+               "<table><tr><th>steady run</th><th>M</th><th>alpha deg</th><th>c_n error "
+               "(leave one out)</th><th>c_a error</th></tr>\n");
+    for (const auto& l : set.quasi_steady_leave_one_out) {
+      fmt::print(h,
+                 "<tr><td>{}</td><td>{:.3f}</td><td>{:.2f}</td><td>{:+.5f}</td><td>{:+.5f}"
+                 "</td></tr>\n",
+                 html_escape(l.run_id), l.mach, l.alpha_rad / kDeg, l.c_n_error, l.c_a_error);
+    }
+    fmt::print(h, "</table>\n");
+  }
   if (!set.harmonics.empty()) {
     fmt::print(h,
                "<h3>frequency-domain</h3><p>Reference k* = {:.3f} for motions that are not "
                "sinusoids.</p><table><tr><th>run</th><th>M</th><th>k</th><th>amplitude "
                "deg</th><th>in phase /rad</th><th>out of phase /rad</th><th>lead deg</th><th>"
-               "A1</th><th>A2</th></tr>\n",
+               "A1</th><th>A2</th><th>c_n rms beyond the harmonic</th></tr>\n",
                set.reference_reduced_frequency);
     for (const auto& p : set.harmonics) {
       fmt::print(h,
                  "<tr><td>{}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.2f}</td><td>{:+.4f}</td>"
-                 "<td>{:+.4f}</td><td>{:+.1f}</td><td>{:.4f}</td><td>{:.4f}</td></tr>\n",
+                 "<td>{:+.4f}</td><td>{:+.1f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.3g}</td>"
+                 "</tr>\n",
                  html_escape(p.run_id), p.mach, p.reduced_frequency, p.amplitude_rad / kDeg,
-                 p.in_phase_per_rad, p.out_of_phase_per_rad, p.phase_lead_deg, p.a1, p.a2);
+                 p.in_phase_per_rad, p.out_of_phase_per_rad, p.phase_lead_deg, p.a1, p.a2,
+                 p.c_n_rms_residual);
     }
     fmt::print(h, "</table>\n");
   }

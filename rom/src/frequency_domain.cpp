@@ -62,6 +62,7 @@ std::vector<HarmonicPoint> harmonic_points(const std::vector<RunSignals>& runs,
     p.a1 = response.a1;
     p.a2 = response.a2;
     p.cycles = response.cycles;
+    p.c_n_rms_residual = response.c_n.rms_residual;
     points.push_back(p);
   }
   return points;

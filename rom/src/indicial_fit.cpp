@@ -353,7 +353,10 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
   // Group the forced training runs by Mach number.
   std::vector<const RunSignals*> forced;
   for (const auto& r : train) {
-    if (r.kind == "forced" && r.role == "train") forced.push_back(&r);
+    const bool wanted = options.motions.empty() ||
+                        std::find(options.motions.begin(), options.motions.end(), r.motion_kind) !=
+                            options.motions.end();
+    if (r.kind == "forced" && r.role == "train" && wanted) forced.push_back(&r);
   }
   if (forced.empty()) {
     throw std::invalid_argument("no forced training runs to fit an indicial model from");

@@ -152,7 +152,9 @@ constexpr const char* kHarmonicColumns[] = {"mach",
                                             "phase_lead_deg",
                                             "a1",
                                             "a2",
+                                            "c_n_rms_residual",
                                             "cycles"};
+constexpr int kHarmonicNumbers = 12;  // the columns before "cycles"
 
 double* harmonic_field(HarmonicPoint& p, int i) {
   double* fields[] = {&p.mach,
@@ -166,6 +168,7 @@ double* harmonic_field(HarmonicPoint& p, int i) {
                       &p.phase_lead_deg,
                       &p.a1,
                       &p.a2,
+                      &p.c_n_rms_residual,
                       nullptr};
   return fields[i];
 }
@@ -219,6 +222,23 @@ ModelSet fit_models(const datasets::Dataset& dataset, const std::string& dataset
   }
   if (!data.steady_train.empty()) {
     set.quasi_steady = QuasiSteadyTable(data.steady_train, options.quasi_steady);
+    // The quasi-steady curve passes through its points: its honest residual is the
+    // leave-one-out error, each steady point predicted by the curve through the others.
+    for (std::size_t i = 0; i < data.steady_train.size(); ++i) {
+      std::vector<SteadyPoint> others = data.steady_train;
+      others.erase(others.begin() + static_cast<long>(i));
+      const auto& p = data.steady_train[i];
+      QuasiSteadyLeaveOneOut loo{p.run_id, p.alpha_rad, p.mach, NAN, NAN};
+      try {
+        const QuasiSteadyTable without(others, options.quasi_steady);
+        const auto c = without.at(p.alpha_rad, p.mach);
+        loo.c_n_error = c.c_n - p.c_n;
+        loo.c_a_error = c.c_a - p.c_a;
+      } catch (const std::invalid_argument&) {
+        // too few points left: no estimate
+      }
+      set.quasi_steady_leave_one_out.push_back(loo);
+    }
   }
   set.harmonics = harmonic_points(data.train);
   set.reference_reduced_frequency = options.reference_reduced_frequency;
@@ -275,6 +295,15 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
                                   {"rate_max", e.rate_max}};
   if (!m.quasi_steady.empty()) {
     auto& qs = d.groups["quasi_steady"];
+    std::vector<std::string> ids;
+    for (const auto& l : m.quasi_steady_leave_one_out) {
+      ids.push_back(l.run_id);
+      qs.arrays["loo_alpha_rad"].push_back(l.alpha_rad);
+      qs.arrays["loo_mach"].push_back(l.mach);
+      qs.arrays["loo_c_n_error"].push_back(l.c_n_error);
+      qs.arrays["loo_c_a_error"].push_back(l.c_a_error);
+    }
+    qs.texts["runs"] = join(ids);
     qs.numbers["mirrored"] = m.quasi_steady.mirrored() ? 1.0 : 0.0;
     const auto& slices = m.quasi_steady.slices();
     for (std::size_t i = 0; i < slices.size(); ++i) {
@@ -292,7 +321,8 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
     std::vector<std::string> ids;
     for (auto p : m.harmonics) {
       ids.push_back(p.run_id);
-      for (int i = 0; i < 11; ++i) fd.arrays[kHarmonicColumns[i]].push_back(*harmonic_field(p, i));
+      for (int i = 0; i < kHarmonicNumbers; ++i)
+        fd.arrays[kHarmonicColumns[i]].push_back(*harmonic_field(p, i));
       fd.arrays["cycles"].push_back(p.cycles);
     }
     fd.texts["runs"] = join(ids);
@@ -385,6 +415,16 @@ ModelSet read_model_file(const std::filesystem::path& file) {
                           MonotoneCurve(alpha, g.arrays.at("c_m"))});
       }
       m.quasi_steady = QuasiSteadyTable(slices, qs->second.number_or("mirrored", 0) != 0.0);
+      const auto ids = split_lines(qs->second.text_or("runs", ""));
+      const auto column = [&](const char* name, std::size_t k) {
+        const auto it = qs->second.arrays.find(name);
+        return it != qs->second.arrays.end() && k < it->second.size() ? it->second[k] : NAN;
+      };
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        m.quasi_steady_leave_one_out.push_back({ids[k], column("loo_alpha_rad", k),
+                                                column("loo_mach", k), column("loo_c_n_error", k),
+                                                column("loo_c_a_error", k)});
+      }
     }
     if (const auto fd = d.groups.find("frequency_domain"); fd != d.groups.end()) {
       m.reference_reduced_frequency = fd->second.number_or("reference_reduced_frequency", 0);
@@ -393,8 +433,11 @@ ModelSet read_model_file(const std::filesystem::path& file) {
       for (std::size_t k = 0; k < n; ++k) {
         HarmonicPoint p;
         p.run_id = k < ids.size() ? ids[k] : "";
-        for (int i = 0; i < 11; ++i)
-          *harmonic_field(p, i) = fd->second.arrays.at(kHarmonicColumns[i])[k];
+        for (int i = 0; i < kHarmonicNumbers; ++i)
+          if (const auto it = fd->second.arrays.find(kHarmonicColumns[i]);
+              it != fd->second.arrays.end()) {
+            *harmonic_field(p, i) = it->second[k];
+          }
         p.cycles = static_cast<int>(fd->second.arrays.at("cycles")[k]);
         m.harmonics.push_back(p);
       }

@@ -122,7 +122,13 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
   datasets::create_file(file, provenance, attributes, true);
   Noise noise(o.seed, o.noise);
 
-  for (double mach : o.machs) {
+  std::vector<std::pair<double, bool>> all_machs;  // (Mach, every run held out)
+  for (double m : o.machs) all_machs.emplace_back(m, false);
+  for (double m : o.heldout_machs) all_machs.emplace_back(m, true);
+  for (const auto& [mach, heldout_mach] : all_machs) {
+    const auto role_of = [heldout_mach = heldout_mach](const char* role) {
+      return heldout_mach ? std::string("heldout") : std::string(role);
+    };
     const std::string tag = "m" + std::to_string(static_cast<int>(std::lround(mach * 100)));
     // The truth: the indicial model on the known quasi-steady curves.
     const IndicialModel model(synthetic_quasi_steady(o), {synthetic_truth(o, mach)});
@@ -144,9 +150,9 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
       datasets::write_run(file, r);
     };
     for (int deg = 0; deg <= 20; deg += 2) {
-      steady(tag + "-steady-" + std::to_string(deg), "train", deg);
+      steady(tag + "-steady-" + std::to_string(deg), role_of("train"), deg);
     }
-    steady(tag + "-steady-7", "heldout", 7.0);
+    steady(tag + "-steady-7", role_of("heldout"), 7.0);
 
     const auto forced = [&](const std::string& id, const std::string& role,
                             const dynamics::MotionProfile& motion, double duration) {
@@ -183,31 +189,32 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
     using dynamics::MotionKind;
     dynamics::MotionProfile step{
         .kind = MotionKind::step, .amplitude_rad = 2.0 * kDeg, .rise_time = 0.5, .start_time = 1.0};
-    forced(tag + "-step-2deg", "train", step, 80.0);
+    forced(tag + "-step-2deg", role_of("train"), step, 80.0);
     dynamics::MotionProfile ramp{
         .kind = MotionKind::ramp, .rise_time = 1.0, .rate = 0.005, .start_time = 1.0};
-    forced(tag + "-ramp", "train", ramp, 40.0);
+    forced(tag + "-ramp", role_of("train"), ramp, 40.0);
     for (double k : {0.1, 0.2, 0.4}) {
       dynamics::MotionProfile sine{
           .kind = MotionKind::sinusoid, .amplitude_rad = 5.0 * kDeg, .reduced_frequency = k};
       const std::string name = tag + "-sine-k" + std::to_string(static_cast<int>(k * 100));
-      forced(name, "train", sine, 3.0 * 2.0 * std::numbers::pi / k);
+      forced(name, role_of("train"), sine, 3.0 * 2.0 * std::numbers::pi / k);
     }
     dynamics::MotionProfile chirp{.kind = MotionKind::chirp,
                                   .amplitude_rad = 4.0 * kDeg,
                                   .reduced_frequency = 0.05,
                                   .final_reduced_frequency = 0.5,
                                   .duration = 150.0};
-    forced(tag + "-chirp", "train", chirp, 150.0);
+    forced(tag + "-chirp", role_of("train"), chirp, 150.0);
     dynamics::MotionProfile held_sine{
         .kind = MotionKind::sinusoid, .amplitude_rad = 8.0 * kDeg, .reduced_frequency = 0.3};
-    forced(tag + "-sine-k30-8deg", "heldout", held_sine, 3.0 * 2.0 * std::numbers::pi / 0.3);
+    forced(tag + "-sine-k30-8deg", role_of("heldout"), held_sine,
+           3.0 * 2.0 * std::numbers::pi / 0.3);
     dynamics::MotionProfile m3211{.kind = MotionKind::multistep_3211,
                                   .amplitude_rad = 3.0 * kDeg,
                                   .rise_time = 0.5,
                                   .unit_time = 4.0,
                                   .start_time = 1.0};
-    forced(tag + "-3211", "heldout", m3211, 60.0);
+    forced(tag + "-3211", role_of("heldout"), m3211, 60.0);
 
     // The free response of Eq. (5) with the true model.
     Equation5 eq{o.a1, o.a2, o.a3, o.free_theta0_deg * kDeg, o.free_rate0};
@@ -218,7 +225,7 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
     for (auto* v : {&free.c_a, &free.c_n, &free.c_m}) {
       for (double& x : *v) x += noise();
     }
-    auto r = base_record(tag + "-free", "free", "heldout", mach, o.time_step);
+    auto r = base_record(tag + "-free", "free", role_of("heldout"), mach, o.time_step);
     r.texts["equation"] = "eq5";
     r.texts["coupling"] = "exact (synthetic)";
     r.numbers["a1"] = o.a1;

@@ -7,6 +7,7 @@
 
 #include "rom/model_file.hpp"
 #include "rom/synthetic.hpp"
+#include "rom/validation.hpp"
 
 namespace fs = std::filesystem;
 
@@ -112,4 +113,79 @@ TEST_CASE("A dataset without held-out runs or without fittable runs gets a clear
   }
   CHECK_THROWS_WITH(rom::fit_models(only_free, "x", {}), Catch::Contains("nothing a model can be"));
   CHECK_THROWS_AS(rom::read_model_file(file), datasets::FormatError);  // a dataset, not a model
+}
+
+TEST_CASE("The indicial fit finds the same function from step runs alone and from sines alone") {
+  // Noise 0.0005: one step and one ramp carry less information than the whole campaign.
+  rom::SyntheticOptions options;
+  options.noise = 0.0005;
+  const auto file = temp_file("steps.h5");
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  const auto data = rom::split_dataset(datasets::read_file(file));
+  const rom::QuasiSteadyTable table(data.steady_train, {});
+  for (const auto& motions :
+       {std::vector<std::string>{"step", "ramp"}, std::vector<std::string>{"sinusoid", "chirp"}}) {
+    rom::IndicialFitOptions o;
+    o.motions = motions;
+    o.try_rate_lag = false;
+    o.max_normal_terms = 2;
+    const auto fit = rom::fit_indicial(data.train, table, o);
+    const auto& p = fit.per_mach.at(0).parameters;
+    INFO(motions[0] << ": a " << p.normal.a[0] << ", " << (p.normal.terms() > 1 ? p.normal.a[1] : 0)
+                    << "; b " << p.normal.b[0] << ", " << (p.normal.terms() > 1 ? p.normal.b[1] : 0)
+                    << "; C_Nq " << p.rate_derivative);
+    REQUIRE(p.normal.terms() == 2);
+    CHECK(p.normal.a[0] == Approx(0.165).margin(0.03));
+    CHECK(p.normal.a[1] == Approx(0.335).margin(0.03));
+    CHECK(p.normal.b[0] == Approx(0.0455).epsilon(0.2));
+    CHECK(p.normal.b[1] == Approx(0.3).epsilon(0.2));
+    CHECK(p.rate_derivative == Approx(0.35).epsilon(0.05));
+  }
+}
+
+TEST_CASE("Parameters fitted per Mach number and interpolated predict a held-out Mach number") {
+  rom::SyntheticOptions options;
+  options.machs = {0.3, 0.7};
+  options.heldout_machs = {0.5};
+  options.mach_drift = 1.0;  // b scaled by 1.4 at M 0.7
+  const auto file = temp_file("mach.h5");
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  const auto dataset = datasets::read_file(file);
+  rom::FitOptions fit_options;
+  fit_options.indicial.try_rate_lag = false;
+  const auto set = rom::fit_models(dataset, file.string(), fit_options);
+  REQUIRE(set.indicial);
+  REQUIRE(set.indicial->per_mach.size() == 2);
+  std::vector<rom::IndicialParameters> per_mach;
+  for (const auto& m : set.indicial->per_mach) per_mach.push_back(m.parameters);
+  const rom::IndicialModel model(set.quasi_steady, per_mach);
+  const auto mid = model.at_mach(0.5), truth = rom::synthetic_truth(options, 0.5);
+  REQUIRE(mid.normal.terms() == 2);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(mid.normal.a[i] == Approx(truth.normal.a[i]).margin(0.03));
+    CHECK(mid.normal.b[i] == Approx(truth.normal.b[i]).epsilon(0.15));
+  }
+  // Flown against the held-out M 0.5 runs: the indicial model passes the default thresholds.
+  const auto report = rom::validate_models(set, dataset, {});
+  int checked = 0;
+  for (const auto& c : report.comparisons) {
+    if (c.model != "indicial" || c.run_id.rfind("m50-", 0) != 0 || c.mode == "steady") continue;
+    std::string metrics;
+    for (const auto& m : c.metrics) metrics += m.name + " " + std::to_string(m.value) + "; ";
+    for (const auto& w : c.warnings) metrics += w + "; ";
+    INFO(c.run_id << ": " << metrics);
+    if (c.run_kind == "free") {
+      // Closed loop the interpolated lags give the period to 1.1 % and the damping ratio 0.147
+      // to 0.026 (measured): the damping of a free motion is the most sensitive number.
+      for (const auto& m : c.metrics) {
+        if (m.name == "theta NRMSE %") CHECK(m.value < 5.0);
+        if (m.name == "period error %") CHECK(std::abs(m.value) < 2.0);
+        if (m.name == "damping ratio error") CHECK(std::abs(m.value) < 0.04);
+      }
+    } else {
+      CHECK(c.pass);
+    }
+    ++checked;
+  }
+  CHECK(checked == 9);  // every forced and free run at M 0.5
 }

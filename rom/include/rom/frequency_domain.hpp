@@ -27,7 +27,8 @@ struct HarmonicPoint {
   double c_n_mean = 0.0, c_a_mean = 0.0;
   double in_phase_per_rad = 0.0, out_of_phase_per_rad = 0.0;
   double phase_lead_deg = 0.0;
-  double a1 = 0.0, a2 = 0.0;  ///< Eq. (5) in s with A3 = 1
+  double a1 = 0.0, a2 = 0.0;      ///< Eq. (5) in s with A3 = 1
+  double c_n_rms_residual = 0.0;  ///< what c_n's first harmonic misses over the window
   int cycles = 0;
 };
 

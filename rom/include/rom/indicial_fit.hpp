@@ -22,6 +22,9 @@ struct IndicialFitOptions {
   bool robust = true;        ///< Huber loss after a plain least-squares pass
   double mach_tolerance = 1e-3;
   int max_iterations = 200;
+  /// The forced motions to fit from (motion_kind: "step", "ramp", "sinusoid", "chirp", "3211");
+  /// empty: all.
+  std::vector<std::string> motions;
   std::optional<std::string> validate() const;
 };
 

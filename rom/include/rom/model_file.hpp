@@ -27,6 +27,13 @@ struct TrainingEnvelope {
   double rate_max = 0.0;  ///< largest |d theta / ds| of the forced runs
 };
 
+/// A steady training point predicted by the quasi-steady curve through the other points.
+struct QuasiSteadyLeaveOneOut {
+  std::string run_id;
+  double alpha_rad = 0.0, mach = 0.0;
+  double c_n_error = 0.0, c_a_error = 0.0;  ///< NaN when too few points remain
+};
+
 struct FitOptions {
   IndicialFitOptions indicial;
   ArxOptions arx;
@@ -42,6 +49,7 @@ struct ModelSet {
   std::vector<std::string> train_runs, heldout_runs, skipped_runs;
   TrainingEnvelope envelope;
   QuasiSteadyTable quasi_steady;
+  std::vector<QuasiSteadyLeaveOneOut> quasi_steady_leave_one_out;  ///< one per steady run
   std::vector<HarmonicPoint> harmonics;
   double reference_reduced_frequency = 0.0;
   std::optional<IndicialFit> indicial;

@@ -17,6 +17,8 @@ namespace rom {
 
 struct SyntheticOptions {
   std::vector<double> machs = {0.3};
+  /// Mach numbers whose runs (the same set) are all held out: checks of the interpolation in Mach.
+  std::vector<double> heldout_machs;
   /// The known quasi-steady curves: c_n = c_n_alpha sin(alpha) + c_n_cubic alpha^3,
   /// c_a = c_a0 + c_a2 alpha^2, c_m = c_m_alpha alpha.
   double c_n_alpha = 0.45, c_n_cubic = -0.6, c_a0 = 1.7, c_a2 = -0.8, c_m_alpha = -0.1;
