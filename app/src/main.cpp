@@ -189,6 +189,11 @@ int main(int argc, char** argv) {
   fit->add_option("dataset", fit_dataset, "dataset file (pararom generate or synthetic)")
       ->required();
   fit->add_option("-o,--output", fit_model, "model file to write")->capture_default_str();
+  std::vector<std::string> fit_motions;
+  fit->add_option("--indicial-motions", fit_motions,
+                  "fit the indicial model to these forced motions only (step, ramp, sinusoid, "
+                  "chirp, 3211)")
+      ->delimiter(',');
 
   std::string validate_model, validate_dataset, validate_output = "validation", validate_thresholds;
   auto* validate = cli.add_subcommand(
@@ -247,7 +252,7 @@ int main(int argc, char** argv) {
     if (*synthetic) {
       return app::run_synthetic(synthetic_output, synthetic_options, command_line, std::cout);
     }
-    if (*fit) return app::run_fit(fit_dataset, fit_model, command_line, std::cout);
+    if (*fit) return app::run_fit(fit_dataset, fit_model, fit_motions, command_line, std::cout);
     if (*validate) {
       return app::run_validate(validate_model, validate_dataset, validate_output,
                                validate_thresholds, command_line, std::cout);

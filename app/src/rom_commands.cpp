@@ -67,11 +67,14 @@ int run_synthetic(const fs::path& output, const rom::SyntheticOptions& options,
 }
 
 int run_fit(const fs::path& dataset_file, const fs::path& model_file,
-            const std::string& command_line, std::ostream& out) {
+            const std::vector<std::string>& indicial_motions, const std::string& command_line,
+            std::ostream& out) {
   const auto dataset = datasets::read_file(dataset_file);
   rom::ModelSet set;
   try {
-    set = rom::fit_models(dataset, dataset_file.string(), {});
+    rom::FitOptions options;
+    options.indicial.motions = indicial_motions;
+    set = rom::fit_models(dataset, dataset_file.string(), options);
   } catch (const std::invalid_argument& e) {
     throw CaseError(fmt::format("{}: {}", dataset_file.string(), e.what()));
   }

@@ -101,6 +101,7 @@ IndicialParameters IndicialModel::at_mach(double mach) const {
   p.rate = blend(lo.rate, hi.rate, w);
   p.axial = blend(lo.axial, hi.axial, w);
   p.rate_derivative = (1 - w) * lo.rate_derivative + w * hi.rate_derivative;
+  p.acceleration_derivative = (1 - w) * lo.acceleration_derivative + w * hi.acceleration_derivative;
   return p;
 }
 
@@ -145,13 +146,16 @@ dynamics::AeroCoefficients IndicialModel::evaluate(const dynamics::AeroInput& in
     state_rates[j] = s_per_t * p.axial.b[i] * (alpha - w[j]);
   }
   const auto normal = quasi_steady_.at(alpha_e, input.mach);
-  return {quasi_steady_.at(alpha_a, input.mach).c_a, normal.c_n + p.rate_derivative * rate_e,
+  const double acceleration = s_per_t > 0.0 ? input.theta_accel_rad_s2 / (s_per_t * s_per_t) : 0.0;
+  return {quasi_steady_.at(alpha_a, input.mach).c_a,
+          normal.c_n + p.rate_derivative * rate_e + p.acceleration_derivative * acceleration,
           normal.c_m};
 }
 
 OpenLoopPrediction IndicialModel::predict(const std::vector<double>& s,
                                           const std::vector<double>& alpha,
-                                          const std::vector<double>& rate, double mach) const {
+                                          const std::vector<double>& rate, double mach,
+                                          const std::vector<double>& acceleration) const {
   const IndicialParameters p = at_mach(mach);
   const auto alpha_e = effective_input(p.normal, s, alpha);
   const auto rate_e = effective_input(p.rate, s, rate);
@@ -162,7 +166,8 @@ OpenLoopPrediction IndicialModel::predict(const std::vector<double>& s,
   out.c_m.resize(s.size());
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto normal = quasi_steady_.at(alpha_e[k], mach);
-    out.c_n[k] = normal.c_n + p.rate_derivative * rate_e[k];
+    out.c_n[k] = normal.c_n + p.rate_derivative * rate_e[k] +
+                 (acceleration.empty() ? 0.0 : p.acceleration_derivative * acceleration[k]);
     out.c_m[k] = normal.c_m;
     out.c_a[k] = quasi_steady_.at(alpha_a[k], mach).c_a;
   }

@@ -27,16 +27,25 @@ struct Structure {
   bool normal = true;
   int terms = 1;
   int rate_terms = 0;
-  int parameter_count() const { return normal ? 2 * terms + 1 + 2 * rate_terms : 2 * terms; }
+  int parameter_count() const { return normal ? 2 * terms + 2 + 2 * rate_terms : 2 * terms; }
 };
 
-// The parameter vector: a_1..a_n, g_1..g_n (b_i = b_{i-1} + exp(g_i)), then for c_n C_Nq and the
-// rate lags c_j, h_j likewise.
+// The parameter vector: a_1..a_n, g_1..g_n (b_i = b_{i-1} + exp(g_i)), then for c_n C_Nq, the
+// apparent-mass derivative C_Nqdot (c_n per unit d2 theta / ds2) and the rate lags c_j, h_j.
 struct LoadResidual {
   std::vector<const RunSignals*> runs;
   const QuasiSteadyTable* table = nullptr;
   double mach = 0.0;
   Structure structure;
+
+  /// Each run counts equally, however long: residuals scaled by sqrt(mean length / length).
+  std::vector<std::pair<const RunSignals*, double>> weights;
+  double run_weight(const RunSignals* run) const {
+    for (const auto& [r, w] : weights) {
+      if (r == run) return w;
+    }
+    return 1.0;
+  }
 
   template <typename T>
   T quasi_steady(const T& alpha) const {
@@ -59,12 +68,13 @@ struct LoadResidual {
       b[i] = (i == 0 ? T(0.0) : b[i - 1]) + exp(p[n + i]);
       a_sum += a[i];
     }
-    T rate_derivative(0.0);
+    T rate_derivative(0.0), acceleration_derivative(0.0);
     if (structure.normal) {
       rate_derivative = p[2 * n];
+      acceleration_derivative = p[2 * n + 1];
       for (int j = 0; j < m; ++j) {
-        c[j] = p[2 * n + 1 + j];
-        d[j] = (j == 0 ? T(0.0) : d[j - 1]) + exp(p[2 * n + 1 + m + j]);
+        c[j] = p[2 * n + 2 + j];
+        d[j] = (j == 0 ? T(0.0) : d[j - 1]) + exp(p[2 * n + 2 + m + j]);
         c_sum += c[j];
       }
     }
@@ -90,9 +100,9 @@ struct LoadResidual {
         if (structure.normal) {
           T rate_e = (T(1.0) - c_sum) * run->rate[k];
           for (int j = 0; j < m; ++j) rate_e += c[j] * v[j];
-          load += rate_derivative * rate_e;
+          load += rate_derivative * rate_e + acceleration_derivative * run->acceleration[k];
         }
-        residuals[r++] = load - target[k];
+        residuals[r++] = (load - target[k]) * run_weight(run);
       }
     }
     return true;
@@ -123,11 +133,12 @@ std::vector<std::vector<double>> starting_points(const Structure& st) {
     }
     if (st.normal) {
       p[2 * n] = 0.0;
+      p[2 * n + 1] = 0.0;
       double prev = 0.0;
       for (int j = 0; j < st.rate_terms; ++j) {
         const double d = 1.0 * (j + 1);
-        p[2 * n + 1 + j] = 0.5;
-        p[2 * n + 1 + st.rate_terms + j] = std::log(d - prev);
+        p[2 * n + 2 + j] = 0.5;
+        p[2 * n + 2 + st.rate_terms + j] = std::log(d - prev);
         prev = d;
       }
     }
@@ -169,10 +180,10 @@ Solution solve(const LoadResidual& functor, std::vector<double> p, double huber_
   if (functor.structure.normal) {
     const int m = functor.structure.rate_terms;
     for (int j = 0; j < m; ++j) {
-      problem.SetParameterLowerBound(p.data(), 2 * n + 1 + j, 0.0);
-      problem.SetParameterUpperBound(p.data(), 2 * n + 1 + j, 1.0);
-      problem.SetParameterLowerBound(p.data(), 2 * n + 1 + m + j, -9.0);
-      problem.SetParameterUpperBound(p.data(), 2 * n + 1 + m + j, 4.0);
+      problem.SetParameterLowerBound(p.data(), 2 * n + 2 + j, 0.0);
+      problem.SetParameterUpperBound(p.data(), 2 * n + 2 + j, 1.0);
+      problem.SetParameterLowerBound(p.data(), 2 * n + 2 + m + j, -9.0);
+      problem.SetParameterUpperBound(p.data(), 2 * n + 2 + m + j, 4.0);
     }
   }
   ceres::Solver::Options options;
@@ -237,7 +248,7 @@ void physical(const Structure& st, const std::vector<double>& p, std::vector<dou
     }
   };
   cumulate(st.terms, st.terms);
-  if (st.normal) cumulate(2 * st.terms + 1 + st.rate_terms, st.rate_terms);
+  if (st.normal) cumulate(2 * st.terms + 2 + st.rate_terms, st.rate_terms);
 }
 
 std::vector<std::string> parameter_names(const Structure& st) {
@@ -250,6 +261,7 @@ std::vector<std::string> parameter_names(const Structure& st) {
   numbered('b', st.terms);
   if (st.normal) {
     names.emplace_back("C_Nq");
+    names.emplace_back("C_Nqdot");
     numbered('c', st.rate_terms);
     numbered('d', st.rate_terms);
   }
@@ -270,7 +282,15 @@ struct GroupResult {
 
 GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSteadyTable& table,
                       double mach, const Structure& st, const IndicialFitOptions& options) {
-  LoadResidual functor{runs, &table, mach, st};
+  LoadResidual functor{runs, &table, mach, st, {}};
+  if (options.equal_run_weights) {
+    double mean = 0.0;
+    for (const auto* r : runs) mean += static_cast<double>(r->s.size());
+    mean /= static_cast<double>(runs.size());
+    for (const auto* r : runs) {
+      functor.weights.emplace_back(r, std::sqrt(mean / static_cast<double>(r->s.size())));
+    }
+  }
   int count = 0;
   for (const auto* r : runs) count += static_cast<int>(r->s.size());
   Solution best;
@@ -287,7 +307,9 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
     }
   }
   GroupResult g;
-  const auto r = residuals_at(functor, count, best.p);
+  LoadResidual unweighted = functor;  // the residuals reported and scored are the plain ones
+  unweighted.weights.clear();
+  const auto r = residuals_at(unweighted, count, best.p);
   for (double v : r) g.rss += v * v;
   g.fit.samples = count;
   g.fit.rms_residual = std::sqrt(g.rss / std::max(count, 1));
@@ -424,7 +446,8 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
     m.parameters.mach = machs[g];
     m.parameters.normal = exponential_sum(pn, 0, n, n);
     m.parameters.rate_derivative = pn[2 * n];
-    m.parameters.rate = exponential_sum(pn, 2 * n + 1, 2 * n + 1 + k, k);
+    m.parameters.acceleration_derivative = pn[2 * n + 1];
+    m.parameters.rate = exponential_sum(pn, 2 * n + 2, 2 * n + 2 + k, k);
     const auto& pa = axial_results[g].p_physical;
     m.parameters.axial = exponential_sum(pa, 0, axial_st.terms, axial_st.terms);
     fit.per_mach.push_back(std::move(m));

@@ -341,6 +341,7 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
       put_sum(g, "rate", mf.parameters.rate);
       put_sum(g, "axial", mf.parameters.axial);
       g.numbers["rate_derivative"] = mf.parameters.rate_derivative;
+      g.numbers["acceleration_derivative"] = mf.parameters.acceleration_derivative;
       g.groups["normal_fit"] = coefficient_document(mf.normal);
       g.groups["axial_fit"] = coefficient_document(mf.axial);
     }
@@ -457,6 +458,7 @@ ModelSet read_model_file(const std::filesystem::path& file) {
         mf.parameters.rate = get_sum(g, "rate");
         mf.parameters.axial = get_sum(g, "axial");
         mf.parameters.rate_derivative = g.number_or("rate_derivative", 0);
+        mf.parameters.acceleration_derivative = g.number_or("acceleration_derivative", 0);
         mf.normal = coefficient_from(g.groups.at("normal_fit"));
         mf.axial = coefficient_from(g.groups.at("axial_fit"));
         fit.per_mach.push_back(std::move(mf));

@@ -6,8 +6,10 @@
 namespace rom {
 namespace {
 
-dynamics::AeroInput input_at(double s, double alpha, double rate, double mach) {
+dynamics::AeroInput input_at(double s, double alpha, double rate, double mach,
+                             double acceleration = 0.0) {
   dynamics::AeroInput in;
+  in.theta_accel_rad_s2 = acceleration;
   in.time_s = s;
   in.theta_rad = alpha;
   in.angle_of_attack_rad = alpha;
@@ -34,9 +36,11 @@ void rk4(std::vector<double>& y, double s, double h, F&& f) {
   for (std::size_t i = 0; i < n; ++i) y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
-void record(SimulatedLoads& out, double theta, double rate, const dynamics::AeroCoefficients& c) {
+void record(SimulatedLoads& out, double theta, double rate, double acceleration,
+            const dynamics::AeroCoefficients& c) {
   out.theta.push_back(theta);
   out.rate.push_back(rate);
+  out.acceleration.push_back(acceleration);
   out.c_a.push_back(c.c_a);
   out.c_n.push_back(c.c_n);
   out.c_m.push_back(c.c_m);
@@ -46,13 +50,17 @@ void record(SimulatedLoads& out, double theta, double rate, const dynamics::Aero
 
 SimulatedLoads open_loop(const dynamics::AeroModel& model, const std::vector<double>& s,
                          const std::vector<double>& alpha, const std::vector<double>& rate,
-                         double mach, double max_step) {
+                         double mach, const std::vector<double>& acceleration, double max_step) {
+  const auto accel = [&acceleration](std::size_t k) {
+    return acceleration.empty() ? 0.0 : acceleration[k];
+  };
   SimulatedLoads out;
   if (s.empty()) return out;
   const int n = model.internal_state_count();
   std::vector<double> x(n), dx(n);
   model.initial_internal_states(input_at(s[0], alpha[0], rate[0], mach), x);
-  record(out, alpha[0], rate[0], model.evaluate(input_at(s[0], alpha[0], rate[0], mach), x, dx));
+  record(out, alpha[0], rate[0], accel(0),
+         model.evaluate(input_at(s[0], alpha[0], rate[0], mach, accel(0)), x, dx));
   for (std::size_t k = 1; k < s.size(); ++k) {
     const double h_total = s[k] - s[k - 1];
     const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
@@ -70,7 +78,8 @@ SimulatedLoads open_loop(const dynamics::AeroModel& model, const std::vector<dou
             });
       }
     }
-    record(out, alpha[k], rate[k], model.evaluate(input_at(s[k], alpha[k], rate[k], mach), x, dx));
+    record(out, alpha[k], rate[k], accel(k),
+           model.evaluate(input_at(s[k], alpha[k], rate[k], mach, accel(k)), x, dx));
   }
   return out;
 }
@@ -87,25 +96,34 @@ SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5&
   std::vector<double> x(n);
   model.initial_internal_states(input_at(s[0], y[0], y[1], mach), x);
   std::copy(x.begin(), x.end(), y.begin() + 2);
+  const double apparent = model.c_n_per_acceleration(mach);
   const auto rhs = [&](double sv, const std::vector<double>& yv, std::vector<double>& dy) {
     const std::span<const double> states(yv.data() + 2, n);
     const std::span<double> rates(dy.data() + 2, n);
     const auto c = model.evaluate(input_at(sv, yv[0], yv[1], mach), states, rates);
+    const double cosine = std::cos(yv[0]);
     dy[0] = yv[1];
-    dy[1] = -eq.a1 * yv[1] - eq.a2 * yv[0] + eq.a3 * c.c_n * std::cos(yv[0]);
+    dy[1] = (-eq.a1 * yv[1] - eq.a2 * yv[0] + eq.a3 * c.c_n * cosine) /
+            (1.0 - eq.a3 * apparent * cosine);
   };
+  std::vector<double> dy(2 + n);
   const auto loads_now = [&](double sv) {
-    return model.evaluate(input_at(sv, y[0], y[1], mach), std::span<const double>(y.data() + 2, n),
-                          scratch);
+    rhs(sv, y, dy);  // the acceleration, for the apparent-mass part of the recorded c_n
+    return model.evaluate(input_at(sv, y[0], y[1], mach, dy[1]),
+                          std::span<const double>(y.data() + 2, n), scratch);
   };
-  record(out, y[0], y[1], loads_now(s[0]));
+  {
+    const auto c = loads_now(s[0]);
+    record(out, y[0], y[1], dy[1], c);
+  }
   for (std::size_t k = 1; k < s.size(); ++k) {
     const double h_total = s[k] - s[k - 1];
     const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
     const double h = h_total / sub;
     for (int j = 0; j < sub; ++j) rk4(y, s[k - 1] + j * h, h, rhs);
     if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi) break;
-    record(out, y[0], y[1], loads_now(s[k]));
+    const auto c = loads_now(s[k]);
+    record(out, y[0], y[1], dy[1], c);
   }
   return out;
 }

@@ -51,17 +51,18 @@ datasets::RunRecord base_record(const std::string& id, const std::string& kind,
 
 void add_series(datasets::RunRecord& r, const std::vector<double>& s,
                 const std::vector<double>& theta, const std::vector<double>& rate,
-                const std::vector<double>& c_a, const std::vector<double>& c_n,
-                const std::vector<double>& c_m) {
-  std::vector<double> t(s.size()), theta_dot(s.size());
+                const std::vector<double>& acceleration, const std::vector<double>& c_a,
+                const std::vector<double>& c_n, const std::vector<double>& c_m) {
+  std::vector<double> t(s.size()), theta_dot(s.size()), theta_ddot(s.size());
   for (std::size_t k = 0; k < s.size(); ++k) {
     t[k] = s[k] * kDiameter / kSpeed;
     theta_dot[k] = rate[k] * kSpeed / kDiameter;
+    theta_ddot[k] = acceleration[k] * (kSpeed / kDiameter) * (kSpeed / kDiameter);
   }
   r.series = {{"t", "s", t},           {"s", "1", s},
               {"theta", "rad", theta}, {"theta_dot", "rad/s", theta_dot},
               {"c_a", "1", c_a},       {"c_n", "1", c_n},
-              {"c_m", "1", c_m}};
+              {"c_m", "1", c_m},       {"theta_ddot", "rad/s^2", theta_ddot}};
   r.numbers["steps"] = static_cast<double>(s.size() - 1);
   r.numbers["duration_convective"] = s.back() - s.front();
 }
@@ -91,6 +92,7 @@ IndicialParameters synthetic_truth(const SyntheticOptions& o, double mach) {
   for (double& b : p.normal.b) b *= scale;
   for (double& b : p.axial.b) b *= scale;
   p.rate_derivative = o.rate_derivative;
+  p.acceleration_derivative = o.acceleration_derivative;
   return p;
 }
 
@@ -158,20 +160,22 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
                             const dynamics::MotionProfile& motion, double duration) {
       const double h = o.time_step / kFine;
       const int n = static_cast<int>(std::lround(duration / o.time_step));
-      std::vector<double> s_fine, alpha_fine, rate_fine;
+      std::vector<double> s_fine, alpha_fine, rate_fine, accel_fine;
       for (int k = 0; k <= n * kFine; ++k) {
         const auto v = motion.at(k * h);
         s_fine.push_back(k * h);
         alpha_fine.push_back(v.theta);
         rate_fine.push_back(v.rate);
+        accel_fine.push_back(v.acceleration);
       }
-      const auto loads = model.predict(s_fine, alpha_fine, rate_fine, mach);
-      std::vector<double> s, theta, rate, c_a, c_n, c_m;
+      const auto loads = model.predict(s_fine, alpha_fine, rate_fine, mach, accel_fine);
+      std::vector<double> s, theta, rate, accel, c_a, c_n, c_m;
       for (int k = 0; k <= n; ++k) {
         const int f = k * kFine;
         s.push_back(s_fine[f]);
         theta.push_back(alpha_fine[f]);
         rate.push_back(rate_fine[f]);
+        accel.push_back(accel_fine[f]);
         c_a.push_back(loads.c_a[f] + noise());
         c_n.push_back(loads.c_n[f] + noise());
         c_m.push_back(loads.c_m[f] + noise());
@@ -183,7 +187,7 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
       r.numbers["reduced_frequency"] = motion.reduced_frequency;
       r.numbers["start_time_convective"] = motion.start_time;
       r.numbers["theta0_rad"] = motion.mean_rad;
-      add_series(r, s, theta, rate, c_a, c_n, c_m);
+      add_series(r, s, theta, rate, accel, c_a, c_n, c_m);
       datasets::write_run(file, r);
     };
     using dynamics::MotionKind;
@@ -233,7 +237,7 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
     r.numbers["a3"] = o.a3;
     r.numbers["theta0_rad"] = eq.theta0_rad;
     r.numbers["rate0"] = o.free_rate0;
-    add_series(r, s, free.theta, free.rate, free.c_a, free.c_n, free.c_m);
+    add_series(r, s, free.theta, free.rate, free.acceleration, free.c_a, free.c_n, free.c_m);
     datasets::write_run(file, r);
   }
 }

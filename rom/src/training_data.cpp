@@ -75,6 +75,17 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
       r.rate[k] = (r.theta[hi] - r.theta[lo]) / (r.s[hi] - r.s[lo]);
     }
   }
+  const auto theta_ddot = series_or_empty(run, "theta_ddot");
+  r.acceleration.resize(n);
+  if (theta_ddot.size() == n && seconds_per_s > 0.0) {
+    for (std::size_t k = 0; k < n; ++k)
+      r.acceleration[k] = theta_ddot[k] * seconds_per_s * seconds_per_s;
+  } else {  // differences of the rate
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t lo = k == 0 ? 0 : k - 1, hi = k + 1 == n ? k : k + 1;
+      r.acceleration[k] = (r.rate[hi] - r.rate[lo]) / (r.s[hi] - r.s[lo]);
+    }
+  }
   if (run.kind == "free") {
     const std::string eq = text_or(run.texts, "equation");
     if (eq == "eq5") {

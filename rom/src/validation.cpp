@@ -121,7 +121,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
                                       r.motion_kind == "sinusoid" ? r.reduced_frequency : 0.0);
           loads.c_a = fd->predict_c_a(r.alpha, r.mach);
         } else {
-          loads = open_loop(*model, r.s, r.alpha, r.rate, r.mach);
+          loads = open_loop(*model, r.s, r.alpha, r.rate, r.mach, r.acceleration);
         }
         const auto en = signal_error(r.c_n, loads.c_n);
         const auto ea = signal_error(r.c_a, loads.c_a);

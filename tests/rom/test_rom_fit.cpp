@@ -47,13 +47,14 @@ TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy syn
   CHECK(p.normal.b[0] == Approx(0.0455).epsilon(0.15));
   CHECK(p.normal.b[1] == Approx(0.3).epsilon(0.1));
   CHECK(p.rate_derivative == Approx(0.35).epsilon(0.03));
+  CHECK(p.acceleration_derivative == Approx(-0.5).epsilon(0.05));
   // The residual is the noise: the model misses nothing systematic.
   CHECK(fit.normal.rms_residual == Approx(options.noise).epsilon(0.1));
   // Each parameter lies within four of its standard deviations from the truth (the covariance
   // is honest, not overconfident by orders of magnitude).
   REQUIRE(fit.normal.covariance.size() ==
           fit.normal.parameters.size() * fit.normal.parameters.size());
-  const std::vector<double> truth = {0.165, 0.335, 0.0455, 0.3, 0.35};
+  const std::vector<double> truth = {0.165, 0.335, 0.0455, 0.3, 0.35, -0.5};  // ..., C_Nqdot
   const std::size_t n = fit.normal.parameters.size();
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const double sd = std::sqrt(fit.normal.covariance[i * n + i]);

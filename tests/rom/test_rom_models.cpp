@@ -86,11 +86,14 @@ TEST_CASE("The lag states realise Duhamel's convolution of the indicial function
   // The same model flown through the AeroModel interface (its states integrated by RK4) equals
   // the exact discrete realisation.
   const rom::IndicialModel model(linear_table(0.5, 1.7),
-                                 {{0.3, phi, 0.2, {{0.4}, {1.5}}, {{0.5}, {0.2}}}});
-  std::vector<double> rate(s.size());
-  for (std::size_t k = 0; k < s.size(); ++k) rate[k] = du(s[k]);
-  const auto exact = model.predict(s, samples, rate, 0.3);
-  const auto flown = rom::open_loop(model, s, samples, rate, 0.3);
+                                 {{0.3, phi, 0.2, -0.3, {{0.4}, {1.5}}, {{0.5}, {0.2}}}});
+  std::vector<double> rate(s.size()), acceleration(s.size());
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    rate[k] = du(s[k]);
+    acceleration[k] = -0.0045 * std::sin(0.3 * s[k]);
+  }
+  const auto exact = model.predict(s, samples, rate, 0.3, acceleration);
+  const auto flown = rom::open_loop(model, s, samples, rate, 0.3, acceleration);
   double worst = 0.0;
   for (std::size_t k = 0; k < s.size(); ++k)
     worst = std::max(worst, std::abs(exact.c_n[k] - flown.c_n[k]));
@@ -102,7 +105,7 @@ TEST_CASE("A linear indicial model's first harmonics give its closed-form A1 and
   // in phase C Re H, out of phase C Im H + C_q k, so A1 = out / k, A2 = k^2 + in (Eq. 5).
   const double c = 0.45, cq = 0.35, k = 0.2;
   const rom::ExponentialSum phi{{0.165, 0.335}, {0.0455, 0.3}};
-  const rom::IndicialModel model(linear_table(c, 1.7), {{0.3, phi, cq, {}, {}}});
+  const rom::IndicialModel model(linear_table(c, 1.7), {{0.3, phi, cq, 0.0, {}, {}}});
   std::complex<double> h = 1.0 - 0.165 - 0.335;
   for (int i = 0; i < 2; ++i) h += phi.a[i] * phi.b[i] / (phi.b[i] + std::complex<double>(0, k));
   std::vector<double> s, theta, rate;
@@ -150,6 +153,21 @@ TEST_CASE("The closed-loop Eq. 5 integrator gives the damped oscillator's closed
     worst = std::max(worst, std::abs(r.theta[j] - exact));
   }
   CHECK(worst < 1e-9 * 1e4 * theta0);  // 1e-9 relative
+
+  // An apparent-mass load C_Nqdot theta'' (no lags) moves to the left side as added inertia:
+  // (1 - C_Nqdot) theta'' + A1 theta' + (A2 - C) theta = 0.
+  const double apparent = -0.5, inertia = 1.0 - apparent;
+  const rom::IndicialModel massive(linear_table(c, 1.7), {{0.3, {}, 0.0, apparent, {}, {}}});
+  const auto m = rom::free_equation5(massive, {a1, a2, 1.0, theta0, 0.0}, s, 0.3);
+  REQUIRE(m.theta.size() == s.size());
+  const double zw = a1 / (2.0 * inertia), w = std::sqrt((a2 - c) / inertia - zw * zw);
+  worst = 0.0;
+  for (std::size_t j = 0; j < s.size(); ++j) {
+    const double exact =
+        theta0 * std::exp(-zw * s[j]) * (std::cos(w * s[j]) + zw / w * std::sin(w * s[j]));
+    worst = std::max(worst, std::abs(m.theta[j] - exact));
+  }
+  CHECK(worst < 1e-9 * 1e4 * theta0);
 }
 
 TEST_CASE("The metrics measure known errors exactly") {

@@ -49,11 +49,13 @@ int run_merge(const std::filesystem::path& output, const std::vector<std::filesy
 int run_synthetic(const std::filesystem::path& output, const rom::SyntheticOptions& options,
                   const std::string& command_line, std::ostream& out);
 
-/// `pararom fit DATASET.h5 -o MODEL.h5`: every model family the training runs allow; prints the
+/// `pararom fit DATASET.h5 -o MODEL.h5`: every model family the training runs allow (the indicial
+/// model from the forced runs of `indicial_motions` only, when given); prints the
 /// parameters with their uncertainties. Bad datasets (no held-out runs, nothing to fit) throw
 /// CaseError.
 int run_fit(const std::filesystem::path& dataset, const std::filesystem::path& model,
-            const std::string& command_line, std::ostream& out);
+            const std::vector<std::string>& indicial_motions, const std::string& command_line,
+            std::ostream& out);
 
 /// `pararom validate MODEL.h5 DATASET.h5`: every model against every held-out run, the report
 /// in OUTPUT_DIR (report.html, report.md, metrics.csv, plots/). Thresholds from

@@ -13,6 +13,9 @@ struct AeroInput {
   double time_s = 0.0;
   double theta_rad = 0.0;
   double theta_rate_rad_s = 0.0;
+  /// theta'' where the caller knows it (a prescribed motion); a closed-loop integrator passes 0
+  /// and adds c_n_per_acceleration() x theta'' to its equation (the load is linear in it).
+  double theta_accel_rad_s2 = 0.0;
   /// theta minus the direction of the reference point's velocity: the incidence of the riser
   /// axis to the relative flow, without the rotation's contribution (equals theta in a forced
   /// RANS motion in a fixed freestream).
@@ -44,6 +47,9 @@ class AeroModel {
   /// Coefficients for the input and internal states, and the states' time derivatives.
   virtual AeroCoefficients evaluate(const AeroInput& input, std::span<const double> states,
                                     std::span<double> state_rates) const = 0;
+  /// d c_n / d(d2 theta / ds2), s = t U / D: the apparent-mass load of an accelerating body
+  /// (0 for models without one).
+  virtual double c_n_per_acceleration(double /*mach*/) const { return 0.0; }
 };
 
 }  // namespace dynamics

@@ -6,8 +6,8 @@
 //   u_e(s) = (1 - sum a_i) u(s) + sum a_i w_i(s),   w_i' = b_i (u - w_i),
 // i.e. the convolution realised as first-order aerodynamic lag states w_i (so CVODE can carry
 // them). The loads are then
-//   c_n = C_N,qs(alpha_e, M) + C_Nq(M) q_e,   c_a = C_A,qs(alpha_e^A, M),   c_m = C_m,qs(alpha_e,
-//   M)
+//   c_n = C_N,qs(alpha_e, M) + C_Nq(M) q_e + C_Nqdot(M) q',
+//   c_a = C_A,qs(alpha_e^A, M),   c_m = C_m,qs(alpha_e, M)
 // with the quasi-steady curves giving the amplitude nonlinearity and the parameters interpolated
 // linearly in Mach between the training Mach numbers.
 
@@ -39,8 +39,11 @@ struct IndicialParameters {
   double mach = 0.0;
   ExponentialSum normal;         ///< c_n's response to alpha
   double rate_derivative = 0.0;  ///< C_Nq: c_n per unit q = theta' D / U
-  ExponentialSum rate;           ///< the lag of q (often empty)
-  ExponentialSum axial;          ///< c_a's response to alpha
+  /// C_Nqdot: c_n per unit dq/ds = theta'' (D / U)^2, the apparent-mass (non-circulatory) load
+  /// of an accelerating body, instantaneous.
+  double acceleration_derivative = 0.0;
+  ExponentialSum rate;   ///< the lag of q (often empty)
+  ExponentialSum axial;  ///< c_a's response to alpha
 };
 
 /// Sampled inputs and the predicted loads of an open-loop run.
@@ -62,9 +65,14 @@ class IndicialModel final : public dynamics::AeroModel {
 
   /// The parameters at a Mach number (linear between training Machs, held outside).
   IndicialParameters at_mach(double mach) const;
-  /// Open loop on sampled s, alpha, q = d theta / d s and Mach (constant over the run).
+  /// Open loop on sampled s, alpha, q = d theta / d s, q' = d2 theta / ds2 (empty: 0) and Mach
+  /// (constant over the run).
   OpenLoopPrediction predict(const std::vector<double>& s, const std::vector<double>& alpha,
-                             const std::vector<double>& rate, double mach) const;
+                             const std::vector<double>& rate, double mach,
+                             const std::vector<double>& acceleration = {}) const;
+  double c_n_per_acceleration(double mach) const override {
+    return at_mach(mach).acceleration_derivative;
+  }
 
   const QuasiSteadyTable& quasi_steady() const { return quasi_steady_; }
   const std::vector<IndicialParameters>& parameters() const { return parameters_; }

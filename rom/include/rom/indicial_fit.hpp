@@ -20,6 +20,9 @@ struct IndicialFitOptions {
   int max_axial_terms = 2;   ///< c_a: 1..max
   bool try_rate_lag = true;  ///< also try one lag term on the rate input
   bool robust = true;        ///< Huber loss after a plain least-squares pass
+  /// Every training run counts equally in the fit, however long (otherwise every sample does,
+  /// and a long chirp outweighs a short step).
+  bool equal_run_weights = false;
   double mach_tolerance = 1e-3;
   int max_iterations = 200;
   /// The forced motions to fit from (motion_kind: "step", "ramp", "sinusoid", "chirp", "3211");

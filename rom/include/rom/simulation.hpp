@@ -12,13 +12,15 @@
 namespace rom {
 
 struct SimulatedLoads {
-  std::vector<double> theta, rate, c_a, c_n, c_m;
+  std::vector<double> theta, rate, acceleration, c_a, c_n, c_m;  ///< rate, acceleration in s
 };
 
-/// The loads on the prescribed alpha(s) and q(s) = d theta / ds (theta = alpha).
+/// The loads on the prescribed alpha(s), q(s) = d theta / ds and q'(s) (theta = alpha; an empty
+/// q' is zero).
 SimulatedLoads open_loop(const dynamics::AeroModel& model, const std::vector<double>& s,
                          const std::vector<double>& alpha, const std::vector<double>& rate,
-                         double mach, double max_step = 0.02);
+                         double mach, const std::vector<double>& acceleration = {},
+                         double max_step = 0.02);
 
 struct Equation5 {
   double a1 = 0.0, a2 = 0.0, a3 = 1.0;
@@ -26,6 +28,8 @@ struct Equation5 {
 };
 
 /// The free response sampled at s; stops early (shorter vectors) if theta leaves |theta| < pi.
+/// An apparent-mass load C q' (AeroModel::c_n_per_acceleration) is moved to the left side:
+/// theta'' (1 - A3 C cos theta) = -A1 theta' - A2 theta + A3 c_n,rest cos theta.
 SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5& equation,
                               const std::vector<double>& s, double mach, double max_step = 0.02);
 

@@ -25,7 +25,8 @@ struct SyntheticOptions {
   /// c_n's indicial function: R. T. Jones' two-exponential approximation of Wagner's function
   /// (s in half-chords there; here in D / U).
   ExponentialSum normal{{0.165, 0.335}, {0.0455, 0.3}};
-  double rate_derivative = 0.35;  ///< C_Nq
+  double rate_derivative = 0.35;          ///< C_Nq
+  double acceleration_derivative = -0.5;  ///< C_Nqdot (apparent mass)
   ExponentialSum axial{{0.5}, {0.2}};
   /// Per unit Mach above the first: the parameters drift (b scaled by 1 + mach_drift dM).
   double mach_drift = 0.5;
@@ -34,7 +35,7 @@ struct SyntheticOptions {
   double time_step = 0.1;  ///< sampling in s
   /// The free run's structure (Eq. 5), its start (a kick in rate from theta = 0, which excites
   /// the oscillation rather than the slow aperiodic mode of the slowest lag) and length.
-  double a1 = 0.25, a2 = 0.49, a3 = 1.0, free_theta0_deg = 0.0, free_rate0 = 0.04,
+  double a1 = 0.3, a2 = 0.8, a3 = 1.0, free_theta0_deg = 0.0, free_rate0 = 0.04,
          free_duration = 150.0;
   std::optional<std::string> validate() const;
 };

@@ -19,6 +19,7 @@ struct RunSignals {
   double amplitude_rad = 0.0;
   double start_time = 0.0;  ///< s at which the forced motion starts
   std::vector<double> s, theta, alpha, rate, c_a, c_n, c_m;
+  std::vector<double> acceleration;  ///< d2 theta / ds2
   /// Free runs: the structural equation (Eq. 5: theta'' + a1 theta' + a2 theta = a3 c_n cos
   /// theta) and the initial conditions; `equation` is empty for runs a ROM cannot fly here.
   std::string equation;
