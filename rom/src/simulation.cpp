@@ -84,8 +84,24 @@ SimulatedLoads open_loop(const dynamics::AeroModel& model, const std::vector<dou
   return out;
 }
 
+StructuralEquation StructuralEquation::from(const Equation5& eq) {
+  StructuralEquation e;
+  e.damping = eq.a1;
+  e.stiffness = eq.a2;
+  const double a3 = eq.a3;
+  e.gain = [a3](double theta) { return a3 * std::cos(theta); };
+  e.theta0_rad = eq.theta0_rad;
+  e.rate0 = eq.rate0;
+  return e;
+}
+
 SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5& eq,
                               const std::vector<double>& s, double mach, double max_step) {
+  return free_response(model, StructuralEquation::from(eq), s, mach, max_step);
+}
+
+SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralEquation& eq,
+                             const std::vector<double>& s, double mach, double max_step) {
   SimulatedLoads out;
   if (s.empty()) return out;
   const int n = model.internal_state_count();
@@ -101,10 +117,11 @@ SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5&
     const std::span<const double> states(yv.data() + 2, n);
     const std::span<double> rates(dy.data() + 2, n);
     const auto c = model.evaluate(input_at(sv, yv[0], yv[1], mach), states, rates);
-    const double cosine = std::cos(yv[0]);
+    const double gain = eq.gain ? eq.gain(yv[0]) : 1.0;
+    const double offset = eq.offset ? eq.offset(yv[0]) : 0.0;
     dy[0] = yv[1];
-    dy[1] = (-eq.a1 * yv[1] - eq.a2 * yv[0] + eq.a3 * c.c_n * cosine) /
-            (1.0 - eq.a3 * apparent * cosine);
+    dy[1] = (-eq.damping * yv[1] - eq.stiffness * yv[0] + offset + gain * c.c_n) /
+            (1.0 - gain * apparent);
   };
   std::vector<double> dy(2 + n);
   const auto loads_now = [&](double sv) {

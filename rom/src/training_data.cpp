@@ -1,5 +1,7 @@
 #include "rom/training_data.hpp"
 
+#include "dynamics/pendulum_equation.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -88,14 +90,57 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
   }
   if (run.kind == "free") {
     const std::string eq = text_or(run.texts, "equation");
+    r.theta0_rad = r.theta.front();
+    r.rate0 = r.rate.front();
+    const auto& c = dataset.case_attributes;
     if (eq == "eq5") {
       r.equation = eq;
       r.a1 = number_or(run.numbers, "a1", 0.0);
       r.a2 = number_or(run.numbers, "a2", 0.0);
       r.a3 = number_or(run.numbers, "a3", 1.0);
+      r.structure = StructuralEquation::from({r.a1, r.a2, r.a3, r.theta0_rad, r.rate0});
+    } else if (eq.rfind("pendulum", 0) == 0 && run.find("x") != nullptr) {
+      r.why_not = "a free run with translation (Eqs. 2-3): not flown by the ROMs yet";
+    } else if (eq.rfind("pendulum", 0) == 0) {
+      // Eq. (1) in s as `pararom generate` integrates it: theta'' = tau^2 (-k theta +
+      // F_N / (L (m_a + m_c)) [+ k (theta - sin theta)]), F_N = c_n q pi D^2 / 4, tau = D / U.
+      dynamics::MassProperties masses;
+      masses.canopy_kg = number_or(c.numbers, "canopy_mass_kg", 0.0);
+      masses.payload_kg = number_or(c.numbers, "payload_mass_kg", 0.0);
+      masses.added_kg = number_or(c.numbers, "added_mass_kg", 0.0);
+      const double riser = number_or(c.numbers, "riser_length_m", 0.0);
+      const double gravity = number_or(c.numbers, "gravity_m_s2", 0.0);
+      const double density = number_or(c.numbers, "density_kg_m3", 0.0);
+      const double speed = number_or(c.numbers, "speed_m_s", 0.0);
+      const double diameter = number_or(c.numbers, "canopy_diameter_m", 0.0);
+      const auto formulation = text_or(c.texts, "formulation") == "paper"
+                                   ? dynamics::Formulation::paper
+                                   : dynamics::Formulation::consistent;
+      if (riser > 0.0 && speed > 0.0 && diameter > 0.0 && masses.total_kg() > 0.0 &&
+          seconds_per_s > 0.0) {
+        const auto pendulum = dynamics::pendulum_equation(formulation, masses, riser, gravity, {});
+        const double tau = seconds_per_s;
+        const double force_per_c_n =
+            0.5 * density * speed * speed * M_PI * diameter * diameter / 4.0;
+        r.equation = "pendulum";
+        r.structure.damping = pendulum.damping_per_s * tau;
+        r.structure.stiffness = pendulum.stiffness_per_s2 * tau * tau;
+        // f(theta, F_N) is linear in F_N: its value at F_N = 0 is the offset, the slope the gain.
+        r.structure.offset = [pendulum, tau](double theta) {
+          return tau * tau * pendulum.generalized_force(theta, 0.0);
+        };
+        const double gain =
+            tau * tau *
+            (pendulum.generalized_force(0.0, force_per_c_n) - pendulum.generalized_force(0.0, 0.0));
+        r.structure.gain = [gain](double) { return gain; };
+        r.structure.theta0_rad = r.theta0_rad;
+        r.structure.rate0 = r.rate0;
+      } else {
+        r.why_not = "a pendulum run whose case lacks the masses, riser length or flight condition";
+      }
+    } else {
+      r.why_not = "a free run with an unknown structural equation '" + eq + "'";
     }
-    r.theta0_rad = number_or(run.numbers, "theta0_rad", r.theta.front());
-    r.rate0 = number_or(run.numbers, "rate0", r.rate.front());
   }
   return r;
 }

@@ -146,9 +146,8 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
         c.prediction = loads.c_n;
         c.c_a_reference = r.c_a;
         c.c_a_prediction = loads.c_a;
-      } else if (r.equation == "eq5") {
-        const auto loads = free_equation5(
-            *model, {r.a1, r.a2, r.a3, r.theta.front(), r.rate.front()}, r.s, r.mach);
+      } else if (!r.equation.empty()) {
+        const auto loads = free_response(*model, r.structure, r.s, r.mach);
         std::vector<double> theta = loads.theta;
         if (theta.size() < r.s.size()) {
           c.warnings.push_back("the predicted motion left |theta| < 180 deg at s = " +
@@ -180,9 +179,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
         c.reference = r.theta;
         c.prediction = theta;
       } else {
-        report.skipped.push_back(r.id +
-                                 ": free run with a structural equation the ROM cannot "
-                                 "fly here (only Eq. 5 runs so far)");
+        report.skipped.push_back(r.id + ": " + r.why_not);
         continue;
       }
       report.comparisons.push_back(std::move(c));

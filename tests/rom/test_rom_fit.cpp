@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "dynamics/harmonic_analysis.hpp"
 #include "rom/model_file.hpp"
 #include "rom/synthetic.hpp"
 #include "rom/validation.hpp"
@@ -189,4 +190,55 @@ TEST_CASE("Parameters fitted per Mach number and interpolated predict a held-out
     ++checked;
   }
   CHECK(checked == 9);  // every forced and free run at M 0.5
+}
+
+TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case's masses") {
+  // The case of a campaign (pararom generate's /case attributes) and one free pendulum run.
+  datasets::Dataset dataset;
+  auto& c = dataset.case_attributes;
+  c.numbers = {{"canopy_mass_kg", 7.0}, {"payload_mass_kg", 91.0},  {"added_mass_kg", 30.0},
+               {"riser_length_m", 8.4}, {"gravity_m_s2", 3.71},     {"density_kg_m3", 0.01},
+               {"speed_m_s", 100.0},    {"canopy_diameter_m", 4.4}, {"mach", 0.43}};
+  c.texts["formulation"] = "consistent";
+  datasets::RunRecord run;
+  run.id = "free";
+  run.kind = "free";
+  run.role = "heldout";
+  run.status = datasets::RunStatus::complete;
+  run.texts["equation"] = "pendulum (Eq. 1, consistent), F_N = c_n q pi D^2 / 4";
+  const double tau = 4.4 / 100.0, ds = 0.5;
+  run.numbers = {{"time_step_convective", ds}, {"time_step_s", ds * tau}};
+  std::vector<double> s, theta, zeros;
+  for (int k = 0; k <= 2000; ++k) {
+    s.push_back(k * ds);
+    theta.push_back(k <= 1 ? 0.01 : 0.0);  // theta0 = 0.01 rad at rest (forward difference)
+    zeros.push_back(0.0);
+  }
+  run.series = {{"s", "1", s}, {"theta", "rad", theta}, {"c_n", "1", zeros}, {"c_a", "1", zeros}};
+  dataset.runs.push_back(run);
+  auto translated = run;
+  translated.id = "free-translating";
+  translated.series.push_back({"x", "m", zeros});
+  dataset.runs.push_back(translated);
+  const auto split = rom::split_dataset(dataset);
+  REQUIRE(split.heldout.size() == 2);
+  const auto& r = split.heldout[0];
+  REQUIRE(r.equation == "pendulum");
+  CHECK(split.heldout[1].equation.empty());
+  CHECK_THAT(split.heldout[1].why_not, Catch::Contains("translation"));
+  // Eq. (1): k = g m_a / (L (m_a + m_c)), the gain tau^2 q S / (L (m_a + m_c)) (the consistent
+  // formulation's gravity is k sin theta: its offset k (theta - sin theta) vanishes to first
+  // order).
+  const double k = 3.71 * 30.0 / (8.4 * (30.0 + 7.0));
+  CHECK(r.structure.stiffness == Approx(k * tau * tau).epsilon(1e-12));
+  const double q_s = 0.5 * 0.01 * 100.0 * 100.0 * M_PI * 4.4 * 4.4 / 4.0;
+  CHECK(r.structure.gain(0.1) == Approx(tau * tau * q_s / (8.4 * 37.0)).epsilon(1e-12));
+  CHECK(r.structure.offset(0.2) == Approx(tau * tau * k * (0.2 - std::sin(0.2))).epsilon(1e-9));
+  // With no aerodynamic load the flown response is the pendulum: period 2 pi / sqrt(k) seconds.
+  const rom::QuasiSteadyModel no_load(
+      rom::QuasiSteadyTable({{"a", 0.43, -1.0, 0.0, 0.0, 0.0}, {"b", 0.43, 1.0, 0.0, 0.0, 0.0}},
+                            {.mirror_one_sided = false}));
+  const auto flown = rom::free_response(no_load, r.structure, r.s, r.mach);
+  const auto response = dynamics::analyse_free_response(r.s, flown.theta);
+  CHECK(response.period * tau == Approx(2.0 * M_PI / std::sqrt(k)).epsilon(1e-3));
 }

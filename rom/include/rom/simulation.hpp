@@ -5,6 +5,7 @@
 // the structural equation of the coupled free RANS runs. Classical RK4 on the sample grid with
 // sub-steps of at most `max_step`; the inputs are linear between the samples.
 
+#include <functional>
 #include <vector>
 
 #include "dynamics/aero_model.hpp"
@@ -27,10 +28,27 @@ struct Equation5 {
   double theta0_rad = 0.0, rate0 = 0.0;  ///< at s[0]; the lag states start in equilibrium
 };
 
+/// The structural equation of a free run in s, linear in c_n:
+///   theta'' = -damping theta' - stiffness theta + offset(theta) + gain(theta) c_n.
+/// Eq. (5): damping A1, stiffness A2, gain A3 cos theta. The pendulum (Eq. 1): damping c tau,
+/// stiffness k tau^2, gain tau^2 q S / (L (m_a + m_c)), offset tau^2 k (theta - sin theta) in
+/// the consistent formulation (tau = D / U in seconds).
+struct StructuralEquation {
+  double damping = 0.0, stiffness = 0.0;
+  std::function<double(double)> offset;  ///< empty: 0
+  std::function<double(double)> gain;    ///< empty: 1
+  double theta0_rad = 0.0, rate0 = 0.0;
+  static StructuralEquation from(const Equation5& eq);
+};
+
 /// The free response sampled at s; stops early (shorter vectors) if theta leaves |theta| < pi.
 /// An apparent-mass load C q' (AeroModel::c_n_per_acceleration) is moved to the left side:
 /// theta'' (1 - A3 C cos theta) = -A1 theta' - A2 theta + A3 c_n,rest cos theta.
 SimulatedLoads free_equation5(const dynamics::AeroModel& model, const Equation5& equation,
                               const std::vector<double>& s, double mach, double max_step = 0.02);
+
+/// The same for any structural equation (the apparent-mass load moved to the left side).
+SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralEquation& equation,
+                             const std::vector<double>& s, double mach, double max_step = 0.02);
 
 }  // namespace rom

@@ -8,6 +8,7 @@
 
 #include "datasets/dataset_file.hpp"
 #include "rom/quasi_steady.hpp"
+#include "rom/simulation.hpp"
 
 namespace rom {
 
@@ -20,9 +21,12 @@ struct RunSignals {
   double start_time = 0.0;  ///< s at which the forced motion starts
   std::vector<double> s, theta, alpha, rate, c_a, c_n, c_m;
   std::vector<double> acceleration;  ///< d2 theta / ds2
-  /// Free runs: the structural equation (Eq. 5: theta'' + a1 theta' + a2 theta = a3 c_n cos
-  /// theta) and the initial conditions; `equation` is empty for runs a ROM cannot fly here.
-  std::string equation;
+  /// Free runs: the structural equation (Eq. 5, or the pendulum's Eq. 1 rebuilt from the case's
+  /// masses) with the run's initial conditions; `equation` is empty for runs a ROM cannot fly
+  /// here (free runs with translation), and `why_not` says why.
+  std::string equation;  ///< "eq5" | "pendulum" | ""
+  StructuralEquation structure;
+  std::string why_not;
   double a1 = 0.0, a2 = 0.0, a3 = 1.0, theta0_rad = 0.0, rate0 = 0.0;
 };
 
