@@ -46,6 +46,14 @@ struct LoadResidual {
     }
     return 1.0;
   }
+  /// Per-sample factors sqrt(w_k) of the robust (Huber) iterations; empty: 1.
+  std::vector<std::pair<const RunSignals*, std::vector<double>>> sample_weights;
+  const std::vector<double>* sample_weights_of(const RunSignals* run) const {
+    for (const auto& [r, w] : sample_weights) {
+      if (r == run) return &w;
+    }
+    return nullptr;
+  }
 
   template <typename T>
   T quasi_steady(const T& alpha) const {
@@ -84,6 +92,8 @@ struct LoadResidual {
       for (int i = 0; i < n; ++i) w[i] = T(run->alpha[0]);
       for (int j = 0; j < m; ++j) v[j] = T(run->rate[0]);
       const auto& target = structure.normal ? run->c_n : run->c_a;
+      const double scale = run_weight(run);
+      const std::vector<double>* robust = sample_weights_of(run);
       for (std::size_t k = 0; k < run->s.size(); ++k) {
         if (k > 0) {
           const double h = run->s[k] - run->s[k - 1];
@@ -102,7 +112,7 @@ struct LoadResidual {
           for (int j = 0; j < m; ++j) rate_e += c[j] * v[j];
           load += rate_derivative * rate_e + acceleration_derivative * run->acceleration[k];
         }
-        residuals[r++] = (load - target[k]) * run_weight(run);
+        residuals[r++] = (load - target[k]) * (robust ? scale * (*robust)[k] : scale);
       }
     }
     return true;
@@ -282,7 +292,7 @@ struct GroupResult {
 
 GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSteadyTable& table,
                       double mach, const Structure& st, const IndicialFitOptions& options) {
-  LoadResidual functor{runs, &table, mach, st, {}};
+  LoadResidual functor{runs, &table, mach, st, {}, {}};
   if (options.equal_run_weights) {
     double mean = 0.0;
     for (const auto* r : runs) mean += static_cast<double>(r->s.size());
@@ -298,17 +308,32 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
     Solution s = solve(functor, start, 0.0, options.max_iterations);
     if (s.cost < best.cost) best = s;
   }
+  LoadResidual unweighted = functor;  // the residuals reported and scored are the plain ones
+  unweighted.weights.clear();
   if (options.robust && std::isfinite(best.cost)) {
-    // Huber's 1.345 sigma, sigma from the median absolute residual of the plain fit (1.4826 MAD).
-    const double sigma = 1.4826 * median_abs(residuals_at(functor, count, best.p));
-    if (sigma > 0.0) {
-      Solution robust = solve(functor, best.p, 1.345 * sigma, options.max_iterations);
-      if (std::isfinite(robust.cost)) best = robust;
+    // Huber's loss per sample by iteratively reweighted least squares (Ceres' loss functions act
+    // on a whole residual block, here a whole run): weight min(1, delta / |r|) with delta =
+    // 1.345 sigma, sigma = 1.4826 x the median absolute residual of the plain fit.
+    const double sigma = 1.4826 * median_abs(residuals_at(unweighted, count, best.p));
+    const double delta = 1.345 * sigma;
+    for (int iteration = 0; sigma > 0.0 && iteration < 4; ++iteration) {
+      const auto raw = residuals_at(unweighted, count, best.p);
+      functor.sample_weights.clear();
+      std::size_t k = 0;
+      for (const auto* run : runs) {
+        std::vector<double> w(run->s.size());
+        for (double& v : w) {
+          const double a = std::abs(raw[k++]);
+          v = a > delta ? std::sqrt(delta / a) : 1.0;
+        }
+        functor.sample_weights.emplace_back(run, std::move(w));
+      }
+      Solution next = solve(functor, best.p, 0.0, options.max_iterations);
+      if (!std::isfinite(next.cost)) break;
+      best = next;
     }
   }
   GroupResult g;
-  LoadResidual unweighted = functor;  // the residuals reported and scored are the plain ones
-  unweighted.weights.clear();
   const auto r = residuals_at(unweighted, count, best.p);
   for (double v : r) g.rss += v * v;
   g.fit.samples = count;

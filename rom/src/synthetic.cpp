@@ -29,10 +29,17 @@ class Noise {
  public:
   Noise(std::uint64_t seed, double sigma) : engine_(seed), normal_(0.0, sigma), sigma_(sigma) {}
   double operator()() { return sigma_ > 0.0 ? normal_(engine_) : 0.0; }
+  /// Gaussian noise, and with probability `fraction` an outlier of +-`size` on top.
+  double with_outliers(double fraction, double size) {
+    double v = (*this)();
+    if (fraction > 0.0 && uniform_(engine_) < fraction) v += uniform_(engine_) < 0.5 ? size : -size;
+    return v;
+  }
 
  private:
   std::mt19937_64 engine_;
   std::normal_distribution<double> normal_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
   double sigma_;
 };
 
@@ -177,7 +184,7 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
         rate.push_back(rate_fine[f]);
         accel.push_back(accel_fine[f]);
         c_a.push_back(loads.c_a[f] + noise());
-        c_n.push_back(loads.c_n[f] + noise());
+        c_n.push_back(loads.c_n[f] + noise.with_outliers(o.outlier_fraction, o.outlier_size));
         c_m.push_back(loads.c_m[f] + noise());
       }
       auto r = base_record(id, "forced", role, mach, o.time_step);

@@ -242,3 +242,38 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   const auto response = dynamics::analyse_free_response(r.s, flown.theta);
   CHECK(response.period * tau == Approx(2.0 * M_PI / std::sqrt(k)).epsilon(1e-3));
 }
+
+TEST_CASE(
+    "The robust loss keeps the indicial fit on the truth when 2 % of the loads are outliers") {
+  rom::SyntheticOptions options;
+  options.outlier_fraction = 0.02;
+  options.outlier_size = 0.05;  // 25 standard deviations of the noise
+  const auto file = temp_file("outliers.h5");
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  const auto data = rom::split_dataset(datasets::read_file(file));
+  const rom::QuasiSteadyTable table(data.steady_train, {});
+  rom::IndicialFitOptions o;
+  o.try_rate_lag = false;
+  o.max_normal_terms = 2;
+  const auto robust = rom::fit_indicial(data.train, table, o).per_mach.at(0).parameters;
+  o.robust = false;
+  const auto plain = rom::fit_indicial(data.train, table, o).per_mach.at(0).parameters;
+  REQUIRE(robust.normal.terms() == 2);
+  INFO("robust a " << robust.normal.a[0] << ", " << robust.normal.a[1] << "; b "
+                   << robust.normal.b[0] << ", " << robust.normal.b[1] << "; C_Nq "
+                   << robust.rate_derivative << " / plain a " << plain.normal.a[0] << ", "
+                   << plain.normal.a[1] << "; b " << plain.normal.b[0] << ", " << plain.normal.b[1]
+                   << "; C_Nq " << plain.rate_derivative);
+  // Measured (seed 1): robust a 0.186, 0.335, b 0.053, 0.343; plain a 0.204, 0.305, b 0.056,
+  // 0.354. The outliers raise the effective noise 3.7-fold for the plain fit.
+  CHECK(robust.normal.a[0] == Approx(0.165).margin(0.03));
+  CHECK(robust.normal.a[1] == Approx(0.335).margin(0.03));
+  CHECK(robust.normal.b[0] == Approx(0.0455).epsilon(0.25));
+  CHECK(robust.normal.b[1] == Approx(0.3).epsilon(0.2));
+  CHECK(robust.rate_derivative == Approx(0.35).epsilon(0.05));
+  CHECK(robust.acceleration_derivative == Approx(-0.5).epsilon(0.05));
+  const auto a_error = [](const rom::IndicialParameters& p) {
+    return std::abs(p.normal.a[0] - 0.165) + std::abs(p.normal.a[1] - 0.335);
+  };
+  CHECK(a_error(robust) < 0.5 * a_error(plain));
+}

@@ -31,6 +31,9 @@ struct SyntheticOptions {
   /// Per unit Mach above the first: the parameters drift (b scaled by 1 + mach_drift dM).
   double mach_drift = 0.5;
   double noise = 0.002;  ///< standard deviation of the noise on c_a, c_n, c_m
+  /// Outliers on the forced runs' c_n (a glitch in a load history): this fraction of the samples
+  /// carries +-outlier_size on top of the noise.
+  double outlier_fraction = 0.0, outlier_size = 0.0;
   std::uint64_t seed = 1;
   double time_step = 0.1;  ///< sampling in s
   /// The free run's structure (Eq. 5), its start (a kick in rate from theta = 0, which excites
