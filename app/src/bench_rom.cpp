@@ -101,9 +101,12 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
   }
   if (!indicial) throw CaseError("bench rom: no indicial model fitted");
   double first_ms = 0.0;
-  for (double rtol : {1e-8, 1e-6}) {
+  // (relative tolerance, absolute tolerance of the lag states)
+  const std::pair<double, double> tolerances[] = {{1e-8, 1e-9}, {1e-6, 1e-9}, {1e-6, 1e-6}};
+  for (const auto& [rtol, lag_atol] : tolerances) {
     dynamics::TrajectoryOptions flight = c.trajectory;
     flight.relative_tolerance = rtol;
+    flight.internal_state_tolerance = lag_atol;
     dynamics::TrajectorySimulator simulator(c.model, *indicial, flight);
     std::vector<double> per_ms;
     long steps = 0;
@@ -122,15 +125,16 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
       per_ms.push_back(1e3 * seconds_since(start) / trajectories);
     }
     if (first_ms == 0.0) first_ms = median(per_ms);
-    fmt::print(out,
-               "  60 s descent, indicial model ({} lag states), CVODE {} rtol {:g}: {:.3f} ms "
-               "per trajectory (ratio {:.2f}), {:.0f} steps, {} of {} reached 60 s, final theta "
-               "{:.6f} rad (target <= 1 ms)\n",
-               indicial->internal_state_count(),
-               flight.method == dynamics::IntegrationMethod::adams ? "Adams" : "BDF", rtol,
-               median(per_ms), median(per_ms) / first_ms,
-               static_cast<double>(steps) / (repeats * trajectories), complete,
-               repeats * trajectories, final_theta);
+    fmt::print(
+        out,
+        "  60 s descent, indicial model ({} lag states), CVODE {} rtol {:g}, lag-state atol "
+        "{:g}: {:.3f} ms per trajectory (ratio {:.2f}), {:.0f} steps, {} of {} reached 60 s, "
+        "final theta {:.6f} rad (target <= 1 ms)\n",
+        indicial->internal_state_count(),
+        flight.method == dynamics::IntegrationMethod::adams ? "Adams" : "BDF", rtol, lag_atol,
+        median(per_ms), median(per_ms) / first_ms,
+        static_cast<double>(steps) / (repeats * trajectories), complete, repeats * trajectories,
+        final_theta);
   }
   std::error_code ec;
   fs::remove_all(dir, ec);

@@ -324,8 +324,10 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
   fmt::print(h,
              "<h1>ROM validation report</h1>\n<p>Model <code>{}</code>, dataset <code>{}"
              "</code>. Every number below compares a ROM <em>simulation</em> with a held-out "
-             "RANS run the fitters never saw: open loop on the RANS motion for forced runs, "
-             "closed loop through the run's structural equation (Eq. 5) from its initial "
+             "run (RANS in a campaign) the fitters never saw: open loop on its motion for "
+             "forced runs, "
+             "closed loop through the run's structural equation (Eq. 5 or the pendulum's Eq. 1) "
+             "from its initial "
              "conditions for free runs.</p>\n",
              html_escape(model_file.string()), html_escape(dataset_file.string()));
   fmt::print(h, "<p class='{}'><b>{}</b></p>\n", report.all_required_pass ? "pass" : "fail",

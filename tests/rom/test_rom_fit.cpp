@@ -14,6 +14,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The full-campaign fits take minutes under the sanitizers: there they are left to the Release
+// suite; the shorter fits below (steps alone, outliers, the CLI check) keep the code paths
+// covered.
+#ifdef PARAROM_SANITIZE_BUILD
+constexpr bool kFullFits = false;
+#else
+constexpr bool kFullFits = true;
+#endif
+
 fs::path temp_file(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / "pararom-rom-tests";
   fs::create_directories(dir);
@@ -23,6 +32,7 @@ fs::path temp_file(const std::string& name) {
 }  // namespace
 
 TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy synthetic runs") {
+  if (!kFullFits) return;
   rom::SyntheticOptions options;  // Jones' a = 0.165, 0.335, b = 0.0455, 0.3; C_Nq 0.35
   options.noise = 0.002;          // ~5 % of the c_n amplitude of a 5-degree sine
   const auto file = temp_file("jones.h5");
@@ -146,6 +156,7 @@ TEST_CASE("The indicial fit finds the same function from step runs alone and fro
 }
 
 TEST_CASE("Parameters fitted per Mach number and interpolated predict a held-out Mach number") {
+  if (!kFullFits) return;
   rom::SyntheticOptions options;
   options.machs = {0.3, 0.7};
   options.heldout_machs = {0.5};
