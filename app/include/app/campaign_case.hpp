@@ -11,8 +11,8 @@
 
 #include "app/steady_case.hpp"
 #include "coupling/free_pitch.hpp"
-#include "dynamics/motion_profile.hpp"
 #include "dynamics/atmosphere.hpp"
+#include "dynamics/motion_profile.hpp"
 
 namespace app {
 
