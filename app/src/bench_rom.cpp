@@ -70,7 +70,7 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
   for (const auto& model : set.models()) {
     std::vector<double> x(model->internal_state_count(), 0.01), dx(x.size());
     std::vector<double> per_call_ns;
-    double sink = 0.0;
+    volatile double sink = 0.0;  // keeps the evaluations from being optimised away
     for (int r = 0; r < repeats; ++r) {
       dynamics::AeroInput in;
       in.speed_m_s = 100.0;
@@ -80,13 +80,12 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
       for (int i = 0; i < kCalls; ++i) {
         in.angle_of_attack_rad = 1e-7 * (i % 1000);
         in.theta_rate_rad_s = 1e-6 * (i % 777);
-        sink += model->evaluate(in, x, dx).c_n + (dx.empty() ? 0.0 : dx[0]);
+        sink = sink + model->evaluate(in, x, dx).c_n + (dx.empty() ? 0.0 : dx[0]);
       }
       per_call_ns.push_back(1e9 * seconds_since(start) / kCalls);
     }
-    fmt::print(out, "  one evaluation, {:<17} {:7.1f} ns ({} states; target <= 1 us){}\n",
-               model->name() + ":", median(per_call_ns), model->internal_state_count(),
-               sink == 1.2345 ? " " : "");
+    fmt::print(out, "  one evaluation, {:<17} {:7.1f} ns ({} states; target <= 1 us)\n",
+               model->name() + ":", median(per_call_ns), model->internal_state_count());
   }
 
   // A 60 s descent of the built-in case flown with the indicial model.

@@ -83,17 +83,15 @@ FrequencyDomainModel::FrequencyDomainModel(std::vector<HarmonicPoint> points, do
     reference_k_ = points_.front().reduced_frequency;
     for (const auto& p : points_) reference_k_ = std::min(reference_k_, p.reduced_frequency);
   }
+  for (const auto& p : points_) {
+    if (by_mach_.empty() || p.mach - by_mach_.back().front().mach > 1e-3) by_mach_.emplace_back();
+    by_mach_.back().push_back(p);
+  }
 }
 
 HarmonicPoint FrequencyDomainModel::at(double reduced_frequency, double mach) const {
-  // The Mach groups (points within 1e-3 in Mach).
-  std::vector<std::vector<HarmonicPoint>> groups;
-  for (const auto& p : points_) {
-    if (groups.empty() || p.mach - groups.back().front().mach > 1e-3) groups.emplace_back();
-    groups.back().push_back(p);
-  }
   std::vector<HarmonicPoint> per_mach;
-  for (const auto& g : groups) per_mach.push_back(along_k(g, reduced_frequency));
+  for (const auto& g : by_mach_) per_mach.push_back(along_k(g, reduced_frequency));
   if (per_mach.size() == 1 || mach <= per_mach.front().mach) return per_mach.front();
   if (mach >= per_mach.back().mach) return per_mach.back();
   std::size_t i = 1;

@@ -18,6 +18,17 @@ std::string text_or(const std::map<std::string, std::string>& m, const std::stri
   return it == m.end() ? std::string() : it->second;
 }
 
+// d y / d s by central differences (one-sided at the ends).
+std::vector<double> derivative(const std::vector<double>& y, const std::vector<double>& s) {
+  const std::size_t n = y.size();
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t lo = k == 0 ? 0 : k - 1, hi = k + 1 == n ? k : k + 1;
+    out[k] = (y[hi] - y[lo]) / (s[hi] - s[lo]);
+  }
+  return out;
+}
+
 std::vector<double> series_or_empty(const datasets::RunRecord& run, const char* name) {
   const auto* s = run.find(name);
   return s == nullptr ? std::vector<double>() : s->values;
@@ -71,22 +82,16 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
   r.rate.resize(n);
   if (theta_dot.size() == n && seconds_per_s > 0.0) {
     for (std::size_t k = 0; k < n; ++k) r.rate[k] = theta_dot[k] * seconds_per_s;
-  } else {  // second-order differences of theta in s
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t lo = k == 0 ? 0 : k - 1, hi = k + 1 == n ? k : k + 1;
-      r.rate[k] = (r.theta[hi] - r.theta[lo]) / (r.s[hi] - r.s[lo]);
-    }
+  } else {
+    r.rate = derivative(r.theta, r.s);
   }
   const auto theta_ddot = series_or_empty(run, "theta_ddot");
   r.acceleration.resize(n);
   if (theta_ddot.size() == n && seconds_per_s > 0.0) {
     for (std::size_t k = 0; k < n; ++k)
       r.acceleration[k] = theta_ddot[k] * seconds_per_s * seconds_per_s;
-  } else {  // differences of the rate
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t lo = k == 0 ? 0 : k - 1, hi = k + 1 == n ? k : k + 1;
-      r.acceleration[k] = (r.rate[hi] - r.rate[lo]) / (r.s[hi] - r.s[lo]);
-    }
+  } else {
+    r.acceleration = derivative(r.rate, r.s);
   }
   if (run.kind == "free") {
     const std::string eq = text_or(run.texts, "equation");

@@ -61,7 +61,8 @@ class FrequencyDomainModel final : public dynamics::AeroModel {
   std::vector<double> predict_c_a(const std::vector<double>& alpha, double mach) const;
 
  private:
-  std::vector<HarmonicPoint> points_;  ///< sorted by Mach, then k
+  std::vector<HarmonicPoint> points_;                ///< sorted by Mach, then k
+  std::vector<std::vector<HarmonicPoint>> by_mach_;  ///< points_ grouped (within 1e-3 in Mach)
   double reference_k_ = 0.0;
   QuasiSteadyTable quasi_steady_;
 };
