@@ -428,6 +428,9 @@ class Campaign {
     record.numbers["time_step_convective"] = ds;
     record.numbers["time_step_s"] = ds * tau;
     record.numbers["sub_iterations"] = u.dual_time.sub_iterations;
+    record.texts["inner_solver"] = rans::to_string(u.dual_time.inner);
+    record.numbers["sub_iteration_cfl"] = u.dual_time.cfl;
+    record.numbers["limiter_updates"] = u.dual_time.limiter_updates;
     record.numbers["duration_convective"] = steps * ds;
     record.numbers["mach"] = c_.flow.freestream.mach;
     std::unique_ptr<coupling::FreePitch> pitch;
@@ -494,10 +497,10 @@ class Campaign {
       rec.add("c_l", "1", l.c_l);
       rec.add("diameter", "m", flow.pose().scale * c_.diameter_m);
       rec.add("sub_iterations", "1", step ? step->sub_iterations : 0);
-      rec.add("sub_iteration_drop", "decades",
-              step && step->final_residual > 0.0
-                  ? std::log10(step->initial_residual / step->final_residual)
-                  : 0.0);
+      rec.add("sub_iteration_drop", "decades", step ? step->drop() : 0.0);
+      if (disc.turbulent()) {
+        rec.add("turbulence_sub_iteration_drop", "decades", step ? step->turbulence_drop() : 0.0);
+      }
       if (run.kind == "free") rec.add("coupling_change", "rad", coupling_change);
     };
     if (fs::exists(cp_file)) {
@@ -702,8 +705,17 @@ class Campaign {
     for (size_t i = 1; i < sub.size(); ++i)
       mean_drop += sub[i] / static_cast<double>(sub.size() - 1);
     record.numbers["sub_iteration_drop.mean"] = mean_drop;
-    fmt::print(out_, "  run {}: complete, {} steps, R* fell {:.2f} decades per step on average\n",
-               run.id, steps, mean_drop);
+    std::string turbulence;
+    if (disc.turbulent()) {
+      const auto& t_sub = rec.values("turbulence_sub_iteration_drop");
+      double t_mean = 0.0;
+      for (size_t i = 1; i < t_sub.size(); ++i)
+        t_mean += t_sub[i] / static_cast<double>(t_sub.size() - 1);
+      record.numbers["turbulence_sub_iteration_drop.mean"] = t_mean;
+      turbulence = fmt::format(" (the turbulence model's {:.2f})", t_mean);
+    }
+    fmt::print(out_, "  run {}: complete, {} steps, R* fell {:.2f} decades per step on average{}\n",
+               run.id, steps, mean_drop, turbulence);
   }
 
   const CampaignCase& c_;

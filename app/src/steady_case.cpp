@@ -182,9 +182,10 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
       solver.number_or("start_ramp_length", 0.0, {0.0, 1e6}, "reference lengths (0: uniform)");
   if (auto p = c.solver.validate()) throw CaseError(source_name + ": [solver] " + *p);
 
-  TableReader unsteady = table(root, "unsteady", source_name, false,
-                               {"time_step_convective", "steps", "sub_iterations",
-                                "sub_iteration_drop_orders", "cfl", "average_from_step"});
+  TableReader unsteady =
+      table(root, "unsteady", source_name, false,
+            {"time_step_convective", "steps", "sub_iterations", "sub_iteration_drop_orders", "cfl",
+             "average_from_step", "inner_solver", "newton_krylov_iterations", "limiter_updates"});
   if (unsteady.present()) {
     SteadyCase::Unsteady u;
     u.time_step_convective =
@@ -200,6 +201,17 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     u.dual_time.sub_iteration_drop_orders = unsteady.number_or(
         "sub_iteration_drop_orders", u.dual_time.sub_iteration_drop_orders, kPositive, "");
     u.dual_time.cfl = unsteady.number_or("cfl", u.dual_time.cfl, kPositive, "");
+    if (const auto inner =
+            unsteady.choice("inner_solver", {"defect-correction", "newton-krylov"})) {
+      u.dual_time.inner = *rans::inner_solver_from_string(*inner);
+    }
+    u.dual_time.newton_linear.max_iterations = static_cast<int>(
+        unsteady.number_or("newton_krylov_iterations", u.dual_time.newton_linear.max_iterations,
+                           {1.0, 1000.0}, "Krylov iterations per sub-iteration"));
+    u.dual_time.newton_linear.restart = u.dual_time.newton_linear.max_iterations;
+    u.dual_time.limiter_updates = static_cast<int>(
+        unsteady.number_or("limiter_updates", u.dual_time.limiter_updates, {0.0, 1000.0},
+                           "sub-iterations that recompute the limiter (0: all)"));
     if (campaign && unsteady.has("average_from_step")) {
       unsteady.problem("average_from_step", "not for campaigns");
     }

@@ -120,13 +120,22 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
       hist_cl{"c_l", "1", {}}, hist_cm{"c_m", "1", {}};
   // Per-step convergence of the sub-iterations: how many ran and how far they took R*.
   datasets::Series hist_sub{"sub_iterations", "1", {}},
-      hist_drop{"sub_iteration_drop", "decades (log10 of first over last R*)", {}};
+      hist_drop{"sub_iteration_drop", "decades (log10 of first over last R*)", {}},
+      hist_turbulence_drop{"turbulence_sub_iteration_drop",
+                           "decades (log10 of first over last R* of the turbulence model)",
+                           {}};
   std::string unsteady_failure;
   if (c.unsteady && summary.status != rans::SolveStatus::diverged) {
     const auto& u = *c.unsteady;
-    fmt::print(out,
-               "  time-accurate: {} dual-time steps of dt U / L = {:g}, up to {} sub-iterations\n",
-               u.steps, u.time_step_convective, u.dual_time.sub_iterations);
+    fmt::print(
+        out,
+        "  time-accurate: {} dual-time steps of dt U / L = {:g}, up to {} sub-iterations "
+        "({}, pseudo-time CFL {:g}{})\n",
+        u.steps, u.time_step_convective, u.dual_time.sub_iterations,
+        rans::to_string(u.dual_time.inner), u.dual_time.cfl,
+        u.dual_time.limiter_updates > 0
+            ? fmt::format(", limiter held after {} sub-iterations", u.dual_time.limiter_updates)
+            : std::string());
     rans::DualTimeIntegrator integrator(disc, u.dual_time);
     integrator.start(state);
     rans::BlockVector step_residual;
@@ -148,6 +157,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                               : 16.0;
       hist_sub.values.push_back(step.sub_iterations);
       hist_drop.values.push_back(drop);
+      if (disc.turbulent()) hist_turbulence_drop.values.push_back(step.turbulence_drop());
       const auto now = Clock::now();
       if (k == 1 || k == u.steps || now - last_print >= std::chrono::seconds(2)) {
         last_print = now;
@@ -291,6 +301,13 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     run.series.push_back(hist_sub);
     run.series.push_back(hist_drop);
     run.numbers["sub_iteration_drop.median"] = median(hist_drop.values);
+    if (!hist_turbulence_drop.values.empty()) {
+      run.series.push_back(hist_turbulence_drop);
+      run.numbers["turbulence_sub_iteration_drop.median"] = median(hist_turbulence_drop.values);
+    }
+    run.texts["inner_solver"] = rans::to_string(c.unsteady->dual_time.inner);
+    run.numbers["sub_iteration_cfl"] = c.unsteady->dual_time.cfl;
+    run.numbers["limiter_updates"] = c.unsteady->dual_time.limiter_updates;
   }
   datasets::write_run(h5, run);
 
@@ -326,12 +343,16 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                mean_cm.mean, mean_cm.rms);
     const auto [drop_min, drop_max] =
         std::minmax_element(hist_drop.values.begin(), hist_drop.values.end());
-    fmt::print(out,
-               "  sub-iterations: R* fell {:.2f} decades per step (median; {:.2f} to {:.2f}), "
-               "{} sub-iterations per step on average\n",
-               median(hist_drop.values), *drop_min, *drop_max,
-               std::accumulate(hist_sub.values.begin(), hist_sub.values.end(), 0.0) /
-                   static_cast<double>(hist_sub.values.size()));
+    fmt::print(
+        out,
+        "  sub-iterations: R* fell {:.2f} decades per step (median; {:.2f} to {:.2f}){}, "
+        "{} sub-iterations per step on average\n",
+        median(hist_drop.values), *drop_min, *drop_max,
+        hist_turbulence_drop.values.empty()
+            ? std::string()
+            : fmt::format(", the turbulence model's {:.2f}", median(hist_turbulence_drop.values)),
+        std::accumulate(hist_sub.values.begin(), hist_sub.values.end(), 0.0) /
+            static_cast<double>(hist_sub.values.size()));
     if (shedding) {
       fmt::print(out,
                  "  side-force spectrum: Strouhal number f L/U = {:.4f} (c_l amplitude {:.4f}, "

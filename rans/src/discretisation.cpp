@@ -418,7 +418,7 @@ Conserved Discretisation::viscous_face_flux(int f) const {
                        mesh_.face_nx()[f], mesh_.face_ny()[f]);
 }
 
-void Discretisation::residual(const FlowState& state, BlockVector& r) {
+void Discretisation::residual(const FlowState& state, BlockVector& r, bool turbulence) {
   const int n = mesh_.cell_count();
   const PerfectGas& gas = freestream_.gas;
   primitive_.resize(n);
@@ -489,7 +489,7 @@ void Discretisation::residual(const FlowState& state, BlockVector& r) {
     for (int v = 0; v < 4; ++v) r(4 * c + v) = sum[v];
   }
   if (source_.size() == r.size()) r -= source_;
-  if (turbulent()) turbulence_residual_evaluate();
+  if (turbulent() && turbulence) turbulence_residual_evaluate();
 }
 
 double Discretisation::viscous_spectral_radius(int f, const Primitive& wl, const Primitive& wr,

@@ -8,12 +8,26 @@
 
 namespace rans {
 
+std::string to_string(InnerSolver solver) {
+  return solver == InnerSolver::newton_krylov ? "newton-krylov" : "defect-correction";
+}
+
+std::optional<InnerSolver> inner_solver_from_string(const std::string& name) {
+  if (name == "newton-krylov") return InnerSolver::newton_krylov;
+  if (name == "defect-correction") return InnerSolver::defect_correction;
+  return std::nullopt;
+}
+
 std::optional<std::string> DualTimeOptions::validate() const {
   if (!(time_step > 0.0) || !std::isfinite(time_step)) return "time_step must be > 0";
   if (sub_iterations < 1) return "sub_iterations must be >= 1";
   if (!(sub_iteration_drop_orders > 0.0)) return "sub_iteration_drop_orders must be > 0";
   if (!(cfl > 0.0)) return "cfl must be > 0";
   if (!(max_relative_change > 0.0)) return "max_relative_change must be > 0";
+  if (limiter_updates < 0) return "limiter_updates must be >= 0";
+  if (newton_linear.restart < 1 || newton_linear.max_iterations < 1) {
+    return "the Newton-Krylov solve needs at least one Krylov iteration";
+  }
   return std::nullopt;
 }
 
@@ -105,6 +119,38 @@ void DualTimeIntegrator::update_grid_motion(double a0, double a2) {
   grid_motion_stale_ = false;
 }
 
+void DualTimeIntegrator::newton_product(const FlowState& iterate, double a0, ConstVectorRef x,
+                                        VectorRef y) {
+  const Mesh& mesh = disc_.mesh();
+  const int n = mesh.cell_count();
+  const double dt = options_.time_step;
+  const double x_rms = x.norm() / std::sqrt(static_cast<double>(x.size()));
+  if (x_rms == 0.0) {
+    y.setZero();
+    return;
+  }
+  // The step of the difference: sqrt(machine epsilon) relative to the state (Knoll & Keyes).
+  double q_sum = 0.0;
+  for (int k = 0; k < kFlowVariables; ++k) {
+    for (int c = 0; c < n; ++c) q_sum += iterate.q[k][c] * iterate.q[k][c];
+  }
+  const double q_rms = std::sqrt(q_sum / (kFlowVariables * static_cast<double>(n)));
+  const double eps = 1.5e-8 * (1.0 + q_rms) / x_rms;
+  for (int k = 0; k < kFlowVariables; ++k) {
+#pragma omp parallel for schedule(static)
+    for (int c = 0; c < n; ++c) trial_.q[k][c] = iterate.q[k][c] + eps * x(4 * c + k);
+  }
+  disc_.residual(trial_, perturbed_residual_, /*turbulence=*/false);
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
+    const double diagonal = wave_sums_[c] / options_.cfl + a0 * mesh.cell_area()[c] / dt;
+    for (int k = 0; k < kFlowVariables; ++k) {
+      const int i = 4 * c + k;
+      y(i) = (perturbed_residual_(i) - base_residual_(i)) / eps + diagonal * x(i);
+    }
+  }
+}
+
 StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
   const Mesh& mesh = disc_.mesh();
   const int n = mesh.cell_count();
@@ -116,13 +162,26 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
   report.step = steps_ + 1;
   report.time = time_ + dt;
   FlowState iterate = current_;
+  const bool newton = options_.inner == InnerSolver::newton_krylov;
   // Cell areas of levels n and n-1 (all the same on a fixed mesh).
   const std::vector<double>& area_n = mesh_ ? area_current_ : mesh.cell_area();
   const std::vector<double>& area_nm1 = mesh_ ? area_previous_ : mesh.cell_area();
+  // A limiter frozen by the caller stays frozen; otherwise the step may hold it after
+  // limiter_updates sub-iterations.
+  const bool caller_froze_limiter = disc_.limiter_frozen();
+  struct LimiterRestore {
+    Discretisation& disc;
+    bool frozen;
+    ~LimiterRestore() { disc.freeze_limiter(frozen); }
+  } restore{disc_, caller_froze_limiter};
   for (int sub = 1; sub <= options_.sub_iterations; ++sub) {
     if (sub > 1 && hook) hook(sub);
+    if (!caller_froze_limiter && options_.limiter_updates > 0) {
+      disc_.freeze_limiter(sub > options_.limiter_updates);
+    }
     if (mesh_ && grid_motion_stale_) update_grid_motion(a0, a2);
     disc_.residual(iterate, residual_);
+    if (newton) base_residual_ = residual_;
     double sum = 0.0;
     for (int c = 0; c < n; ++c) {
       const double area = mesh.cell_area()[c];
@@ -137,13 +196,18 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
     const double rms = std::sqrt(sum / n);
     if (turbulence_) {
       turbulence_residual_ = disc_.turbulence_residual();
+      double t_sum = 0.0;
       for (int c = 0; c < n; ++c) {
         turbulence_residual_(c) +=
             (a0 * mesh.cell_area()[c] * iterate.turbulence[c] +
              a1 * area_n[c] * current_.turbulence[c] + a2 * area_nm1[c] * previous_.turbulence[c]) /
             dt;
+        const double v = turbulence_residual_(c) / mesh.cell_area()[c];
+        t_sum += v * v;
       }
+      report.turbulence_residuals.push_back(std::sqrt(t_sum / n));
     }
+    report.residuals.push_back(rms);
     if (sub == 1) report.initial_residual = rms;
     report.final_residual = rms;
     report.sub_iterations = sub - 1;
@@ -169,14 +233,8 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       report.message = "singular implicit operator in step " + std::to_string(report.step);
       return report;
     }
-    residual_ *= -1.0;  // the right-hand side
-    report.linear_iterations +=
-        krylov_
-            .solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
-                   [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
-                   options_.linear)
-            .iterations;
-    add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
+    // The turbulence update first: it uses the model's Jacobian of this sub-iteration's residual
+    // evaluation, which the Newton-Krylov products would overwrite.
     if (turbulence_) {
       const bool solved = turbulence_->solve(
           disc_,
@@ -187,6 +245,31 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
         report.message = "singular turbulence operator in step " + std::to_string(report.step);
         return report;
       }
+    }
+    residual_ *= -1.0;  // the right-hand side
+    if (newton) {
+      // Products of the second-order residual with the limiter of this sub-iteration's state.
+      const bool was_frozen = disc_.limiter_frozen();
+      disc_.freeze_limiter(true);  // the limiter of the residual evaluation above
+      trial_.q = iterate.q;
+      trial_.turbulence = iterate.turbulence;
+      report.linear_iterations +=
+          krylov_
+              .solve([&](ConstVectorRef x, VectorRef y) { newton_product(iterate, a0, x, y); },
+                     [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
+                     options_.newton_linear)
+              .iterations;
+      disc_.freeze_limiter(was_frozen);
+    } else {
+      report.linear_iterations +=
+          krylov_
+              .solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
+                     [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
+                     options_.linear)
+              .iterations;
+    }
+    add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
+    if (turbulence_) {
       for (int c = 0; c < n; ++c) iterate.turbulence[c] += d_turbulence_(c);
     }
     if (const int c = first_inadmissible(iterate, disc_.gas()); c >= 0) {

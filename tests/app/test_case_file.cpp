@@ -269,3 +269,52 @@ time_step_convective = 0.1
                                              "c.toml", "."),
                     Contains("[unsteady] is required"));
 }
+
+TEST_CASE("The dual-time inner solver keys parse, and bad values are errors") {
+  const std::string text = R"(
+[case]
+name = "inner"
+[mesh]
+generator = "canopy"
+level = "coarse"
+[flow]
+model = "sa"
+mach = 0.3
+reynolds = 2e6
+[unsteady]
+time_step_convective = 0.05
+steps = 10
+cfl = 1e4
+inner_solver = "newton-krylov"
+newton_krylov_iterations = 25
+limiter_updates = 2
+)";
+  const app::SteadyCase c = app::parse_steady_case(text, "inner.toml", ".");
+  REQUIRE(c.unsteady);
+  CHECK(c.unsteady->dual_time.inner == rans::InnerSolver::newton_krylov);
+  CHECK(c.unsteady->dual_time.newton_linear.max_iterations == 25);
+  CHECK(c.unsteady->dual_time.newton_linear.restart == 25);
+  CHECK(c.unsteady->dual_time.limiter_updates == 2);
+  auto message = [&](const std::string& old_line, const std::string& new_line) {
+    std::string t = text;
+    t.replace(t.find(old_line), old_line.size(), new_line);
+    try {
+      (void)app::parse_steady_case(t, "inner.toml", ".");
+    } catch (const app::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("parsed");
+  };
+  CHECK_THAT(message("\"newton-krylov\"", "\"newton\""),
+             Contains("inner_solver") && Contains("\"defect-correction\", \"newton-krylov\""));
+  CHECK_THAT(message("limiter_updates = 2", "limiter_updates = -1"), Contains("limiter_updates"));
+  CHECK_THAT(message("newton_krylov_iterations = 25", "newton_krylov_iterations = 0"),
+             Contains("newton_krylov_iterations"));
+  // Without the keys: defect correction with the limiter recomputed every sub-iteration.
+  std::string plain_text = text;
+  plain_text.erase(plain_text.find("inner_solver"));
+  const app::SteadyCase plain = app::parse_steady_case(plain_text, "inner.toml", ".");
+  REQUIRE(plain.unsteady);
+  CHECK(plain.unsteady->dual_time.inner == rans::InnerSolver::defect_correction);
+  CHECK(plain.unsteady->dual_time.limiter_updates == 0);
+}

@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "rans/steady_solver.hpp"
+#include "rans/structured_meshes.hpp"
 #include "rans/unsteady_solver.hpp"
 #include "support/analysis.hpp"
 #include "support/box_mesh.hpp"
@@ -25,9 +27,15 @@ rans::FlowState blob(const rans::Discretisation& disc) {
   return s;
 }
 
-std::vector<double> run(const rans::Mesh& mesh, int steps, double t_end) {
+struct Variant {
+  rans::InnerSolver inner = rans::InnerSolver::defect_correction;
+  double limiter_k = 1e3;  ///< 1e3: the limiter is inactive on this smooth wave; 5 makes it act
+  int limiter_updates = 0;
+};
+
+std::vector<double> run(const rans::Mesh& mesh, int steps, double t_end, Variant variant = {}) {
   rans::SpatialOptions spatial;
-  spatial.limiter_k = 1e3;
+  spatial.limiter_k = variant.limiter_k;
   rans::Discretisation disc(mesh, {0.5, 0.0, {}}, spatial);
   rans::DualTimeOptions options;
   options.time_step = t_end / steps;
@@ -35,6 +43,9 @@ std::vector<double> run(const rans::Mesh& mesh, int steps, double t_end) {
   options.sub_iteration_drop_orders = 8.0;
   options.cfl = 1e3;
   options.linear.relative_tolerance = 1e-6;
+  options.inner = variant.inner;
+  options.limiter_updates = variant.limiter_updates;
+  options.newton_linear.relative_tolerance = 1e-6;
   rans::DualTimeIntegrator integrator(disc, options);
   integrator.start(blob(disc));
   for (int i = 0; i < steps; ++i) {
@@ -48,20 +59,31 @@ std::vector<double> run(const rans::Mesh& mesh, int steps, double t_end) {
 }  // namespace
 
 TEST_CASE("Dual-time BDF2 is second order in time (self-convergence on an entropy wave)") {
+  // The limiter held after two sub-iterations is evaluated at an iterate within O(dt^2) of the
+  // new level (after one Newton update), so the step stays second order where the limiter acts.
+  const auto variant = GENERATE(Variant{}, Variant{rans::InnerSolver::newton_krylov},
+                                Variant{rans::InnerSolver::newton_krylov, 5.0, 2});
+  INFO(rans::to_string(variant.inner)
+       << ", limiter K " << variant.limiter_k << ", held after " << variant.limiter_updates);
   const auto mesh = support::box_mesh(32, 32);
   const double t_end = 0.4;
-  const auto reference = run(mesh, 320, t_end);
+  // One reference per spatial discretisation.
+  static const auto reference_smooth = run(mesh, 320, t_end);
+  static const auto reference_limited =
+      run(mesh, 320, t_end, {rans::InnerSolver::defect_correction, 5.0, 0});
+  const auto& reference = variant.limiter_k < 100.0 ? reference_limited : reference_smooth;
   const std::vector<int> steps = {10, 20, 40};
   std::vector<double> dts, errors;
   for (int n : steps) {
-    const auto rho = run(mesh, n, t_end);
+    const auto rho = run(mesh, n, t_end, variant);
     double sum = 0.0;
     for (size_t c = 0; c < rho.size(); ++c)
       sum += (rho[c] - reference[c]) * (rho[c] - reference[c]);
     dts.push_back(t_end / n);
     errors.push_back(std::sqrt(sum / static_cast<double>(rho.size())));
   }
-  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2]);
+  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2] << ", order "
+                 << support::observed_order(dts, errors));
   // BDF2 (after one backward-Euler step) has global error O(dt^2).
   CHECK(support::observed_order(dts, errors) >= 1.8);
 }
@@ -80,4 +102,118 @@ TEST_CASE("Dual time keeps a uniform flow uniform") {
     }
   }
   CHECK(worst < 1e-12);
+}
+
+namespace {
+
+// The TMR flat plate (coarse, stretched to y+ ~ 1 at the wall) part-way to its steady state, and
+// one dual-time step of dt U / L = 0.05 from there: in the wall cells the pseudo-time term is
+// hundreds of times the physical one, the regime where the sub-iterations of the canopy's runs
+// converge slowly.
+struct PlateStep {
+  rans::Mesh mesh;
+  rans::Discretisation disc;
+  rans::FlowState start;
+  static rans::FreestreamConditions conditions() {
+    rans::FreestreamConditions c;
+    c.mach = 0.2;
+    c.model = rans::FlowModel::spalart_allmaras;
+    c.reynolds = 5e6;
+    c.temperature_k = 300.0;
+    return c;
+  }
+  static rans::FlatPlateGeometry geometry() {
+    rans::FlatPlateGeometry g;
+    g.nx_front = 4;
+    g.nx_plate = 24;
+    g.ny = 24;
+    return g;
+  }
+  PlateStep() : mesh(rans::flat_plate_mesh(geometry())), disc(mesh, conditions(), {}) {
+    start = disc.uniform_state();
+    rans::SteadyOptions o;
+    o.cfl_start = 10.0;
+    o.cfl_max = 1e3;
+    o.max_iterations = 150;
+    REQUIRE(rans::solve_steady(disc, start, o).status != rans::SolveStatus::diverged);
+  }
+  /// Decades R* fell over one step of `options`, and the state reached.
+  std::pair<double, rans::FlowState> step(rans::DualTimeOptions options) {
+    options.time_step = 0.05 / 0.2;
+    options.sub_iteration_drop_orders = 100.0;
+    rans::DualTimeIntegrator integrator(disc, options);
+    integrator.start(start);
+    const auto report = integrator.step();
+    REQUIRE(report.admissible);
+    REQUIRE(report.residuals.size() == static_cast<size_t>(options.sub_iterations));
+    REQUIRE(report.turbulence_residuals.size() == report.residuals.size());
+    return {std::log10(report.initial_residual / report.final_residual), integrator.state()};
+  }
+};
+
+}  // namespace
+
+TEST_CASE("Newton-Krylov sub-iterations converge a step that defect correction does not") {
+  PlateStep plate;
+  rans::DualTimeOptions dc;
+  dc.sub_iterations = 10;
+  dc.cfl = 1e4;
+  dc.limiter_updates = 2;
+  rans::DualTimeOptions nk = dc;
+  nk.inner = rans::InnerSolver::newton_krylov;
+  const double dc_drop = plate.step(dc).first;
+  const double nk_drop = plate.step(nk).first;
+  INFO("R* fell " << dc_drop << " decades by defect correction, " << nk_drop
+                  << " by Newton-Krylov in 10 sub-iterations");
+  // Measured on this mesh: 1.05 and 3.96 decades. The Jacobian-free products are those of the
+  // full second-order residual, so Newton converges where the first-order operator lags.
+  CHECK(nk_drop >= 3.0);
+  CHECK(nk_drop >= dc_drop + 2.0);
+}
+
+TEST_CASE("Newton-Krylov and defect correction solve the same discrete step") {
+  // Both converged 8 decades per step on the entropy wave: the same states to round-off of the
+  // sub-iterations' tolerance.
+  const auto mesh = support::box_mesh(24, 24);
+  const auto dc = run(mesh, 6, 0.3);
+  const auto nk = run(mesh, 6, 0.3, {rans::InnerSolver::newton_krylov});
+  double worst = 0.0;
+  for (size_t c = 0; c < dc.size(); ++c) worst = std::max(worst, std::abs(dc[c] - nk[c]));
+  INFO("largest density difference " << worst);
+  CHECK(worst < 1e-7);
+}
+
+TEST_CASE("Holding the limiter after the first sub-iterations lets a step converge") {
+  PlateStep plate;
+  rans::DualTimeOptions every;
+  every.sub_iterations = 10;
+  every.cfl = 1e4;
+  every.inner = rans::InnerSolver::newton_krylov;
+  rans::DualTimeOptions held = every;
+  held.limiter_updates = 2;
+  const double every_drop = plate.step(every).first;
+  const double held_drop = plate.step(held).first;
+  INFO("limiter every sub-iteration: " << every_drop << " decades; held after 2: " << held_drop);
+  // Measured: 2.74 and 3.96 decades.
+  CHECK(held_drop >= every_drop + 0.8);
+  // A limiter the caller froze stays frozen, and the step gives it back frozen.
+  plate.disc.freeze_limiter(true);
+  plate.step(held);
+  CHECK(plate.disc.limiter_frozen());
+  plate.disc.freeze_limiter(false);
+  plate.step(held);
+  CHECK_FALSE(plate.disc.limiter_frozen());
+}
+
+TEST_CASE("Dual-time options and the inner solver's names are checked") {
+  rans::DualTimeOptions o;
+  o.limiter_updates = -1;
+  CHECK(o.validate());
+  o.limiter_updates = 0;
+  o.newton_linear.max_iterations = 0;
+  CHECK(o.validate());
+  CHECK(rans::inner_solver_from_string("newton-krylov") == rans::InnerSolver::newton_krylov);
+  CHECK(rans::inner_solver_from_string(rans::to_string(rans::InnerSolver::defect_correction)) ==
+        rans::InnerSolver::defect_correction);
+  CHECK_FALSE(rans::inner_solver_from_string("newton"));
 }

@@ -74,8 +74,10 @@ class Discretisation {
   /// in the lee of a cup at Mach 2. length <= 0 or no walls: the uniform state.
   FlowState ramped_state(double length) const;
 
-  /// R(Q), 4 entries per cell (cell-major); dQ/dt = -R / area.
-  void residual(const FlowState& state, BlockVector& r);
+  /// R(Q), 4 entries per cell (cell-major); dQ/dt = -R / area. `turbulence` false skips the
+  /// turbulence model's residual (the mean flow still sees the state's eddy viscosity) and keeps
+  /// that of the last full evaluation: Jacobian-free products of the mean flow.
+  void residual(const FlowState& state, BlockVector& r, bool turbulence = true);
   /// Sum over a cell's faces of spectral radius times length, for local time steps.
   void wave_speed_sums(const FlowState& state, std::vector<double>& sums) const;
   /// First-order Jacobian dR/dQ (Roe's dissipation matrix, or a Rusanov-type split of the Roe

@@ -11,6 +11,7 @@
 // uniform to round-off (the discrete geometric conservation law; e.g. Nkonga & Guillard,
 // CMAME 113, 1994, and Geuzaine, Grandmont, Farhat, J. Comput. Phys. 191, 2003).
 
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -22,6 +23,20 @@
 
 namespace rans {
 
+/// How a sub-iteration solves for its update.
+///  - defect_correction: the first-order Jacobian on the second-order residual (cheap
+///    sub-iterations; on small cells, where the pseudo-time term dominates the physical one, each
+///    converges about as slowly as a steady iteration);
+///  - newton_krylov: Jacobian-free Newton-Krylov: GMRES on the Jacobian of the full second-order
+///    residual by finite-difference products (Knoll & Keyes, J. Comput. Phys. 193, 2004), the
+///    limiter frozen at the sub-iteration's state, preconditioned by the ILU(0) of the first-order
+///    operator. Each Krylov iteration costs one residual evaluation; the step converges in far
+///    fewer sub-iterations.
+enum class InnerSolver { defect_correction, newton_krylov };
+
+std::string to_string(InnerSolver solver);
+std::optional<InnerSolver> inner_solver_from_string(const std::string& name);
+
 struct DualTimeOptions {
   double time_step = 0.01;                 ///< physical step, nondimensional (on mesh unit / a_inf)
   int sub_iterations = 10;                 ///< Newton sub-iterations per step (the paper's 10)
@@ -29,7 +44,15 @@ struct DualTimeOptions {
   double cfl = 100.0;                      ///< pseudo-time CFL of the sub-iterations
   /// Per-cell bound on the relative density and pressure change of one sub-iteration.
   double max_relative_change = 0.5;
+  /// The first this many sub-iterations of a step recompute the limiter; the later ones hold it
+  /// (0: every sub-iteration). A limiter recomputed at every iterate switches between faces and
+  /// holds R* near its first value; one held from a sub-iterate close to the new level lets the
+  /// step converge, at the cost of evaluating the limiter that far from it.
+  int limiter_updates = 0;
   GmresOptions linear;
+  InnerSolver inner = InnerSolver::defect_correction;
+  /// The Krylov solve of a Newton-Krylov sub-iteration (its products cost a residual each).
+  GmresOptions newton_linear{30, 30, 1e-2, true};
   std::optional<std::string> validate() const;
 };
 
@@ -40,9 +63,20 @@ struct StepReport {
   int sub_iterations = 0;
   double initial_residual = 0.0;  ///< RMS of R* / area at the first sub-iteration
   double final_residual = 0.0;
-  bool admissible = true;     ///< false when a sub-iteration produced rho <= 0 or p <= 0
-  int linear_iterations = 0;  ///< mean-flow GMRES iterations over the step's sub-iterations
+  bool admissible = true;         ///< false when a sub-iteration produced rho <= 0 or p <= 0
+  int linear_iterations = 0;      ///< mean-flow GMRES iterations over the step's sub-iterations
+  std::vector<double> residuals;  ///< RMS of R* / area at each sub-iteration's start
+  std::vector<double> turbulence_residuals;  ///< the same of the turbulence model's R*
   std::string message;
+  /// Decades R* fell over the step (log10 of the first over the last), 0 when not measured.
+  double drop() const { return decades(residuals); }
+  double turbulence_drop() const { return decades(turbulence_residuals); }
+
+ private:
+  static double decades(const std::vector<double>& r) {
+    return r.size() > 1 && r.back() > 0.0 && r.front() > 0.0 ? std::log10(r.front() / r.back())
+                                                             : 0.0;
+  }
 };
 
 class TurbulenceUpdate;  // private to rans (src/turbulence_update.hpp)
@@ -96,6 +130,9 @@ class DualTimeIntegrator {
   BlockIlu0 ilu_;
   Gmres krylov_;
   BlockVector residual_, dq_, turbulence_residual_, d_turbulence_;
+  BlockVector base_residual_, perturbed_residual_;  ///< Newton-Krylov's R(Q) and R(Q + eps v)
+  /// The Jacobian-free product y = (diagonal + dR/dQ) x at `iterate` (Newton-Krylov).
+  void newton_product(const FlowState& iterate, double a0, ConstVectorRef x, VectorRef y);
   std::vector<double> wave_sums_;
   std::shared_ptr<TurbulenceUpdate> turbulence_;  ///< segregated model update (SA only)
   /// Builds the grid fluxes from the node positions of levels n-1, n and n+1 (the mesh's).
