@@ -18,6 +18,8 @@ add_library(pararom_app
   src/flow_picture.cpp
   src/mesh_command.cpp
   src/rom_commands.cpp
+  src/montecarlo_command.cpp
+  src/report_tools.cpp
   src/rom_report.cpp
   src/signal.cpp
   src/steady_case.cpp

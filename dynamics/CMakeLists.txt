@@ -5,6 +5,7 @@ add_library(dynamics
   src/equations_of_motion.cpp
   src/flexibility.cpp
   src/harmonic_analysis.cpp
+  src/montecarlo.cpp
   src/motion_profile.cpp
   src/newmark.cpp
   src/parachute_system.cpp
@@ -13,6 +14,7 @@ add_library(dynamics
 target_include_directories(dynamics PUBLIC include PRIVATE src)
 target_link_libraries(dynamics
   PUBLIC Eigen3::Eigen
+  PRIVATE OpenMP::OpenMP_CXX
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 pararom_target_settings(dynamics)

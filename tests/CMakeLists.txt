@@ -7,6 +7,7 @@ target_link_libraries(test_main PUBLIC Catch2::Catch2)
 add_executable(pararom_tests
   app/test_case_file.cpp
   coupling/test_body_flow.cpp
+  dynamics/test_montecarlo.cpp
   dynamics/test_motion_and_analysis.cpp
   datasets/test_dataset_file.cpp
   dynamics/test_atmosphere.cpp
@@ -52,3 +53,4 @@ pararom_cli_test(generate_spreads_a_campaign_over_two_mpi_ranks generate_mpi)
 pararom_cli_test(generate_flies_the_trajectory_of_a_free_run generate_trajectory)
 pararom_cli_test(demo_runs_to_the_end demo)
 pararom_cli_test(synthetic_fit_validate_produce_a_report rom)
+pararom_cli_test(montecarlo_flies_dispersed_descents_with_a_rom montecarlo)

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <filesystem>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "app/commands.hpp"
@@ -24,7 +26,8 @@
 
 namespace app {
 
-int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& out) {
+int run_bench_coupled(int steps, int repeats, int threads_wanted, const std::string& inner,
+                      std::ostream& out) {
 #ifdef _OPENMP
   if (threads_wanted > 0) omp_set_num_threads(threads_wanted);
   const int threads = omp_get_max_threads();
@@ -55,10 +58,22 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
   dual.time_step = 0.1 / conditions.mach;  // dt U / D = 0.1
   dual.sub_iterations = 10;
   dual.sub_iteration_drop_orders = 100.0;
+  const auto solver = rans::inner_solver_from_string(inner);
+  if (!solver) {
+    throw std::invalid_argument("--inner: expected defect-correction or newton-krylov, not '" +
+                                inner + "'");
+  }
+  dual.inner = *solver;
+  if (dual.inner == rans::InnerSolver::newton_krylov) {
+    // The settings under which Newton-Krylov converges the canopy's steps (docs/flow-solver.md).
+    dual.cfl = 1e4;
+    dual.limiter_updates = 2;
+  }
   fmt::print(out,
              "pararom bench coupled: RANS SA, M 0.3, Re_D 2e6, medium canopy mesh, {} cells, {} "
-             "thread(s); {} steps of dt U/D = 0.1 with 10 sub-iterations per variant and repeat\n",
-             built.cell_count(), threads, steps);
+             "thread(s); {} steps of dt U/D = 0.1 with 10 sub-iterations per variant and repeat "
+             "({}, pseudo-time CFL {:g})\n",
+             built.cell_count(), threads, steps, rans::to_string(dual.inner), dual.cfl);
   // "ALE at rest" runs the moving-mesh machinery (grid fluxes, geometry updates every step) with
   // the body held still: the same flow work as the fixed mesh, so the difference is the ALE
   // bookkeeping alone; the moving variants also change the flow and with it the Krylov counts.
@@ -67,7 +82,11 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
                          "strong coupling, at rest (every sub-it.)", "forced pitch (ALE)",
                          "free pitch, strong coupling (ALE + Newmark)"};
   std::vector<double> seconds[variants];
-  std::vector<double> krylov(variants, 0.0);
+  std::vector<double> krylov(variants, 0.0), drops(variants, 0.0);
+  const auto record = [&](int v, const rans::StepReport& report) {
+    krylov[v] += report.linear_iterations;
+    drops[v] += report.drop();
+  };
   dynamics::MotionProfile motion;
   motion.amplitude_rad = 5.0 * M_PI / 180.0;
   motion.reduced_frequency = 0.15;
@@ -80,7 +99,7 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
         rans::DualTimeIntegrator integrator(disc, dual);
         integrator.start(start);
         const auto t0 = std::chrono::steady_clock::now();
-        for (int i = 0; i < steps; ++i) krylov[v] += integrator.step().linear_iterations;
+        for (int i = 0; i < steps; ++i) record(v, integrator.step());
         elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       } else {
         coupling::BodyFrame frame;
@@ -91,7 +110,7 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
           const double amplitude = v == forced ? 1.0 : 0.0;
           const auto t0 = std::chrono::steady_clock::now();
           for (int i = 1; i <= steps; ++i) {
-            krylov[v] += flow.step_to({amplitude * motion.at(0.1 * i).theta}).linear_iterations;
+            record(v, flow.step_to({amplitude * motion.at(0.1 * i).theta}));
           }
           elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         } else {
@@ -102,7 +121,7 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
                                     coupling::Coupling::strong, 0.1);
           pitch.start(0.0, rest ? 0.0 : 0.15 * motion.amplitude_rad);
           const auto t0 = std::chrono::steady_clock::now();
-          for (int i = 0; i < steps; ++i) krylov[v] += pitch.step().flow.linear_iterations;
+          for (int i = 0; i < steps; ++i) record(v, pitch.step().flow);
           elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         }
       }
@@ -121,10 +140,11 @@ int run_bench_coupled(int steps, int repeats, int threads_wanted, std::ostream& 
     std::sort(ratios.begin(), ratios.end());
     fmt::print(out,
                "  {:<44} {:.3f} s per step (median of {}), {:.2f} us per cell per sub-iteration, "
-               "{:.1f} GMRES iterations per sub-iteration; {:+.1f} % over the fixed mesh (median "
-               "of the per-repeat ratios)\n",
+               "{:.1f} GMRES iterations per sub-iteration, R* {:.2f} decades per step (mean); "
+               "{:+.1f} % over the fixed mesh (median of the per-repeat ratios)\n",
                names[v], median[v], repeats, median[v] * 1e6 / (built.cell_count() * 10.0),
-               krylov[v] / (10.0 * steps * repeats), (ratios[ratios.size() / 2] - 1.0) * 100.0);
+               krylov[v] / (10.0 * steps * repeats), drops[v] / (steps * repeats),
+               (ratios[ratios.size() / 2] - 1.0) * 100.0);
   }
   return 0;
 }

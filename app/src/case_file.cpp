@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <fstream>
@@ -126,6 +127,9 @@ void read_simulate(TableReader& t, SimulateCase& c) {
   o.output_interval_s = t.number_or("output_interval_s", o.output_interval_s, kPositive, "s");
   o.relative_tolerance =
       t.number_or("relative_tolerance", o.relative_tolerance, {0.0, 0.1, true, true}, "");
+  o.internal_state_tolerance =
+      t.number_or("internal_state_tolerance", o.internal_state_tolerance, kPositive,
+                  "absolute, of the aerodynamic model's lag states");
   const auto method = t.choice("method", {"adams", "bdf"});
   o.method = method.value_or("adams") == "bdf" ? dynamics::IntegrationMethod::bdf
                                                : dynamics::IntegrationMethod::adams;
@@ -134,10 +138,11 @@ void read_simulate(TableReader& t, SimulateCase& c) {
 
 }  // namespace
 
-SimulateCase parse_simulate_case(std::string_view text, const std::string& source_name) {
-  const toml::table root = toml_reader::parse(text, source_name);
-  check_top_level(root, source_name,
-                  {"case", "system", "damping", "atmosphere", "aero", "initial", "simulate"});
+namespace {
+
+// The sections a simulate case and a Monte-Carlo case share; [aero] only when `with_aero`.
+SimulateCase parse_descent(const toml::table& root, std::string_view text,
+                           const std::string& source_name, bool with_aero) {
   SimulateCase c;
   c.source_name = source_name;
   c.text = std::string(text);
@@ -165,25 +170,155 @@ SimulateCase parse_simulate_case(std::string_view text, const std::string& sourc
                                  {"model", "density_scale", "density_kg_m3", "temperature_k",
                                   "gravity_m_s2", "gamma", "gas_constant_j_kg_k"});
   read_atmosphere(atmosphere, c);
-  TableReader aero = table(
-      root, "aero", source_name, true,
-      {"model", "mach", "c_a", "c_n_alpha_per_rad", "c_m_alpha_per_rad", "rotation_incidence"});
-  read_aero(aero, c);
+  if (with_aero) {
+    TableReader aero = table(
+        root, "aero", source_name, true,
+        {"model", "mach", "c_a", "c_n_alpha_per_rad", "c_m_alpha_per_rad", "rotation_incidence"});
+    read_aero(aero, c);
+  }
   TableReader initial = table(root, "initial", source_name, true,
                               {"altitude_m", "speed_m_s", "mach", "theta_deg", "theta_rate_deg_s",
                                "flight_path_angle_deg"});
   read_initial(initial, c);
-  TableReader simulate = table(root, "simulate", source_name, false,
-                               {"end_time_s", "end_altitude_m", "theta_limit_deg",
-                                "output_interval_s", "relative_tolerance", "method", "max_steps"});
+  TableReader simulate =
+      table(root, "simulate", source_name, false,
+            {"end_time_s", "end_altitude_m", "theta_limit_deg", "output_interval_s",
+             "relative_tolerance", "internal_state_tolerance", "method", "max_steps"});
   read_simulate(simulate, c);
 
   // Backstop: the libraries' own validation (already implied by the checks above).
   if (auto p = c.model.validate()) throw CaseError(source_name + ": " + *p);
-  if (auto p = c.aero.validate()) throw CaseError(source_name + ": [aero] " + *p);
+  if (with_aero) {
+    if (auto p = c.aero.validate()) throw CaseError(source_name + ": [aero] " + *p);
+  }
   if (auto p = c.initial.validate()) throw CaseError(source_name + ": [initial] " + *p);
   if (auto p = c.trajectory.validate()) throw CaseError(source_name + ": [simulate] " + *p);
   return c;
+}
+
+dynamics::Dispersion read_dispersion(const toml::table& t, int index, const std::string& source) {
+  TableReader r(&t, "dispersions #" + std::to_string(index + 1), source,
+                {"input", "distribution", "mean", "sd", "low", "high", "mode"});
+  dynamics::Dispersion d;
+  const auto input = r.text("input");
+  if (!input) {
+    std::string known;
+    for (const auto& [name, unit] : dynamics::dispersion_inputs()) {
+      known += (known.empty() ? "" : ", ") + name;
+    }
+    r.missing("input", "one of " + known);
+  }
+  d.input = *input;
+  const auto distribution =
+      r.choice("distribution", {"normal", "truncated-normal", "uniform", "triangular"});
+  if (!distribution) {
+    r.missing("distribution", "\"normal\", \"truncated-normal\", \"uniform\" or \"triangular\"");
+  }
+  d.distribution = *dynamics::distribution_from_string(*distribution);
+  // Each distribution takes exactly its own parameters.
+  std::vector<std::string> wanted;
+  switch (d.distribution) {
+    case dynamics::Distribution::normal:
+      wanted = {"mean", "sd"};
+      break;
+    case dynamics::Distribution::truncated_normal:
+      wanted = {"mean", "sd", "low", "high"};
+      break;
+    case dynamics::Distribution::uniform:
+      wanted = {"low", "high"};
+      break;
+    case dynamics::Distribution::triangular:
+      wanted = {"low", "mode", "high"};
+      break;
+  }
+  for (const char* key : {"mean", "sd", "low", "high", "mode"}) {
+    const bool used = std::find(wanted.begin(), wanted.end(), key) != wanted.end();
+    if (!used && r.has(key))
+      r.problem(key, "not a parameter of the " + *distribution + " distribution");
+  }
+  auto value = [&](const char* key) { return r.required_number(key, kAny, "input units"); };
+  for (const auto& key : wanted) {
+    const double v = value(key.c_str());
+    if (key == "mean") d.mean = v;
+    if (key == "sd") d.sd = v;
+    if (key == "low") d.low = v;
+    if (key == "high") d.high = v;
+    if (key == "mode") d.mode = v;
+  }
+  if (auto p = d.validate()) r.problem("distribution", *p);
+  return d;
+}
+
+}  // namespace
+
+SimulateCase parse_simulate_case(std::string_view text, const std::string& source_name) {
+  const toml::table root = toml_reader::parse(text, source_name);
+  check_top_level(root, source_name,
+                  {"case", "system", "damping", "atmosphere", "aero", "initial", "simulate"});
+  return parse_descent(root, text, source_name, true);
+}
+
+MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& source_name) {
+  const toml::table root = toml_reader::parse(text, source_name);
+  if (root.get("aero") != nullptr) {
+    throw CaseError(
+        fmt::format("{}:{}: [aero] is not for Monte-Carlo cases: the aerodynamics "
+                    "come from MODEL.h5 (choose the family with [montecarlo] model)",
+                    source_name, root.get("aero")->source().begin.line));
+  }
+  check_top_level(root, source_name,
+                  {"case", "system", "damping", "atmosphere", "initial", "simulate", "montecarlo",
+                   "dispersions"});
+  MonteCarloCase mc;
+  mc.descent = parse_descent(root, text, source_name, false);
+  TableReader t =
+      table(root, "montecarlo", source_name, true,
+            {"samples", "seed", "model", "success_theta_deg", "confidence", "success_levels"});
+  mc.options.samples = static_cast<long>(t.required_number("samples", {1.0, 1e8}, "descents"));
+  mc.options.seed = static_cast<std::uint64_t>(t.number_or("seed", 1.0, {0.0, 9.0e15}, ""));
+  mc.model_family = t.choice("model", {"indicial", "quasi-steady", "frequency-domain", "arx"})
+                        .value_or("indicial");
+  mc.options.success.max_abs_theta_rad =
+      t.number_or("success_theta_deg", 15.0, {0.0, 180.0, true, false}, "deg") * kDegree;
+  mc.confidence = t.number_or("confidence", mc.confidence, {0.0, 1.0, true, true}, "");
+  if (const auto levels = t.numbers("success_levels", {0.0, 1.0, true, true})) {
+    mc.success_levels = *levels;
+  }
+  const toml::node* list = root.get("dispersions");
+  if (list != nullptr) {
+    const auto* array = list->as_array();
+    if (array == nullptr) {
+      throw CaseError(fmt::format("{}:{}: dispersions must be [[dispersions]] tables", source_name,
+                                  list->source().begin.line));
+    }
+    int index = 0;
+    std::set<std::string> inputs;
+    for (const auto& node : *array) {
+      const auto* entry = node.as_table();
+      if (entry == nullptr) {
+        throw CaseError(fmt::format("{}:{}: [[dispersions]] entries must be tables", source_name,
+                                    node.source().begin.line));
+      }
+      auto d = read_dispersion(*entry, index++, source_name);
+      if (!inputs.insert(d.input).second) {
+        throw CaseError(fmt::format("{}:{}: [[dispersions]] input \"{}\" is dispersed twice",
+                                    source_name, entry->source().begin.line, d.input));
+      }
+      if (d.input == "added_mass_kg" && !mc.descent.model.system.added_mass_kg) {
+        throw CaseError(
+            fmt::format("{}:{}: added_mass_kg is dispersed but [system] gives "
+                        "added_mass_coefficient: disperse that instead",
+                        source_name, entry->source().begin.line));
+      }
+      mc.dispersions.push_back(std::move(d));
+    }
+  }
+  if (auto p = mc.options.validate()) throw CaseError(source_name + ": [montecarlo] " + *p);
+  return mc;
+}
+
+MonteCarloCase load_montecarlo_case(const std::filesystem::path& file) {
+  return parse_montecarlo_case(toml_reader::read_text(file), file.string());
 }
 
 std::string toml_reader::read_text(const std::filesystem::path& file) {

@@ -15,6 +15,10 @@
 #include "datasets/dataset_file.hpp"
 #include "rans/mesh.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace {
 
 // OpenMPI's launcher sets these for every rank; without them pararom runs as one process and
@@ -161,6 +165,13 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bench_coupled->add_option("--threads", coupled_threads, "OpenMP threads (0: default)")
       ->capture_default_str();
+  std::string coupled_inner = "defect-correction";
+  bench_coupled
+      ->add_option("--inner", coupled_inner,
+                   "dual-time inner solver: defect-correction, or newton-krylov (CFL 1e4, limiter "
+                   "held after 2 sub-iterations)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"defect-correction", "newton-krylov"}));
 
   int rom_repeats = 5, rom_trajectories = 200;
   auto* bench_rom = bench->add_subcommand(
@@ -181,6 +192,10 @@ int main(int argc, char** argv) {
   synthetic->add_option("--seed", synthetic_options.seed, "random seed")->capture_default_str();
   synthetic->add_option("--mach", synthetic_options.machs, "training Mach numbers")
       ->capture_default_str();
+  bool synthetic_stable = false;
+  synthetic->add_flag("--stable", synthetic_stable,
+                      "a statically stable canopy (c_n = -0.45 sin alpha + 0.6 alpha^3, Eq. 5's "
+                      "A2 0.1), whose ROM flies full descents (pararom montecarlo)");
 
   std::string fit_dataset, fit_model = "model.h5";
   auto* fit = cli.add_subcommand(
@@ -203,6 +218,25 @@ int main(int argc, char** argv) {
   validate->add_option("-o,--output", validate_output, "report folder")->capture_default_str();
   validate->add_option("--thresholds", validate_thresholds,
                        "TOML file with a [validation] table (default: the dataset case's)");
+
+  std::string mc_model, mc_case, mc_output, mc_shard = "0/1";
+  long mc_samples = 0;
+  int mc_threads = 0;
+  auto* montecarlo = cli.add_subcommand(
+      "montecarlo",
+      "Fly thousands of dispersed descents with a ROM; statistics, confidence, HTML report");
+  montecarlo->add_option("model", mc_model, "model file (pararom fit)")->required();
+  montecarlo->add_option("case", mc_case, "Monte-Carlo case file (TOML)")->required();
+  montecarlo->add_option("-o,--output", mc_output, "output folder (default: out/<case name>)");
+  montecarlo->add_option("-n,--samples", mc_samples, "descents (0: the case's)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  montecarlo->add_option("--threads", mc_threads, "OpenMP threads (0: default)")
+      ->capture_default_str();
+  montecarlo
+      ->add_option("--shard", mc_shard,
+                   "i/N: fly only samples i, i+N, ... into montecarlo-shard-i-of-N.h5")
+      ->capture_default_str();
 
   try {
     cli.parse(argc, argv);
@@ -237,6 +271,13 @@ int main(int argc, char** argv) {
       return app::run_generate(generate_case, generate_output, command_line, shard, shards,
                                std::cout);
     }
+    if (*montecarlo) {
+#ifdef _OPENMP
+      if (mc_threads > 0) omp_set_num_threads(mc_threads);
+#endif
+      return app::run_montecarlo(mc_model, mc_case, mc_output, mc_samples, mc_shard, command_line,
+                                 std::cout);
+    }
     if (*merge) {
       std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());
       return app::run_merge(merge_output, inputs, std::cout);
@@ -246,10 +287,16 @@ int main(int argc, char** argv) {
       return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);
     if (*bench_rans) return app::run_bench_rans(bench_rans_options, std::cout);
     if (*bench_coupled) {
-      return app::run_bench_coupled(coupled_steps, coupled_repeats, coupled_threads, std::cout);
+      return app::run_bench_coupled(coupled_steps, coupled_repeats, coupled_threads, coupled_inner,
+                                    std::cout);
     }
     if (*bench_rom) return app::run_bench_rom(rom_repeats, rom_trajectories, std::cout);
     if (*synthetic) {
+      if (synthetic_stable) {
+        synthetic_options.c_n_alpha = -0.45;
+        synthetic_options.c_n_cubic = 0.6;
+        synthetic_options.a2 = 0.1;
+      }
       return app::run_synthetic(synthetic_output, synthetic_options, command_line, std::cout);
     }
     if (*fit) return app::run_fit(fit_dataset, fit_model, fit_motions, command_line, std::cout);

@@ -15,8 +15,12 @@ mkdir -p "$out"
 attr() {  # attr FILE RUN NAME: a numeric attribute of a run, full precision
   h5dump -m %.17g -a "/runs/$2/$3" "$1" | awk '/\(0\):/ {print $2}'
 }
+series() {  # series FILE RUN SERIES: a run's series, one value per line
+  h5dump -A 0 -y -m %.17g -d "/runs/$2/$3" "$1" | sed -n '/DATA {/,/}/p' | tr -s ' ,' '\n\n' |
+    grep -E '^-?[0-9.]'
+}
 last() {  # last FILE RUN SERIES: the last value of a run's series
-  h5dump -A 0 -y -m %.17g -d "/runs/$2/$3" "$1" | tr -s ' ,' '\n\n' | grep -E '^-?[0-9.]' | tail -1
+  series "$1" "$2" "$3" | tail -1
 }
 
 if [ "${1:-}" = "timestep" ]; then
@@ -27,19 +31,34 @@ if [ "${1:-}" = "timestep" ]; then
   fi
   "$PARAROM" generate "$here/timestep.toml" -o "$out/timestep"
   file="$out/timestep/dataset.h5"
+  at() {  # at RUN S: theta of a run at s = S
+    paste <(series "$file" "$1" s) <(series "$file" "$1" theta) |
+      awk -v t="$2" '($1 > t - 1e-6 && $1 < t + 1e-6) {printf "%.8f", $2; exit}'
+  }
+  table() {  # table PREFIX "STEPS" "TIMES": theta at the times for each step, and the orders
+    local prefix=$1 steps=$2 times=$3
+    printf "\n| dt U/D |"; for t in $times; do printf " theta(%s) |" "$t"; done
+    printf " R* drop per step (mean) |\n| --- |"; for t in $times; do printf " --- |"; done
+    printf " --- |\n"
+    for ds in $steps; do
+      printf "| %s |" "$ds"
+      for t in $times; do printf " %s |" "$(at "$prefix$ds" "$t")"; done
+      printf " %.2f |\n" "$(attr "$file" "$prefix$ds" sub_iteration_drop.mean)"
+    done
+    for t in $times; do
+      printf "theta(%s): differences and observed orders over the halvings:" "$t"
+      local values=""; for ds in $steps; do values="$values $(at "$prefix$ds" "$t")"; done
+      echo "$values" | awk '{for (i = 1; i < NF; i++) d[i] = $(i + 1) - $i;
+        for (i = 1; i < NF; i++) printf " %.2e", d[i];
+        for (i = 1; i + 1 < NF; i++) if (d[i] * d[i + 1] > 0) printf "  p=%.2f", log(d[i] / d[i + 1]) / log(2);
+        else printf "  p=n/a"; print ""}'
+    done
+  }
+  echo "Impulsive start (initial rate 0.034907, the paper's start):"
+  table free-dt "0.4 0.2 0.1 0.05 0.025" "0.4 4 15.6"
   echo
-  printf "| dt U/D | theta(15.6) (rad) | change from the step before |\n| --- | --- | --- |\n"
-  previous=""
-  for ds in 0.4 0.2 0.1 0.05; do
-    th=$(last "$file" "free-dt$ds" theta)
-    change=$([ -n "$previous" ] && awk -v a="$th" -v b="$previous" 'BEGIN {printf "%.3e", a - b}' || echo "")
-    printf "| %s | %.8f | %s |\n" "$ds" "$th" "$change"
-    previous=$th
-  done
-  awk -v a="$(last "$file" free-dt0.4 theta)" -v b="$(last "$file" free-dt0.2 theta)" \
-      -v c="$(last "$file" free-dt0.1 theta)" -v d="$(last "$file" free-dt0.05 theta)" \
-      'BEGIN {printf "observed orders: %.2f (0.4/0.2/0.1), %.2f (0.2/0.1/0.05)\n", \
-              log((a - b) / (b - c)) / log(2), log((b - c) / (c - d)) / log(2)}'
+  echo "Smooth start (released from the steady state at 2 deg):"
+  table release-dt "0.2 0.1 0.05 0.025" "4 8"
   exit 0
 fi
 

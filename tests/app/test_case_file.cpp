@@ -60,7 +60,9 @@ TEST_CASE("Every case file under cases/ parses") {
     INFO(entry.path().string());
     std::ifstream in(entry.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (text.find("\n[[runs]]") != std::string::npos) {
+    if (text.find("\n[montecarlo]") != std::string::npos) {
+      CHECK_NOTHROW(app::load_montecarlo_case(entry.path()));
+    } else if (text.find("\n[[runs]]") != std::string::npos) {
       CHECK_NOTHROW(app::load_campaign_case(entry.path()));
     } else if (text.find("\n[flow]") != std::string::npos) {
       CHECK_NOTHROW(app::load_steady_case(entry.path()));
@@ -317,4 +319,36 @@ limiter_updates = 2
   REQUIRE(plain.unsteady);
   CHECK(plain.unsteady->dual_time.inner == rans::InnerSolver::defect_correction);
   CHECK(plain.unsteady->dual_time.limiter_updates == 0);
+}
+
+TEST_CASE("Monte-Carlo cases parse their dispersions, and bad ones are one-line errors") {
+  const std::string path = std::string(PARAROM_SOURCE_DIR) + "/tests/app/data/montecarlo.toml";
+  const app::MonteCarloCase c = app::load_montecarlo_case(path);
+  CHECK(c.options.samples == 400);
+  CHECK(c.options.seed == 2026);
+  CHECK(c.model_family == "indicial");
+  REQUIRE(c.dispersions.size() == 6);
+  CHECK(c.dispersions[1].distribution == dynamics::Distribution::truncated_normal);
+  CHECK(c.dispersions[3].mode == 91.0);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto message = [&](const std::string& old_text, const std::string& new_text) {
+    std::string t = text;
+    t.replace(t.find(old_text), old_text.size(), new_text);
+    try {
+      (void)app::parse_montecarlo_case(t, "mc.toml");
+    } catch (const app::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("parsed");
+  };
+  CHECK_THAT(message("distribution = \"triangular\"", "distribution = \"gaussian\""),
+             Contains("distribution") && Contains("\"triangular\""));
+  CHECK_THAT(message("low = 85.0\nmode = 91.0", "low = 85.0\nmean = 3.0\nmode = 91.0"),
+             Contains("not a parameter of the triangular distribution"));
+  CHECK_THAT(message("mode = 91.0", "mode = 99.0"), Contains("low <= mode <= high"));
+  CHECK_THAT(message("input = \"speed_m_s\"", "input = \"theta_deg\""),
+             Contains("dispersed twice"));
+  CHECK_THAT(message("samples = 400", "samples = 0"), Contains("samples"));
+  CHECK_THAT(message("model = \"indicial\"", "model = \"neural\""), Contains("model"));
 }

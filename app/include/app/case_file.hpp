@@ -7,8 +7,10 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "dynamics/analytic_aero_model.hpp"
+#include "dynamics/montecarlo.hpp"
 #include "dynamics/trajectory.hpp"
 
 namespace app {
@@ -31,9 +33,23 @@ struct SimulateCase {
   std::string text;         ///< the full case text, for provenance
 };
 
+/// A Monte-Carlo study: the descent of a simulate case (without [aero]: the ROM comes from the
+/// model file), its dispersions and sampling, and the success criterion.
+struct MonteCarloCase {
+  SimulateCase descent;
+  std::vector<dynamics::Dispersion> dispersions;
+  dynamics::MonteCarloOptions options;
+  std::string model_family = "indicial";
+  double confidence = 0.9;
+  /// Success levels to state with `confidence` ("|theta| < limit in 99 % of descents").
+  std::vector<double> success_levels = {0.9, 0.99, 0.999};
+};
+
 /// Parses case text; `source_name` is the file name used in messages.
 SimulateCase parse_simulate_case(std::string_view text, const std::string& source_name);
 /// Reads and parses a case file.
 SimulateCase load_simulate_case(const std::filesystem::path& file);
+MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& source_name);
+MonteCarloCase load_montecarlo_case(const std::filesystem::path& file);
 
 }  // namespace app

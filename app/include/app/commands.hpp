@@ -66,6 +66,15 @@ int run_validate(const std::filesystem::path& model, const std::filesystem::path
                  const std::filesystem::path& thresholds_file, const std::string& command_line,
                  std::ostream& out);
 
+/// `pararom montecarlo MODEL.h5 CASE.toml`: the case's dispersed descents flown with one ROM
+/// of the model file (OpenMP over samples); `samples` > 0 overrides the case's count; `shard`
+/// "i/N" flies samples i, i + N, ... only. Writes OUTPUT_DIR/montecarlo.h5 (or
+/// montecarlo-shard-i-of-N.h5), .csv, summary.json, report.md, report.html. Failed samples are
+/// recorded with their reasons; exit 0 unless the inputs are bad.
+int run_montecarlo(const std::filesystem::path& model_file, const std::filesystem::path& case_file,
+                   const std::filesystem::path& output_dir, long samples, const std::string& shard,
+                   const std::string& command_line, std::ostream& out);
+
 /// `pararom mesh CASE.toml`: generates the case's mesh into OUTPUT_DIR/mesh.msh and writes its
 /// statistics (mesh.json); prints them.
 int run_mesh(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
@@ -109,6 +118,7 @@ int run_bench_rans(const BenchRansOptions& options, std::ostream& out);
 /// `pararom bench coupled`: seconds per physical step (10 sub-iterations) on the medium canopy
 /// mesh with SA for the fixed-mesh solver, a forced pitch (ALE) and a strongly coupled free pitch,
 /// alternating, `repeats` times; prints medians and the overhead over the fixed mesh.
-int run_bench_coupled(int steps, int repeats, int threads, std::ostream& out);
+int run_bench_coupled(int steps, int repeats, int threads, const std::string& inner,
+                      std::ostream& out);
 
 }  // namespace app

@@ -1,0 +1,371 @@
+// `pararom montecarlo MODEL.h5 CASE.toml`: thousands of descents flown with one ROM of a model
+// file, dispersed as the case says; per-sample summaries in HDF5 and CSV, statistics and
+// confidence on success levels in the terminal, JSON, Markdown and a self-contained HTML page
+// with histograms and CDFs (gnuplot).
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+
+#include "app/build_info.hpp"
+#include "app/case_file.hpp"
+#include "app/commands.hpp"
+#include "datasets/document.hpp"
+#include "dynamics/montecarlo.hpp"
+#include "report_tools.hpp"
+#include "rom/model_file.hpp"
+
+namespace app {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kDeg = 0.017453292519943295;
+
+struct Outcome {
+  const char* name;   ///< dataset name
+  const char* label;  ///< for tables and plots
+  std::vector<double> values;
+};
+
+std::vector<Outcome> outcomes_of(const std::vector<dynamics::SampleResult>& results) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Outcome theta{"max_abs_theta_deg", "max |theta| (deg)", {}},
+      speed{"final_speed_m_s", "final speed (m/s)", {}},
+      time{"time_to_end_altitude_s", "time to the end altitude (s)", {}};
+  for (const auto& r : results) {
+    const bool ok = r.failure.empty();
+    theta.values.push_back(ok ? r.max_abs_theta_rad / kDeg : nan);
+    speed.values.push_back(ok ? r.final_speed_m_s : nan);
+    time.values.push_back(ok ? r.time_to_end_altitude_s : nan);
+  }
+  return {theta, speed, time};
+}
+
+// Histogram and empirical CDF of one outcome; the PNG's path or empty.
+std::string plot_outcome(const fs::path& dir, const Outcome& o, double limit_deg) {
+  std::vector<double> v;
+  for (double x : o.values) {
+    if (std::isfinite(x)) v.push_back(x);
+  }
+  if (v.size() < 2) return {};
+  std::sort(v.begin(), v.end());
+  fs::create_directories(dir / "plots");
+  const fs::path data = dir / "plots" / (std::string(o.name) + ".dat");
+  {
+    std::ofstream f(data);
+    for (size_t i = 0; i < v.size(); ++i) {
+      f << fmt::format("{:.9g} {:.9g}\n", v[i],
+                       (static_cast<double>(i) + 1.0) / static_cast<double>(v.size()));
+    }
+  }
+  const double span = v.back() - v.front();
+  const double width = span > 0.0 ? span / 40.0 : 1.0;
+  const fs::path png = dir / "plots" / (std::string(o.name) + ".png");
+  const fs::path script = dir / "plots" / (std::string(o.name) + ".gp");
+  {
+    std::ofstream g(script);
+    g << "set terminal pngcairo size 1100,420 font 'sans,10'\n";
+    g << "set output '" << png.string() << "'\n";
+    g << "set multiplot layout 1,2\n";
+    g << "set grid\nset xlabel '" << quote(o.label) << "'\n";
+    g << fmt::format("bw = {:.9g}\nbin(x) = bw * floor(x / bw) + bw / 2\n", width);
+    g << "set ylabel 'samples'\nset style fill solid 0.6\nset boxwidth bw\n";
+    g << "set title 'histogram (" << v.size() << " samples)'\n";
+    g << "plot '" << data.string() << "' using (bin($1)):(1.0) smooth frequency with boxes "
+      << "notitle lc rgb '#4477aa'\n";
+    g << "set ylabel 'fraction of samples <= x'\nset yrange [0:1]\n";
+    g << "set title 'empirical CDF'\n";
+    if (std::string(o.name) == "max_abs_theta_deg") {
+      g << fmt::format("set arrow from {0},0 to {0},1 nohead dt 2 lc rgb '#cc3311'\n", limit_deg);
+    }
+    g << "plot '" << data.string() << "' using 1:2 with steps lw 2 lc rgb '#228833' notitle\n";
+    g << "unset multiplot\n";
+  }
+  return gnuplot(script, png) ? png.string() : std::string();
+}
+
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "null"; }
+
+// "normal(mean 0, sd 3)" and the like: the parameters the distribution uses.
+std::string describe(const dynamics::Dispersion& d) {
+  switch (d.distribution) {
+    case dynamics::Distribution::normal:
+      return fmt::format("normal(mean {:g}, sd {:g})", d.mean, d.sd);
+    case dynamics::Distribution::truncated_normal:
+      return fmt::format("truncated normal(mean {:g}, sd {:g}, in [{:g}, {:g}])", d.mean, d.sd,
+                         d.low, d.high);
+    case dynamics::Distribution::uniform:
+      return fmt::format("uniform on [{:g}, {:g}]", d.low, d.high);
+    case dynamics::Distribution::triangular:
+      return fmt::format("triangular(low {:g}, mode {:g}, high {:g})", d.low, d.mode, d.high);
+  }
+  return "";
+}
+
+}  // namespace
+
+int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
+                   const fs::path& output_dir_arg, long samples_override, const std::string& shard,
+                   const std::string& command_line, std::ostream& out) {
+  MonteCarloCase c = load_montecarlo_case(case_file);
+  if (samples_override > 0) c.options.samples = samples_override;
+  long shard_index = 0, shard_count = 1;
+  if (std::sscanf(shard.c_str(), "%ld/%ld", &shard_index, &shard_count) != 2 || shard_count < 1 ||
+      shard_index < 0 || shard_index >= shard_count) {
+    throw CaseError("--shard: expected i/N with 0 <= i < N, not '" + shard + "'");
+  }
+  c.options.first = shard_index;
+  c.options.stride = shard_count;
+  const rom::ModelSet set = rom::read_model_file(model_file);
+  std::shared_ptr<const dynamics::AeroModel> aero;
+  std::string available;
+  for (const auto& m : set.models()) {
+    available += (available.empty() ? "" : ", ") + m->name();
+    if (m->name() == c.model_family) aero = m;
+  }
+  if (!aero) {
+    throw CaseError(fmt::format("{}: has no {} model ({}: {})", model_file.string(), c.model_family,
+                                "it has", available));
+  }
+  const fs::path dir = output_dir_arg.empty() ? fs::path("out") / c.descent.name : output_dir_arg;
+  fs::create_directories(dir);
+  dynamics::TrajectoryOptions flight = c.descent.trajectory;
+  flight.output_interval_s = 0.0;  // no histories: summaries only
+  fmt::print(out,
+             "pararom montecarlo: case '{}', {} descents ({} in this shard {}/{}) flown with the "
+             "{} model of {}; {} dispersed inputs, seed {}\n",
+             c.descent.name, c.options.samples,
+             (c.options.samples - shard_index + shard_count - 1) / shard_count, shard_index,
+             shard_count, c.model_family, model_file.string(), c.dispersions.size(),
+             c.options.seed);
+  for (const auto& d : c.dispersions) fmt::print(out, "  {:<24} {}\n", d.input, describe(d));
+  out.flush();
+  const auto start = Clock::now();
+  auto last = start;
+  const auto results = dynamics::run_montecarlo(
+      c.descent.model, c.descent.initial, *aero, flight, c.dispersions, c.options,
+      [&](long done, long total) {
+        const auto now = Clock::now();
+        if (now - last < std::chrono::seconds(2) && done < total) return;
+        last = now;
+        const double elapsed = std::chrono::duration<double>(now - start).count();
+        fmt::print(
+            out, "  {:7d}/{} descents  elapsed {:.1f} s  ETA {:.0f} s\n", done, total, elapsed,
+            done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total - done)
+                     : 0.0);
+        out.flush();
+      });
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+
+  // Counts and statistics.
+  long failed = 0, successes = 0;
+  long by_termination[4] = {0, 0, 0, 0};
+  for (const auto& r : results) {
+    failed += r.failure.empty() ? 0 : 1;
+    successes += r.success ? 1 : 0;
+    by_termination[static_cast<int>(r.termination)] += 1;
+  }
+  const long n = static_cast<long>(results.size());
+  const auto outcomes = outcomes_of(results);
+  const double limit_deg = c.options.success.max_abs_theta_rad / kDeg;
+  const double lower = dynamics::success_lower_bound(successes, n, c.confidence);
+
+  // The per-sample record (HDF5) and CSV.
+  datasets::Document doc;
+  const auto provenance = provenance_of(c.descent.text, c.descent.source_name, command_line);
+  doc.texts["case_text"] = c.descent.text;
+  doc.texts["case_file"] = case_file.string();
+  doc.texts["model_file"] = model_file.string();
+  doc.texts["model_family"] = c.model_family;
+  doc.texts["git_revision"] = provenance.git_revision;
+  doc.texts["command_line"] = command_line;
+  doc.texts["created_utc"] = provenance.created_utc;
+  doc.texts["termination_codes"] = "0 end_time, 1 end_altitude, 2 theta_limit, 3 failed";
+  doc.numbers["samples"] = static_cast<double>(c.options.samples);
+  doc.numbers["seed"] = static_cast<double>(c.options.seed);
+  doc.numbers["shard_index"] = static_cast<double>(shard_index);
+  doc.numbers["shard_count"] = static_cast<double>(shard_count);
+  doc.numbers["success_theta_deg"] = limit_deg;
+  doc.numbers["confidence"] = c.confidence;
+  doc.numbers["successes"] = static_cast<double>(successes);
+  doc.numbers["failed"] = static_cast<double>(failed);
+  doc.numbers["wall_time_s"] = wall_s;
+  std::vector<double> index, termination, success, final_time, final_altitude;
+  for (const auto& r : results) {
+    index.push_back(static_cast<double>(r.index));
+    termination.push_back(static_cast<double>(static_cast<int>(r.termination)));
+    success.push_back(r.success ? 1.0 : 0.0);
+    final_time.push_back(r.final_time_s);
+    final_altitude.push_back(r.final_altitude_m);
+  }
+  doc.arrays["sample"] = index;
+  doc.arrays["termination"] = termination;
+  doc.arrays["success"] = success;
+  doc.arrays["final_time_s"] = final_time;
+  doc.arrays["final_altitude_m"] = final_altitude;
+  for (const auto& o : outcomes) doc.arrays[o.name] = o.values;
+  datasets::Document inputs, failures;
+  for (size_t d = 0; d < c.dispersions.size(); ++d) {
+    std::vector<double> v;
+    for (const auto& r : results) {
+      v.push_back(d < r.inputs.size() ? r.inputs[d] : std::numeric_limits<double>::quiet_NaN());
+    }
+    inputs.arrays[c.dispersions[d].input] = v;
+    inputs.texts["distribution." + c.dispersions[d].input] =
+        dynamics::to_string(c.dispersions[d].distribution);
+  }
+  for (const auto& r : results) {
+    if (!r.failure.empty()) failures.texts[fmt::format("sample_{:08d}", r.index)] = r.failure;
+  }
+  doc.groups["inputs"] = inputs;
+  doc.groups["failures"] = failures;
+  const std::string stem = shard_count > 1
+                               ? fmt::format("montecarlo-shard-{}-of-{}", shard_index, shard_count)
+                               : std::string("montecarlo");
+  const fs::path h5 = dir / (stem + ".h5");
+  datasets::write_document(h5, "pararom-montecarlo", doc);
+  {
+    std::ofstream csv(dir / (stem + ".csv"));
+    csv << "sample,termination,success,max_abs_theta_deg,final_speed_m_s,"
+           "time_to_end_altitude_s";
+    for (const auto& d : c.dispersions) csv << "," << d.input;
+    csv << ",failure\n";
+    for (size_t i = 0; i < results.size(); ++i) {
+      const auto& r = results[i];
+      csv << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g}", r.index,
+                         dynamics::to_string(r.termination), r.success ? 1 : 0,
+                         outcomes[0].values[i], outcomes[1].values[i], outcomes[2].values[i]);
+      for (double v : r.inputs) csv << fmt::format(",{:.9g}", v);
+      for (size_t k = r.inputs.size(); k < c.dispersions.size(); ++k) csv << ",";
+      std::string reason = r.failure;
+      for (char& ch : reason) ch = ch == ',' || ch == '\n' ? ';' : ch;
+      csv << "," << reason << "\n";
+    }
+  }
+
+  // Terminal, JSON and Markdown.
+  fmt::print(out,
+             "  {} descents in {:.2f} s ({:.0f} per second): {} reached the end altitude, {} the "
+             "end time, {} the theta limit, {} failed (recorded with their reasons)\n",
+             n, wall_s, static_cast<double>(n) / std::max(wall_s, 1e-9), by_termination[1],
+             by_termination[0], by_termination[2], failed);
+  std::string md;
+  md += fmt::format("# Monte-Carlo study: {}\n\n", c.descent.name);
+  md += fmt::format(
+      "{} descents ({} in this shard), the **{}** model of `{}`, seed {}, {:.2f} s on this "
+      "machine. Command: `{}`.\n\n",
+      c.options.samples, n, c.model_family, model_file.string(), c.options.seed, wall_s,
+      command_line);
+  md += "| outcome | samples | mean | sd | min | 1 % | 5 % | median | 95 % | 99 % | max |\n";
+  md += "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  std::string json_outcomes;
+  for (const auto& o : outcomes) {
+    const auto s = dynamics::outcome_statistics(o.values);
+    if (s.count == 0) {
+      fmt::print(out, "  {:<30} no sample has it\n", o.label);
+      md += fmt::format("| {} | 0 | | | | | | | | | |\n", o.label);
+      json_outcomes +=
+          fmt::format("{}\"{}\": {{\"count\": 0}}", json_outcomes.empty() ? "" : ", ", o.name);
+      continue;
+    }
+    fmt::print(out,
+               "  {:<30} n {:6d}  mean {:10.4f}  sd {:9.4f}  5 % {:10.4f}  median {:10.4f}  "
+               "95 % {:10.4f}  99 % {:10.4f}  max {:10.4f}\n",
+               o.label, s.count, s.mean, s.sd, s.p05, s.p50, s.p95, s.p99, s.max);
+    md += fmt::format(
+        "| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} "
+        "| {:.4g} | {:.4g} |\n",
+        o.label, s.count, s.mean, s.sd, s.min, s.p01, s.p05, s.p50, s.p95, s.p99, s.max);
+    json_outcomes += fmt::format(
+        "{}\"{}\": {{\"count\": {}, \"mean\": {}, \"sd\": {}, \"p05\": {}, \"p50\": {}, "
+        "\"p95\": {}, \"p99\": {}, \"max\": {}}}",
+        json_outcomes.empty() ? "" : ", ", o.name, s.count, json_number(s.mean), json_number(s.sd),
+        json_number(s.p05), json_number(s.p50), json_number(s.p95), json_number(s.p99),
+        json_number(s.max));
+  }
+  const std::string claim = fmt::format(
+      "|theta| < {:g} deg throughout: {} of {} descents ({:.3f} %); with {:.0f} % "
+      "confidence the success probability is >= {:.4f} %",
+      limit_deg, successes, n, 100.0 * static_cast<double>(successes) / static_cast<double>(n),
+      100.0 * c.confidence, 100.0 * lower);
+  fmt::print(out, "  {}\n", claim);
+  md += fmt::format(
+      "\n**{}** (one-sided Clopper–Pearson bound; failed samples count as "
+      "failures).\n\n",
+      claim);
+  md += "| success level | shown with this confidence? | samples needed if all succeed |\n";
+  md += "| --- | --- | --- |\n";
+  std::string json_levels;
+  for (double level : c.success_levels) {
+    const bool shown = lower >= level;
+    const long needed = dynamics::samples_needed(level, c.confidence);
+    fmt::print(out,
+               "  {:g} % of descents with {:.0f} % confidence: {} ({} samples if all succeed)\n",
+               100.0 * level, 100.0 * c.confidence, shown ? "shown" : "not shown", needed);
+    md += fmt::format("| {:g} % | {} | {} |\n", 100.0 * level, shown ? "yes" : "no", needed);
+    json_levels +=
+        fmt::format("{}{{\"level\": {}, \"shown\": {}, \"samples_needed\": {}}}",
+                    json_levels.empty() ? "" : ", ", level, shown ? "true" : "false", needed);
+  }
+  md += "\n## Dispersions\n\n| input | distribution |\n| --- | --- |\n";
+  for (const auto& d : c.dispersions) md += fmt::format("| {} | {} |\n", d.input, describe(d));
+  const auto& e = set.envelope;
+  md += fmt::format(
+      "\nThe model's training envelope: Mach {:.3g}–{:.3g}, incidence {:.3g}° to {:.3g}°, "
+      "reduced frequency {:.3g}–{:.3g}. Descents that leave it are extrapolations of the ROM.\n",
+      e.mach_min, e.mach_max, e.alpha_min_rad / kDeg, e.alpha_max_rad / kDeg,
+      e.reduced_frequency_min, e.reduced_frequency_max);
+  if (failed > 0) {
+    md += "\n## Failed samples (first 20)\n\n";
+    int shown = 0;
+    for (const auto& r : results) {
+      if (r.failure.empty() || shown++ >= 20) continue;
+      md += fmt::format("- sample {}: {}\n", r.index, r.failure);
+    }
+  }
+  std::string html_plots;
+  if (have_gnuplot()) {
+    md += "\n## Histograms and CDFs\n\n";
+    for (const auto& o : outcomes) {
+      const std::string png = plot_outcome(dir, o, limit_deg);
+      if (png.empty()) continue;
+      const std::string rel = "plots/" + fs::path(png).filename().string();
+      md += fmt::format("![{}]({})\n\n", o.label, rel);
+      html_plots +=
+          fmt::format("<h3>{}</h3><img alt=\"{}\" src=\"data:image/png;base64,{}\">\n",
+                      html_escape(o.label), html_escape(o.label), base64(read_bytes(png)));
+    }
+  } else {
+    md += "\nNo plots: gnuplot (Debian package gnuplot-nox) is missing.\n";
+  }
+  std::ofstream(dir / "report.md") << md;
+  {
+    std::ofstream h(dir / "report.html");
+    h << "<!doctype html><html><head><meta charset=\"utf-8\"><title>pararom Monte Carlo: "
+      << html_escape(c.descent.name) << "</title></head><body style=\"font-family:sans-serif\">";
+    h << "<pre style=\"white-space:pre-wrap\">" << html_escape(md) << "</pre>\n" << html_plots;
+    h << "</body></html>\n";
+  }
+  std::ofstream(dir / "summary.json") << fmt::format(
+      "{{\"case\": \"{}\", \"model_family\": \"{}\", \"samples\": {}, \"flown\": {}, "
+      "\"failed\": {}, \"successes\": {}, \"success_theta_deg\": {}, \"confidence\": {}, "
+      "\"success_lower_bound\": {}, \"wall_time_s\": {:.4f}, \"outcomes\": {{{}}}, "
+      "\"levels\": [{}]}}\n",
+      c.descent.name, c.model_family, c.options.samples, n, failed, successes, limit_deg,
+      c.confidence, json_number(lower), wall_s, json_outcomes, json_levels);
+  fmt::print(out, "  wrote {}, {}.csv, summary.json, report.md, report.html in {}\n",
+             h5.filename().string(), stem, dir.string());
+  return 0;
+}
+
+}  // namespace app

@@ -1,0 +1,228 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <set>
+
+#include "dynamics/montecarlo.hpp"
+#include "support/descent_fixtures.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+using dynamics::Distribution;
+
+namespace {
+
+dynamics::Dispersion dispersion(const std::string& input, Distribution d, double a, double b,
+                                double lo = 0.0, double hi = 0.0, double mode = 0.0) {
+  dynamics::Dispersion x;
+  x.input = input;
+  x.distribution = d;
+  x.mean = a;
+  x.sd = b;
+  x.low = lo;
+  x.high = hi;
+  x.mode = mode;
+  return x;
+}
+
+// Sample mean and variance of n draws of one dispersion (samples 0 ... n-1, seed 7).
+std::pair<double, double> moments(const dynamics::Dispersion& d, int n) {
+  double sum = 0.0, squares = 0.0;
+  for (int i = 0; i < n; ++i) {
+    dynamics::SampleRandom random(7, static_cast<std::uint64_t>(i));
+    const double v = random.draw(d);
+    sum += v;
+    squares += v * v;
+  }
+  const double mean = sum / n;
+  return {mean, squares / n - mean * mean};
+}
+
+}  // namespace
+
+TEST_CASE("Dispersions draw their distributions' closed-form moments") {
+  // 200 000 draws: the sample mean's standard error is sd / 447; tolerances are 4-5 of them.
+  const int n = 200000;
+  SECTION("normal: mean 2, sd 3") {
+    const auto [m, v] = moments(dispersion("theta_deg", Distribution::normal, 2.0, 3.0), n);
+    CHECK_THAT(m, WithinAbs(2.0, 0.03));
+    CHECK_THAT(v, WithinRel(9.0, 0.01));
+  }
+  SECTION("uniform on [1, 4]: mean 2.5, variance 9/12") {
+    const auto [m, v] = moments(dispersion("speed_m_s", Distribution::uniform, 0, 0, 1.0, 4.0), n);
+    CHECK_THAT(m, WithinAbs(2.5, 0.01));
+    CHECK_THAT(v, WithinRel(0.75, 0.01));
+  }
+  SECTION("triangular (0, 1, 3): mean 4/3, variance (a^2+b^2+c^2-ab-ac-bc)/18 = 7/18") {
+    const auto [m, v] =
+        moments(dispersion("payload_mass_kg", Distribution::triangular, 0, 0, 0.0, 3.0, 1.0), n);
+    CHECK_THAT(m, WithinAbs(4.0 / 3.0, 0.01));
+    CHECK_THAT(v, WithinRel(7.0 / 18.0, 0.01));
+  }
+  SECTION("normal truncated to [0, inf) of mean 0, sd 1: the half-normal, mean sqrt(2/pi)") {
+    const auto [m, v] = moments(
+        dispersion("theta_rate_deg_s", Distribution::truncated_normal, 0.0, 1.0, 0.0, 50.0), n);
+    CHECK_THAT(m, WithinAbs(std::sqrt(2.0 / M_PI), 0.01));
+    CHECK_THAT(v, WithinRel(1.0 - 2.0 / M_PI, 0.01));
+    for (int i = 0; i < 1000; ++i) {
+      dynamics::SampleRandom random(1, static_cast<std::uint64_t>(i));
+      const double x = random.draw(
+          dispersion("theta_rate_deg_s", Distribution::truncated_normal, 0.0, 1.0, -0.5, 0.5));
+      REQUIRE(x >= -0.5);
+      REQUIRE(x <= 0.5);
+    }
+  }
+}
+
+TEST_CASE("Each sample's draws depend only on the seed and its index") {
+  dynamics::SampleRandom a(42, 17), b(42, 17), c(42, 18), d(43, 17);
+  const double first = a.uniform();
+  CHECK(first == b.uniform());
+  CHECK(first != c.uniform());
+  CHECK(first != d.uniform());
+}
+
+TEST_CASE("Bad dispersions are refused with the reason") {
+  CHECK(dispersion("nonsense", Distribution::normal, 0, 1).validate()->find("unknown input") !=
+        std::string::npos);
+  CHECK(dispersion("theta_deg", Distribution::normal, 0, -1).validate());
+  CHECK(dispersion("theta_deg", Distribution::uniform, 0, 0, 2.0, 1.0).validate());
+  CHECK(dispersion("theta_deg", Distribution::triangular, 0, 0, 0.0, 1.0, 2.0).validate());
+  // A window 10 sd away from the mean holds nothing of the normal.
+  CHECK(dispersion("theta_deg", Distribution::truncated_normal, 0, 1, 10.0, 11.0).validate());
+  CHECK_FALSE(dispersion("theta_deg", Distribution::truncated_normal, 0, 1, -1.0, 1.0).validate());
+}
+
+TEST_CASE("Order-statistic confidence on success levels") {
+  // All n succeed: the bound is (1 - c)^(1/n) (closed form); 230 samples show 99 % with 90 %
+  // confidence (0.99^230 = 0.0991 < 0.1, 0.99^229 = 0.1001).
+  CHECK_THAT(dynamics::success_lower_bound(100, 100, 0.9), WithinRel(std::pow(0.1, 0.01), 1e-12));
+  CHECK(dynamics::samples_needed(0.99, 0.9) == 230);
+  CHECK(dynamics::samples_needed(0.999, 0.95) == 2995);
+  CHECK(dynamics::success_lower_bound(0, 100, 0.9) == 0.0);
+  // k of n: the bound p_L solves I_{p_L}(k, n - k + 1) = 1 - c, the regularised incomplete beta
+  // function; checked by integrating the Beta(k, n - k + 1) density from 0 to p_L (Simpson),
+  // independently of the binomial sums behind the bound.
+  for (const auto& [k, n] : {std::pair{8L, 10L}, std::pair{95L, 100L}, std::pair{301L, 400L}}) {
+    const double p = dynamics::success_lower_bound(k, n, 0.9);
+    const double a = static_cast<double>(k), b = static_cast<double>(n - k + 1);
+    const double log_norm = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b);
+    const int m = 20000;
+    double integral = 0.0;
+    for (int i = 0; i <= m; ++i) {
+      const double x = p * i / m;
+      const double f =
+          x <= 0.0 ? 0.0 : std::exp(log_norm + (a - 1) * std::log(x) + (b - 1) * std::log1p(-x));
+      integral += f * (i == 0 || i == m ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0));
+    }
+    integral *= p / (3.0 * m);
+    INFO(k << " of " << n << ": bound " << p);
+    CHECK_THAT(integral, WithinAbs(0.1, 1e-6));
+    CHECK(p < static_cast<double>(k) / static_cast<double>(n));
+  }
+  CHECK_THAT(dynamics::binomial_cdf(3, 10, 0.5), WithinAbs(176.0 / 1024.0, 1e-12));
+  CHECK_THAT(dynamics::binomial_cdf(8, 10, 0.5), WithinAbs(1.0 - 11.0 / 1024.0, 1e-12));
+}
+
+TEST_CASE("Outcome statistics: percentiles by interpolation, NaNs left out") {
+  const auto s = dynamics::outcome_statistics({5.0, 1.0, NAN, 3.0, 2.0, 4.0});
+  CHECK(s.count == 5);
+  CHECK_THAT(s.mean, WithinAbs(3.0, 1e-15));
+  CHECK_THAT(s.sd, WithinAbs(std::sqrt(2.5), 1e-15));
+  CHECK_THAT(s.p50, WithinAbs(3.0, 1e-15));
+  CHECK_THAT(s.p95, WithinAbs(4.8, 1e-12));
+  CHECK(s.min == 1.0);
+  CHECK(s.max == 5.0);
+}
+
+TEST_CASE(
+    "Monte-Carlo descents: each sample's terminal speed is its closed form, and the results "
+    "do not depend on threads or shards") {
+  // A vertical constant-drag descent in a constant atmosphere whose density is dispersed: each
+  // sample ends at v_t = sqrt(W / k), k = rho s c_a S / 2 (the closed form of
+  // test_trajectory.cpp), with its own density scale s.
+  const double rho = 1.0, g = 9.81, c_a = 0.8;
+  const auto model = support::constant_air_descent(dynamics::Formulation::consistent, rho, g);
+  const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(c_a, 0.0));
+  dynamics::TrajectoryOptions flight;
+  flight.end_time_s = 120.0;
+  flight.end_altitude_m.reset();
+  flight.output_interval_s = 0.0;
+  flight.relative_tolerance = 1e-10;
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 20000.0;
+  initial.speed_m_s = 5.0;
+  const std::vector<dynamics::Dispersion> dispersions = {
+      dispersion("density_scale", Distribution::uniform, 0, 0, 0.8, 1.2),
+      dispersion("speed_m_s", Distribution::triangular, 0, 0, 3.0, 8.0, 5.0)};
+  dynamics::MonteCarloOptions options;
+  options.seed = 11;
+  options.samples = 60;
+  const auto all = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
+  REQUIRE(all.size() == 60);
+  const auto m = dynamics::mass_properties(model.system, rho);
+  for (const auto& r : all) {
+    REQUIRE(r.failure.empty());
+    REQUIRE(r.termination == dynamics::Termination::end_time);
+    const double k =
+        0.5 * rho * r.inputs[0] * c_a * dynamics::ParachuteSystem::reference_area_m2(4.4);
+    CHECK_THAT(r.final_speed_m_s, WithinRel(std::sqrt(m.structural_kg() * g / k), 1e-6));
+    CHECK(r.success);
+  }
+#ifdef _OPENMP
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto serial = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
+  omp_set_num_threads(threads);
+  for (size_t i = 0; i < all.size(); ++i) {
+    CHECK(serial[i].index == all[i].index);
+    CHECK(serial[i].inputs == all[i].inputs);
+    CHECK(serial[i].final_speed_m_s == all[i].final_speed_m_s);
+  }
+#endif
+  // Shards 0/3, 1/3, 2/3 together are the whole study, sample for sample.
+  std::set<long> seen;
+  for (long shard = 0; shard < 3; ++shard) {
+    options.first = shard;
+    options.stride = 3;
+    for (const auto& r :
+         dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options)) {
+      REQUIRE(seen.insert(r.index).second);
+      CHECK(r.final_speed_m_s == all[r.index].final_speed_m_s);
+    }
+  }
+  CHECK(seen.size() == all.size());
+}
+
+TEST_CASE("A sample with invalid inputs is recorded as failed with the reason, not dropped") {
+  const auto model = support::constant_air_descent(dynamics::Formulation::consistent, 1.0, 9.81);
+  const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(0.8, 0.0));
+  dynamics::TrajectoryOptions flight;
+  flight.end_time_s = 5.0;
+  flight.output_interval_s = 0.0;
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 1000.0;
+  initial.speed_m_s = 5.0;
+  // Payload masses N(1, 2) kg: about a third are negative.
+  const std::vector<dynamics::Dispersion> dispersions = {
+      dispersion("payload_mass_kg", Distribution::normal, 1.0, 2.0)};
+  dynamics::MonteCarloOptions options;
+  options.samples = 40;
+  const auto results = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
+  REQUIRE(results.size() == 40);
+  int failed = 0;
+  for (const auto& r : results) {
+    if (r.inputs[0] <= 0.0) {
+      ++failed;
+      CHECK(r.termination == dynamics::Termination::failed);
+      CHECK(r.failure.find("invalid sample") != std::string::npos);
+      CHECK_FALSE(r.success);
+    } else {
+      CHECK(r.failure.empty());
+    }
+  }
+  CHECK(failed > 0);
+}
