@@ -238,6 +238,15 @@ int main(int argc, char** argv) {
                    "i/N: fly only samples i, i+N, ... into montecarlo-shard-i-of-N.h5")
       ->capture_default_str();
 
+  std::string mc_merge_output;
+  std::vector<std::string> mc_merge_inputs;
+  auto* montecarlo_merge = cli.add_subcommand(
+      "montecarlo-merge",
+      "Merge the shards of one Monte-Carlo study, checking every sample is there exactly once");
+  montecarlo_merge->add_option("output", mc_merge_output, "output folder")->required();
+  montecarlo_merge->add_option("shards", mc_merge_inputs, "shard files (montecarlo-shard-*.h5)")
+      ->required();
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -275,8 +284,45 @@ int main(int argc, char** argv) {
 #ifdef _OPENMP
       if (mc_threads > 0) omp_set_num_threads(mc_threads);
 #endif
+      if (launched_by_mpirun()) {
+        // Rank r of N flies shard r/N; rank 0 merges the shards into montecarlo.h5.
+        if (mc_shard != "0/1") {
+          std::cerr << "pararom: error: --shard and mpirun exclude each other\n";
+          return 2;
+        }
+        MpiSession mpi(&argc, &argv);
+        std::ostringstream quiet;
+        std::string failure;
+        int code = 0;
+        try {
+          code = app::run_montecarlo(mc_model, mc_case, mc_output, mc_samples,
+                                     std::to_string(mpi.rank()) + "/" + std::to_string(mpi.size()),
+                                     command_line, mpi.rank() == 0 ? std::cout : quiet);
+        } catch (const std::exception& e) {
+          failure = e.what();
+        }
+        mpi.barrier();
+        if (!failure.empty()) {
+          throw app::CaseError("rank " + std::to_string(mpi.rank()) + ": " + failure);
+        }
+        if (mpi.rank() != 0) return code;
+        const std::filesystem::path folder =
+            mc_output.empty()
+                ? std::filesystem::path("out") / app::load_montecarlo_case(mc_case).descent.name
+                : std::filesystem::path(mc_output);
+        std::vector<std::filesystem::path> shards;
+        for (int r = 0; r < mpi.size(); ++r) {
+          shards.push_back(folder / ("montecarlo-shard-" + std::to_string(r) + "-of-" +
+                                     std::to_string(mpi.size()) + ".h5"));
+        }
+        return app::run_montecarlo_merge(folder, shards, std::cout);
+      }
       return app::run_montecarlo(mc_model, mc_case, mc_output, mc_samples, mc_shard, command_line,
                                  std::cout);
+    }
+    if (*montecarlo_merge) {
+      std::vector<std::filesystem::path> inputs(mc_merge_inputs.begin(), mc_merge_inputs.end());
+      return app::run_montecarlo_merge(mc_merge_output, inputs, std::cout);
     }
     if (*merge) {
       std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());

@@ -114,59 +114,27 @@ std::string describe(const dynamics::Dispersion& d) {
 
 }  // namespace
 
-int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
-                   const fs::path& output_dir_arg, long samples_override, const std::string& shard,
-                   const std::string& command_line, std::ostream& out) {
-  MonteCarloCase c = load_montecarlo_case(case_file);
-  if (samples_override > 0) c.options.samples = samples_override;
-  long shard_index = 0, shard_count = 1;
-  if (std::sscanf(shard.c_str(), "%ld/%ld", &shard_index, &shard_count) != 2 || shard_count < 1 ||
-      shard_index < 0 || shard_index >= shard_count) {
-    throw CaseError("--shard: expected i/N with 0 <= i < N, not '" + shard + "'");
-  }
-  c.options.first = shard_index;
-  c.options.stride = shard_count;
-  const rom::ModelSet set = rom::read_model_file(model_file);
-  std::shared_ptr<const dynamics::AeroModel> aero;
-  std::string available;
-  for (const auto& m : set.models()) {
-    available += (available.empty() ? "" : ", ") + m->name();
-    if (m->name() == c.model_family) aero = m;
-  }
-  if (!aero) {
-    throw CaseError(fmt::format("{}: has no {} model ({}: {})", model_file.string(), c.model_family,
-                                "it has", available));
-  }
-  const fs::path dir = output_dir_arg.empty() ? fs::path("out") / c.descent.name : output_dir_arg;
-  fs::create_directories(dir);
-  dynamics::TrajectoryOptions flight = c.descent.trajectory;
-  flight.output_interval_s = 0.0;  // no histories: summaries only
-  fmt::print(out,
-             "pararom montecarlo: case '{}', {} descents ({} in this shard {}/{}) flown with the "
-             "{} model of {}; {} dispersed inputs, seed {}\n",
-             c.descent.name, c.options.samples,
-             (c.options.samples - shard_index + shard_count - 1) / shard_count, shard_index,
-             shard_count, c.model_family, model_file.string(), c.dispersions.size(),
-             c.options.seed);
-  for (const auto& d : c.dispersions) fmt::print(out, "  {:<24} {}\n", d.input, describe(d));
-  out.flush();
-  const auto start = Clock::now();
-  auto last = start;
-  const auto results = dynamics::run_montecarlo(
-      c.descent.model, c.descent.initial, *aero, flight, c.dispersions, c.options,
-      [&](long done, long total) {
-        const auto now = Clock::now();
-        if (now - last < std::chrono::seconds(2) && done < total) return;
-        last = now;
-        const double elapsed = std::chrono::duration<double>(now - start).count();
-        fmt::print(
-            out, "  {:7d}/{} descents  elapsed {:.1f} s  ETA {:.0f} s\n", done, total, elapsed,
-            done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total - done)
-                     : 0.0);
-        out.flush();
-      });
-  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+namespace {
 
+// A study's samples with what the writer needs: the case, the model, the shard, the time.
+struct Study {
+  MonteCarloCase c;
+  std::string model_file, command_line;
+  long shard_index = 0, shard_count = 1;
+  double wall_s = 0.0;
+  rom::TrainingEnvelope envelope;
+  std::vector<dynamics::SampleResult> results;
+};
+
+// Prints the statistics and writes the per-sample record (HDF5, CSV), summary.json, report.md
+// and report.html of a study (a shard when shard_count > 1) into `dir`.
+void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
+  const MonteCarloCase& c = study.c;
+  const auto& results = study.results;
+  const std::string& command_line = study.command_line;
+  const long shard_index = study.shard_index, shard_count = study.shard_count;
+  const double wall_s = study.wall_s;
+  const fs::path model_file = study.model_file;
   // Counts and statistics.
   long failed = 0, successes = 0;
   long by_termination[4] = {0, 0, 0, 0};
@@ -184,7 +152,14 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
   datasets::Document doc;
   const auto provenance = provenance_of(c.descent.text, c.descent.source_name, command_line);
   doc.texts["case_text"] = c.descent.text;
-  doc.texts["case_file"] = case_file.string();
+  doc.texts["case_file"] = c.descent.source_name;
+  const auto& env = study.envelope;
+  doc.numbers["envelope.mach_min"] = env.mach_min;
+  doc.numbers["envelope.mach_max"] = env.mach_max;
+  doc.numbers["envelope.alpha_min_rad"] = env.alpha_min_rad;
+  doc.numbers["envelope.alpha_max_rad"] = env.alpha_max_rad;
+  doc.numbers["envelope.reduced_frequency_min"] = env.reduced_frequency_min;
+  doc.numbers["envelope.reduced_frequency_max"] = env.reduced_frequency_max;
   doc.texts["model_file"] = model_file.string();
   doc.texts["model_family"] = c.model_family;
   doc.texts["git_revision"] = provenance.git_revision;
@@ -319,7 +294,7 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
   }
   md += "\n## Dispersions\n\n| input | distribution |\n| --- | --- |\n";
   for (const auto& d : c.dispersions) md += fmt::format("| {} | {} |\n", d.input, describe(d));
-  const auto& e = set.envelope;
+  const auto& e = study.envelope;
   md += fmt::format(
       "\nThe model's training envelope: Mach {:.3g}–{:.3g}, incidence {:.3g}° to {:.3g}°, "
       "reduced frequency {:.3g}–{:.3g}. Descents that leave it are extrapolations of the ROM.\n",
@@ -365,6 +340,177 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
       c.confidence, json_number(lower), wall_s, json_outcomes, json_levels);
   fmt::print(out, "  wrote {}, {}.csv, summary.json, report.md, report.html in {}\n",
              h5.filename().string(), stem, dir.string());
+}
+
+// A shard file read back: its samples and what the writer needs.
+Study read_shard(const fs::path& file) {
+  const datasets::Document doc = datasets::read_document(file, "pararom-montecarlo");
+  Study s;
+  const std::string case_text = doc.text_or("case_text", "");
+  try {
+    s.c = parse_montecarlo_case(case_text, doc.text_or("case_file", file.string()));
+  } catch (const CaseError& e) {
+    throw datasets::FormatError(file, std::string("its case does not parse: ") + e.what());
+  }
+  s.c.options.samples = static_cast<long>(doc.number_or("samples", 0.0));
+  s.model_file = doc.text_or("model_file", "");
+  s.command_line = doc.text_or("command_line", "");
+  s.shard_index = static_cast<long>(doc.number_or("shard_index", 0.0));
+  s.shard_count = static_cast<long>(doc.number_or("shard_count", 1.0));
+  s.wall_s = doc.number_or("wall_time_s", 0.0);
+  s.envelope.mach_min = doc.number_or("envelope.mach_min", 0.0);
+  s.envelope.mach_max = doc.number_or("envelope.mach_max", 0.0);
+  s.envelope.alpha_min_rad = doc.number_or("envelope.alpha_min_rad", 0.0);
+  s.envelope.alpha_max_rad = doc.number_or("envelope.alpha_max_rad", 0.0);
+  s.envelope.reduced_frequency_min = doc.number_or("envelope.reduced_frequency_min", 0.0);
+  s.envelope.reduced_frequency_max = doc.number_or("envelope.reduced_frequency_max", 0.0);
+  const auto array = [&](const std::string& name) -> const std::vector<double>& {
+    const auto it = doc.arrays.find(name);
+    if (it == doc.arrays.end()) throw datasets::FormatError(file, "lacks the dataset " + name);
+    return it->second;
+  };
+  const auto& sample = array("sample");
+  const size_t n = sample.size();
+  for (const char* name : {"termination", "success", "final_time_s", "final_altitude_m",
+                           "max_abs_theta_deg", "final_speed_m_s", "time_to_end_altitude_s"}) {
+    if (array(name).size() != n) throw datasets::FormatError(file, std::string(name) + " is short");
+  }
+  const auto inputs = doc.groups.find("inputs");
+  const auto failures = doc.groups.find("failures");
+  for (size_t i = 0; i < n; ++i) {
+    dynamics::SampleResult r;
+    r.index = static_cast<long>(sample[i]);
+    r.termination = static_cast<dynamics::Termination>(static_cast<int>(array("termination")[i]));
+    r.success = array("success")[i] != 0.0;
+    r.final_time_s = array("final_time_s")[i];
+    r.final_altitude_m = array("final_altitude_m")[i];
+    r.max_abs_theta_rad = array("max_abs_theta_deg")[i] * kDeg;
+    r.final_speed_m_s = array("final_speed_m_s")[i];
+    r.time_to_end_altitude_s = array("time_to_end_altitude_s")[i];
+    for (const auto& d : s.c.dispersions) {
+      if (inputs == doc.groups.end() || !inputs->second.arrays.count(d.input) ||
+          inputs->second.arrays.at(d.input).size() != n) {
+        throw datasets::FormatError(file, "lacks the drawn values of " + d.input);
+      }
+      const double v = inputs->second.arrays.at(d.input)[i];
+      if (!std::isnan(v)) r.inputs.push_back(v);
+    }
+    if (failures != doc.groups.end()) {
+      r.failure = failures->second.text_or(fmt::format("sample_{:08d}", r.index), "");
+    }
+    s.results.push_back(std::move(r));
+  }
+  return s;
+}
+
+}  // namespace
+
+int run_montecarlo_merge(const fs::path& output_dir, const std::vector<fs::path>& shards,
+                         std::ostream& out) {
+  if (shards.empty()) throw CaseError("merge: no shard files given");
+  std::vector<Study> parts;
+  for (const auto& f : shards) parts.push_back(read_shard(f));
+  Study all = parts.front();
+  all.results.clear();
+  all.shard_index = 0;
+  all.shard_count = 1;
+  all.wall_s = 0.0;
+  std::vector<int> seen_shard(static_cast<size_t>(parts.front().shard_count), 0);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const Study& p = parts[k];
+    if (p.c.descent.text != all.c.descent.text || p.c.options.samples != all.c.options.samples ||
+        p.model_file != all.model_file || p.shard_count != parts.front().shard_count) {
+      throw CaseError(
+          fmt::format("merge: {} is a shard of another study (case, sample count, "
+                      "model or shard count differ)",
+                      shards[k].string()));
+    }
+    if (seen_shard[static_cast<size_t>(p.shard_index)]++ > 0) {
+      throw CaseError(
+          fmt::format("merge: shard {}/{} is given twice", p.shard_index, p.shard_count));
+    }
+    all.wall_s = std::max(all.wall_s, p.wall_s);
+    all.results.insert(all.results.end(), p.results.begin(), p.results.end());
+  }
+  for (size_t i = 0; i < seen_shard.size(); ++i) {
+    if (seen_shard[i] == 0) {
+      throw CaseError(fmt::format("merge: shard {}/{} is missing", i, seen_shard.size()));
+    }
+  }
+  std::sort(all.results.begin(), all.results.end(),
+            [](const auto& a, const auto& b) { return a.index < b.index; });
+  for (size_t i = 0; i < all.results.size(); ++i) {
+    if (all.results[i].index != static_cast<long>(i)) {
+      throw CaseError(fmt::format("merge: sample {} is missing or repeated", i));
+    }
+  }
+  if (static_cast<long>(all.results.size()) != all.c.options.samples) {
+    throw CaseError(
+        fmt::format("merge: {} samples of {}", all.results.size(), all.c.options.samples));
+  }
+  fs::create_directories(output_dir);
+  fmt::print(out,
+             "pararom montecarlo merge: {} shards, {} samples (wall time: the slowest shard)\n",
+             parts.size(), all.results.size());
+  write_study(output_dir, all, out);
+  return 0;
+}
+
+int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
+                   const fs::path& output_dir_arg, long samples_override, const std::string& shard,
+                   const std::string& command_line, std::ostream& out) {
+  MonteCarloCase c = load_montecarlo_case(case_file);
+  if (samples_override > 0) c.options.samples = samples_override;
+  long shard_index = 0, shard_count = 1;
+  if (std::sscanf(shard.c_str(), "%ld/%ld", &shard_index, &shard_count) != 2 || shard_count < 1 ||
+      shard_index < 0 || shard_index >= shard_count) {
+    throw CaseError("--shard: expected i/N with 0 <= i < N, not '" + shard + "'");
+  }
+  c.options.first = shard_index;
+  c.options.stride = shard_count;
+  const rom::ModelSet set = rom::read_model_file(model_file);
+  std::shared_ptr<const dynamics::AeroModel> aero;
+  std::string available;
+  for (const auto& m : set.models()) {
+    available += (available.empty() ? "" : ", ") + m->name();
+    if (m->name() == c.model_family) aero = m;
+  }
+  if (!aero) {
+    throw CaseError(fmt::format("{}: has no {} model ({}: {})", model_file.string(), c.model_family,
+                                "it has", available));
+  }
+  const fs::path dir = output_dir_arg.empty() ? fs::path("out") / c.descent.name : output_dir_arg;
+  fs::create_directories(dir);
+  dynamics::TrajectoryOptions flight = c.descent.trajectory;
+  flight.output_interval_s = 0.0;  // no histories: summaries only
+  fmt::print(out,
+             "pararom montecarlo: case '{}', {} descents ({} in this shard {}/{}) flown with the "
+             "{} model of {}; {} dispersed inputs, seed {}\n",
+             c.descent.name, c.options.samples,
+             (c.options.samples - shard_index + shard_count - 1) / shard_count, shard_index,
+             shard_count, c.model_family, model_file.string(), c.dispersions.size(),
+             c.options.seed);
+  for (const auto& d : c.dispersions) fmt::print(out, "  {:<24} {}\n", d.input, describe(d));
+  out.flush();
+  const auto start = Clock::now();
+  auto last = start;
+  const auto results = dynamics::run_montecarlo(
+      c.descent.model, c.descent.initial, *aero, flight, c.dispersions, c.options,
+      [&](long done, long total) {
+        const auto now = Clock::now();
+        if (now - last < std::chrono::seconds(2) && done < total) return;
+        last = now;
+        const double elapsed = std::chrono::duration<double>(now - start).count();
+        fmt::print(
+            out, "  {:7d}/{} descents  elapsed {:.1f} s  ETA {:.0f} s\n", done, total, elapsed,
+            done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total - done)
+                     : 0.0);
+        out.flush();
+      });
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  Study study{c,      model_file.string(), command_line, shard_index, shard_count,
+              wall_s, set.envelope,        results};
+  write_study(dir, study, out);
   return 0;
 }
 

@@ -365,6 +365,30 @@ elseif(CHECK STREQUAL "montecarlo")
   if(NOT first_whole STREQUAL first_even OR NOT second_whole STREQUAL first_odd)
     message(FATAL_ERROR "shards differ from the whole study: ${first_whole} / ${first_even}")
   endif()
+  # The shards merged: the whole study, sample for sample; a missing shard refused.
+  run_pararom(montecarlo-merge "${dir}/merged" "${dir}/shards/montecarlo-shard-0-of-2.h5"
+              "${dir}/shards/montecarlo-shard-1-of-2.h5")
+  file(READ "${dir}/all/montecarlo.csv" whole_csv)
+  file(READ "${dir}/merged/montecarlo.csv" merged_csv)
+  if(NOT code EQUAL 0 OR NOT whole_csv STREQUAL merged_csv)
+    message(FATAL_ERROR "the merged shards differ from the whole study (${code}): ${out} ${err}")
+  endif()
+  run_pararom(montecarlo-merge "${dir}/half" "${dir}/shards/montecarlo-shard-0-of-2.h5")
+  if(NOT code EQUAL 2 OR NOT err MATCHES "shard 1/2 is missing")
+    message(FATAL_ERROR "a merge with a missing shard exited ${code}: ${err}")
+  endif()
+  # Two MPI ranks: each flies its shard, rank 0 merges; the same study again.
+  find_program(MPIRUN mpirun REQUIRED)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
+                          OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+                          ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
+                          "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" montecarlo
+                          "${dir}/model.h5" "${study}" -n 120 -o "${dir}/mpi"
+                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  file(READ "${dir}/mpi/montecarlo.csv" mpi_csv)
+  if(NOT code EQUAL 0 OR NOT whole_csv STREQUAL mpi_csv)
+    message(FATAL_ERROR "mpirun -np 2 montecarlo exited ${code} or differs: ${out} ${err}")
+  endif()
   # Bad input: [aero] in a Monte-Carlo case, a missing model file, an unknown input.
   file(READ "${study}" text)
   file(WRITE "${dir}/aero.toml" "${text}\n[aero]\nmodel = \"analytic\"\n")

@@ -75,6 +75,11 @@ int run_montecarlo(const std::filesystem::path& model_file, const std::filesyste
                    const std::filesystem::path& output_dir, long samples, const std::string& shard,
                    const std::string& command_line, std::ostream& out);
 
+/// `pararom montecarlo-merge DIR SHARD.h5...`: the shards of one study (each present once, all
+/// its samples there exactly once) into DIR/montecarlo.h5 and its reports. CaseError otherwise.
+int run_montecarlo_merge(const std::filesystem::path& output_dir,
+                         const std::vector<std::filesystem::path>& shards, std::ostream& out);
+
 /// `pararom mesh CASE.toml`: generates the case's mesh into OUTPUT_DIR/mesh.msh and writes its
 /// statistics (mesh.json); prints them.
 int run_mesh(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
