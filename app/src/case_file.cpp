@@ -271,13 +271,18 @@ MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& s
                    "dispersions"});
   MonteCarloCase mc;
   mc.descent = parse_descent(root, text, source_name, false);
-  TableReader t =
-      table(root, "montecarlo", source_name, true,
-            {"samples", "seed", "model", "success_theta_deg", "confidence", "success_levels"});
+  TableReader t = table(root, "montecarlo", source_name, true,
+                        {"samples", "seed", "model", "success_theta_deg", "confidence",
+                         "success_levels", "rom_parameters"});
   mc.options.samples = static_cast<long>(t.required_number("samples", {1.0, 1e8}, "descents"));
   mc.options.seed = static_cast<std::uint64_t>(t.number_or("seed", 1.0, {0.0, 9.0e15}, ""));
   mc.model_family = t.choice("model", {"indicial", "quasi-steady", "frequency-domain", "arx"})
                         .value_or("indicial");
+  mc.disperse_rom_parameters =
+      t.choice("rom_parameters", {"fitted", "covariance"}).value_or("fitted") == "covariance";
+  if (mc.disperse_rom_parameters && mc.model_family != "indicial") {
+    t.problem("rom_parameters", "\"covariance\" is for the indicial model (its Ceres covariance)");
+  }
   mc.options.success.max_abs_theta_rad =
       t.number_or("success_theta_deg", 15.0, {0.0, 180.0, true, false}, "deg") * kDegree;
   mc.confidence = t.number_or("confidence", mc.confidence, {0.0, 1.0, true, true}, "");

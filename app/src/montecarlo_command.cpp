@@ -22,6 +22,8 @@
 #include "datasets/document.hpp"
 #include "dynamics/montecarlo.hpp"
 #include "report_tools.hpp"
+#include "rom/indicial.hpp"
+#include "rom/indicial_fit.hpp"
 #include "rom/model_file.hpp"
 
 namespace app {
@@ -162,6 +164,7 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   doc.numbers["envelope.reduced_frequency_max"] = env.reduced_frequency_max;
   doc.texts["model_file"] = model_file.string();
   doc.texts["model_family"] = c.model_family;
+  doc.texts["rom_parameters"] = c.disperse_rom_parameters ? "covariance" : "fitted";
   doc.texts["git_revision"] = provenance.git_revision;
   doc.texts["command_line"] = command_line;
   doc.texts["created_utc"] = provenance.created_utc;
@@ -237,10 +240,11 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   std::string md;
   md += fmt::format("# Monte-Carlo study: {}\n\n", c.descent.name);
   md += fmt::format(
-      "{} descents ({} in this shard), the **{}** model of `{}`, seed {}, {:.2f} s on this "
-      "machine. Command: `{}`.\n\n",
-      c.options.samples, n, c.model_family, model_file.string(), c.options.seed, wall_s,
-      command_line);
+      "{} descents ({} in this shard), the **{}** model of `{}` (its parameters {}), seed {}, "
+      "{:.2f} s on this machine. Command: `{}`.\n\n",
+      c.options.samples, n, c.model_family, model_file.string(),
+      c.disperse_rom_parameters ? "drawn per sample from their covariance" : "as fitted",
+      c.options.seed, wall_s, command_line);
   md += "| outcome | samples | mean | sd | min | 1 % | 5 % | median | 95 % | 99 % | max |\n";
   md += "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   std::string json_outcomes;
@@ -494,6 +498,16 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
   out.flush();
   const auto start = Clock::now();
   auto last = start;
+  // The ROM's own parameters, drawn per sample from their covariance when asked.
+  dynamics::SampleModel sample_model;
+  if (c.disperse_rom_parameters) {
+    if (!set.indicial) throw CaseError(model_file.string() + ": has no indicial fit to disperse");
+    sample_model = [&set](dynamics::SampleRandom& random) {
+      return std::make_shared<const rom::IndicialModel>(
+          set.quasi_steady,
+          rom::sample_indicial_parameters(*set.indicial, [&random] { return random.normal(); }));
+    };
+  }
   const auto results = dynamics::run_montecarlo(
       c.descent.model, c.descent.initial, *aero, flight, c.dispersions, c.options,
       [&](long done, long total) {
@@ -506,7 +520,8 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
             done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total - done)
                      : 0.0);
         out.flush();
-      });
+      },
+      sample_model);
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   Study study{c,      model_file.string(), command_line, shard_index, shard_count,
               wall_s, set.envelope,        results};

@@ -190,7 +190,8 @@ std::vector<SampleResult> run_montecarlo(const DescentModel& model,
                                          const TrajectoryOptions& trajectory,
                                          const std::vector<Dispersion>& dispersions,
                                          const MonteCarloOptions& options,
-                                         const std::function<void(long, long)>& progress) {
+                                         const std::function<void(long, long)>& progress,
+                                         const SampleModel& sample_model) {
   if (auto p = options.validate()) throw std::invalid_argument("Monte Carlo: " + *p);
   for (const auto& d : dispersions) {
     if (auto p = d.validate()) throw std::invalid_argument("dispersion of " + d.input + ": " + *p);
@@ -220,7 +221,8 @@ std::vector<SampleResult> run_montecarlo(const DescentModel& model,
       if (problem) {
         r.failure = "invalid sample: " + *problem;
       } else {
-        TrajectorySimulator simulator(m, aero, trajectory);
+        const std::shared_ptr<const AeroModel> own = sample_model ? sample_model(random) : nullptr;
+        TrajectorySimulator simulator(m, own ? *own : aero, trajectory);
         const TrajectoryResult t = simulator.run(ic);
         r.termination = t.termination;
         r.max_abs_theta_rad = t.max_abs_theta_rad;

@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -479,6 +481,71 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
   }
   fit.fit_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return fit;
+}
+
+namespace {
+
+// Writes a coefficient's parameter vector, named as parameter_names() names them, into the
+// model's parameters.
+void assign(const std::vector<std::string>& names, const Eigen::VectorXd& x, bool normal,
+            IndicialParameters& p) {
+  ExponentialSum& sum = normal ? p.normal : p.axial;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
+    const double v = x(static_cast<Eigen::Index>(i));
+    const auto index = [&] { return static_cast<size_t>(std::stoi(n.substr(1)) - 1); };
+    if (n == "C_Nq") {
+      p.rate_derivative = v;
+    } else if (n == "C_Nqdot") {
+      p.acceleration_derivative = v;
+    } else if (n[0] == 'a' && index() < sum.a.size()) {
+      sum.a[index()] = v;
+    } else if (n[0] == 'b' && index() < sum.b.size()) {
+      sum.b[index()] = v;
+    } else if (n[0] == 'c' && index() < p.rate.a.size()) {
+      p.rate.a[index()] = v;
+    } else if (n[0] == 'd' && index() < p.rate.b.size()) {
+      p.rate.b[index()] = v;
+    }
+  }
+}
+
+bool admissible(const ExponentialSum& e) {
+  if (e.validate()) return false;
+  return std::all_of(e.a.begin(), e.a.end(), [](double a) { return a >= 0.0 && a <= 1.0; });
+}
+
+}  // namespace
+
+std::vector<IndicialParameters> sample_indicial_parameters(
+    const IndicialFit& fit, const std::function<double()>& standard_normal) {
+  std::vector<IndicialParameters> out;
+  for (const MachFit& m : fit.per_mach) {
+    IndicialParameters p = m.parameters;
+    for (const bool normal : {true, false}) {
+      const CoefficientFit& c = normal ? m.normal : m.axial;
+      const auto n = static_cast<Eigen::Index>(c.parameters.size());
+      if (n == 0 || c.covariance.size() != static_cast<size_t>(n * n)) continue;
+      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+          covariance(c.covariance.data(), n, n);
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(covariance);
+      const Eigen::MatrixXd root =
+          eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+      const Eigen::Map<const Eigen::VectorXd> mean(c.parameters.data(), n);
+      for (int attempt = 0; attempt < 100; ++attempt) {
+        Eigen::VectorXd z(n);
+        for (Eigen::Index i = 0; i < n; ++i) z(i) = standard_normal();
+        IndicialParameters trial = p;
+        assign(c.parameter_names, mean + root * z, normal, trial);
+        if (admissible(trial.normal) && admissible(trial.axial) && !trial.rate.validate()) {
+          p = trial;
+          break;
+        }
+      }
+    }
+    out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace rom

@@ -389,6 +389,16 @@ elseif(CHECK STREQUAL "montecarlo")
   if(NOT code EQUAL 0 OR NOT whole_csv STREQUAL mpi_csv)
     message(FATAL_ERROR "mpirun -np 2 montecarlo exited ${code} or differs: ${out} ${err}")
   endif()
+  # The ROM's own parameters drawn per sample from their covariance.
+  file(READ "${study}" text)
+  string(REPLACE "model = \"indicial\"" "model = \"indicial\"\nrom_parameters = \"covariance\""
+         covariance_text "${text}")
+  file(WRITE "${dir}/covariance.toml" "${covariance_text}")
+  run_pararom(montecarlo "${dir}/model.h5" "${dir}/covariance.toml" -n 40 -o "${dir}/covariance")
+  file(READ "${dir}/covariance/report.md" covariance_md)
+  if(NOT code EQUAL 0 OR NOT covariance_md MATCHES "drawn per sample from their covariance")
+    message(FATAL_ERROR "montecarlo with dispersed ROM parameters exited ${code}: ${out} ${err}")
+  endif()
   # Bad input: [aero] in a Monte-Carlo case, a missing model file, an unknown input.
   file(READ "${study}" text)
   file(WRITE "${dir}/aero.toml" "${text}\n[aero]\nmodel = \"analytic\"\n")

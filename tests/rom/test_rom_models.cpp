@@ -5,10 +5,12 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <random>
 
 #include "rom/arx.hpp"
 #include "rom/frequency_domain.hpp"
 #include "rom/indicial.hpp"
+#include "rom/indicial_fit.hpp"
 #include "rom/metrics.hpp"
 #include "rom/quasi_steady.hpp"
 #include "rom/simulation.hpp"
@@ -257,4 +259,57 @@ TEST_CASE("The ARX fit recovers a known discrete system and its continuous reali
   std::vector<double> ref(run.c_n.begin() + 200, run.c_n.end()),
       got(flown.c_n.begin() + 200, flown.c_n.end());
   CHECK(rom::signal_error(ref, got).max_error_percent < 1.0);
+}
+
+TEST_CASE(
+    "Indicial parameters drawn from their covariance have its mean and variance, and obey "
+    "the model's constraints") {
+  using Catch::Matchers::WithinAbs;
+  using Catch::Matchers::WithinRel;
+  rom::IndicialFit fit;
+  rom::MachFit m;
+  m.mach = 0.3;
+  m.parameters.mach = 0.3;
+  m.parameters.normal = {{0.2}, {0.1}};
+  m.parameters.rate_derivative = 0.3;
+  m.parameters.acceleration_derivative = -0.5;
+  m.parameters.axial = {{0.5}, {0.2}};
+  m.normal.parameter_names = {"a1", "b1", "C_Nq", "C_Nqdot"};
+  m.normal.parameters = {0.2, 0.1, 0.3, -0.5};
+  // a1 and b1 correlated (rho = 0.5); b1's sd 0.01 keeps it positive; C_Nqdot's sd 0.05.
+  m.normal.covariance = {4e-4, 1e-4, 0, 0,  //
+                         1e-4, 1e-4, 0, 0,  //
+                         0,    0,    0, 0,  //
+                         0,    0,    0, 2.5e-3};
+  m.axial.parameter_names = {"a1", "b1"};
+  m.axial.parameters = {0.5, 0.2};  // no covariance: kept as fitted
+  fit.per_mach.push_back(m);
+  std::mt19937_64 engine(5);
+  std::normal_distribution<double> gauss;
+  const int n = 40000;
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, sd = 0, sdd = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto p = rom::sample_indicial_parameters(fit, [&] { return gauss(engine); });
+    REQUIRE(p.size() == 1);
+    const double a = p[0].normal.a[0], b = p[0].normal.b[0], d = p[0].acceleration_derivative;
+    REQUIRE(b > 0.0);
+    REQUIRE(p[0].rate_derivative == 0.3);  // zero variance
+    REQUIRE(p[0].axial.a[0] == 0.5);
+    sa += a;
+    sb += b;
+    sd += d;
+    saa += a * a;
+    sbb += b * b;
+    sab += a * b;
+    sdd += d * d;
+  }
+  const double ma = sa / n, mb = sb / n, md = sd / n;
+  // Standard errors: sd / sqrt(n) = 1e-4 (a1), 5e-5 (b1); variances to about 1.5 % (sqrt(2/n)).
+  CHECK_THAT(ma, WithinAbs(0.2, 5e-4));
+  CHECK_THAT(mb, WithinAbs(0.1, 2.5e-4));
+  CHECK_THAT(md, WithinAbs(-0.5, 1e-3));
+  CHECK_THAT(saa / n - ma * ma, WithinRel(4e-4, 0.05));
+  CHECK_THAT(sbb / n - mb * mb, WithinRel(1e-4, 0.05));
+  CHECK_THAT(sab / n - ma * mb, WithinRel(1e-4, 0.08));
+  CHECK_THAT(sdd / n - md * md, WithinRel(2.5e-3, 0.05));
 }

@@ -40,6 +40,8 @@ struct MonteCarloCase {
   std::vector<dynamics::Dispersion> dispersions;
   dynamics::MonteCarloOptions options;
   std::string model_family = "indicial";
+  /// The ROM's own parameters: as fitted, or drawn per sample from their covariance.
+  bool disperse_rom_parameters = false;
   double confidence = 0.9;
   /// Success levels to state with `confidence` ("|theta| < limit in 99 % of descents").
   std::vector<double> success_levels = {0.9, 0.99, 0.999};

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -89,13 +90,19 @@ struct SampleResult {
 void apply_dispersion(const std::string& input, double value, DescentModel& model,
                       InitialConditions& initial);
 
+/// A sample's own aerodynamic model (a ROM with its parameters dispersed), drawn from the
+/// sample's stream after its physical inputs.
+using SampleModel = std::function<std::shared_ptr<const AeroModel>(SampleRandom& random)>;
+
 /// Flies the samples of `options` (OpenMP over samples; each thread its own simulator), calling
-/// `progress(done, total)` from one thread now and then. Results are in sample order.
+/// `progress(done, total)` from one thread now and then. Results are in sample order. With
+/// `sample_model`, each sample flies the model it returns instead of `aero`.
 std::vector<SampleResult> run_montecarlo(
     const DescentModel& model, const InitialConditions& initial, const AeroModel& aero,
     const TrajectoryOptions& trajectory, const std::vector<Dispersion>& dispersions,
     const MonteCarloOptions& options,
-    const std::function<void(long done, long total)>& progress = {});
+    const std::function<void(long done, long total)>& progress = {},
+    const SampleModel& sample_model = {});
 
 /// Summary statistics of one outcome over the samples that have it.
 struct OutcomeStatistics {

@@ -6,6 +6,7 @@
 // number of terms chosen by the Bayesian information criterion over all Mach numbers; the
 // parameter covariance from Ceres (scaled by the residual variance, delta method to a, b).
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,5 +73,13 @@ struct IndicialFit {
 /// or a training Mach outside the table's slices by more than the tolerance.
 IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteadyTable& table,
                          const IndicialFitOptions& options);
+
+/// One draw of the indicial parameters of every Mach from their fitted covariance: each
+/// coefficient's parameters x = x_hat + L z with L L' its covariance (negative eigenvalues of a
+/// numerically indefinite one clipped to 0) and z from `standard_normal`; a draw that breaks the
+/// model's constraints (0 <= a_i <= 1, 0 < b_1 < b_2 ...) is drawn again, up to 100 times, then
+/// the fitted values are kept. Coefficients without a covariance keep their fitted values.
+std::vector<IndicialParameters> sample_indicial_parameters(
+    const IndicialFit& fit, const std::function<double()>& standard_normal);
 
 }  // namespace rom
