@@ -96,6 +96,16 @@ std::string plot_outcome(const fs::path& dir, const Outcome& o, double limit_deg
   return gnuplot(script, png) ? png.string() : std::string();
 }
 
+// A Markdown table cell: '|' escaped.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "null"; }
 
 // "normal(mean 0, sd 3)" and the like: the parameters the distribution uses.
@@ -252,7 +262,7 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
     const auto s = dynamics::outcome_statistics(o.values);
     if (s.count == 0) {
       fmt::print(out, "  {:<30} no sample has it\n", o.label);
-      md += fmt::format("| {} | 0 | | | | | | | | | |\n", o.label);
+      md += fmt::format("| {} | 0 | | | | | | | | | |\n", cell(o.label));
       json_outcomes +=
           fmt::format("{}\"{}\": {{\"count\": 0}}", json_outcomes.empty() ? "" : ", ", o.name);
       continue;
@@ -264,7 +274,7 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
     md += fmt::format(
         "| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} "
         "| {:.4g} | {:.4g} |\n",
-        o.label, s.count, s.mean, s.sd, s.min, s.p01, s.p05, s.p50, s.p95, s.p99, s.max);
+        cell(o.label), s.count, s.mean, s.sd, s.min, s.p01, s.p05, s.p50, s.p95, s.p99, s.max);
     json_outcomes += fmt::format(
         "{}\"{}\": {{\"count\": {}, \"mean\": {}, \"sd\": {}, \"p05\": {}, \"p50\": {}, "
         "\"p95\": {}, \"p99\": {}, \"max\": {}}}",
