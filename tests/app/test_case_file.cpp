@@ -38,6 +38,22 @@ std::string error_of(const std::string& text) {
   return {};
 }
 
+/// Parses `text` with one part replaced by `parse`; the CaseError's message, or "parsed".
+template <typename Parse>
+std::string message_after(const std::string& text, const std::string& old_text,
+                          const std::string& new_text, Parse parse) {
+  std::string t = text;
+  const auto at = t.find(old_text);
+  REQUIRE(at != std::string::npos);
+  t.replace(at, old_text.size(), new_text);
+  try {
+    parse(t);
+  } catch (const app::CaseError& e) {
+    return std::string(e.what());
+  }
+  return std::string("parsed");
+}
+
 }  // namespace
 
 TEST_CASE("The built-in demo case parses into the paper's system") {
@@ -204,15 +220,10 @@ max_relative_change = 0.3
   CHECK(c.solver.first_order_iterations == 50);
   CHECK(c.start_ramp_length == 0.5);
   CHECK(c.solver.max_relative_change == 0.3);
-  auto message = [&](const std::string& old_line, const std::string& new_line) {
-    std::string t = text;
-    t.replace(t.find(old_line), old_line.size(), new_line);
-    try {
+  auto message = [&](const std::string& old_text, const std::string& new_text) {
+    return message_after(text, old_text, new_text, [](const std::string& t) {
       (void)app::parse_steady_case(t, "wake.toml", ".");
-    } catch (const app::CaseError& e) {
-      return std::string(e.what());
-    }
-    return std::string("parsed");
+    });
   };
   CHECK_THAT(message("wake_refinement = true\n", ""), Contains("only with wake_refinement"));
   CHECK_THAT(message("wake_length = 4.0", "wake_length = 30.0"), Contains("wake_length"));
@@ -297,15 +308,10 @@ limiter_updates = 2
   CHECK(c.unsteady->dual_time.newton_linear.max_iterations == 25);
   CHECK(c.unsteady->dual_time.newton_linear.restart == 25);
   CHECK(c.unsteady->dual_time.limiter_updates == 2);
-  auto message = [&](const std::string& old_line, const std::string& new_line) {
-    std::string t = text;
-    t.replace(t.find(old_line), old_line.size(), new_line);
-    try {
+  auto message = [&](const std::string& old_text, const std::string& new_text) {
+    return message_after(text, old_text, new_text, [](const std::string& t) {
       (void)app::parse_steady_case(t, "inner.toml", ".");
-    } catch (const app::CaseError& e) {
-      return std::string(e.what());
-    }
-    return std::string("parsed");
+    });
   };
   CHECK_THAT(message("\"newton-krylov\"", "\"newton\""),
              Contains("inner_solver") && Contains("\"defect-correction\", \"newton-krylov\""));
@@ -333,14 +339,9 @@ TEST_CASE("Monte-Carlo cases parse their dispersions, and bad ones are one-line 
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto message = [&](const std::string& old_text, const std::string& new_text) {
-    std::string t = text;
-    t.replace(t.find(old_text), old_text.size(), new_text);
-    try {
+    return message_after(text, old_text, new_text, [](const std::string& t) {
       (void)app::parse_montecarlo_case(t, "mc.toml");
-    } catch (const app::CaseError& e) {
-      return std::string(e.what());
-    }
-    return std::string("parsed");
+    });
   };
   CHECK_THAT(message("distribution = \"triangular\"", "distribution = \"gaussian\""),
              Contains("distribution") && Contains("\"triangular\""));
