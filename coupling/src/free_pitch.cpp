@@ -131,7 +131,7 @@ FreeStep FreePitch::step() {
   if (coupling_ == Coupling::strong) {
     out.flow = flow_.step_coupled(pose_of(next, loads_), [&](const BodyLoads& loads, int) {
       next = predict(loads, next.q(0));
-      return pose_of(next, loads);
+      return pose_of(next, loads_);  // theta from this sub-iteration, breathing from the last step
     });
   } else {
     out.flow = flow_.step_coupled(pose_of(next, loads_), {});

@@ -23,9 +23,11 @@ struct PitchEquation {
   double stiffness = 0.0;  ///< k, per unit s^2
   /// f(theta, loads), per unit s^2.
   std::function<double(double theta_rad, const BodyLoads& loads)> forcing;
-  /// Canopy breathing: D / D_0 from the loads (Eq. 4: 1 + q c_d D (1 - nu) / (4 E t)), updated
-  /// with theta inside the sub-iterations; empty: a rigid canopy. Needs a breathing patch in the
-  /// flow's BodyFrame.
+  /// Canopy breathing: D / D_0 from the loads (Eq. 4: 1 + q c_d D (1 - nu) / (4 E t)), from the
+  /// loads of the step before (as in forced runs): quasi-static breathing answered inside the
+  /// sub-iterations makes the canopy's own volume change a load that feeds back at once, which
+  /// diverged in three steps on the coarse canopy (c_a 1.8 -> 7.4). Empty: a rigid canopy. Needs
+  /// a breathing patch in the flow's BodyFrame.
   std::function<double(const BodyLoads& loads)> breathing;
 };
 
