@@ -700,17 +700,18 @@ class Campaign {
         fmt::print(out_, "  run {}: no free-response analysis ({})\n", run.id, e.what());
       }
     }
-    const auto& sub = rec.values("sub_iteration_drop");
-    double mean_drop = 0.0;
-    for (size_t i = 1; i < sub.size(); ++i)
-      mean_drop += sub[i] / static_cast<double>(sub.size() - 1);
+    // Mean drop per step (the first sample is the start, not a step).
+    const auto mean_over_steps = [&rec](const std::string& name) {
+      const auto& v = rec.values(name);
+      double mean = 0.0;
+      for (size_t i = 1; i < v.size(); ++i) mean += v[i] / static_cast<double>(v.size() - 1);
+      return mean;
+    };
+    const double mean_drop = mean_over_steps("sub_iteration_drop");
     record.numbers["sub_iteration_drop.mean"] = mean_drop;
     std::string turbulence;
     if (disc.turbulent()) {
-      const auto& t_sub = rec.values("turbulence_sub_iteration_drop");
-      double t_mean = 0.0;
-      for (size_t i = 1; i < t_sub.size(); ++i)
-        t_mean += t_sub[i] / static_cast<double>(t_sub.size() - 1);
+      const double t_mean = mean_over_steps("turbulence_sub_iteration_drop");
       record.numbers["turbulence_sub_iteration_drop.mean"] = t_mean;
       turbulence = fmt::format(" (the turbulence model's {:.2f})", t_mean);
     }

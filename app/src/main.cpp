@@ -291,31 +291,9 @@ int main(int argc, char** argv) {
           return 2;
         }
         MpiSession mpi(&argc, &argv);
-        std::ostringstream quiet;
-        std::string failure;
-        int code = 0;
-        try {
-          code = app::run_montecarlo(mc_model, mc_case, mc_output, mc_samples,
-                                     std::to_string(mpi.rank()) + "/" + std::to_string(mpi.size()),
-                                     command_line, mpi.rank() == 0 ? std::cout : quiet);
-        } catch (const std::exception& e) {
-          failure = e.what();
-        }
-        mpi.barrier();
-        if (!failure.empty()) {
-          throw app::CaseError("rank " + std::to_string(mpi.rank()) + ": " + failure);
-        }
-        if (mpi.rank() != 0) return code;
-        const std::filesystem::path folder =
-            mc_output.empty()
-                ? std::filesystem::path("out") / app::load_montecarlo_case(mc_case).descent.name
-                : std::filesystem::path(mc_output);
-        std::vector<std::filesystem::path> shards;
-        for (int r = 0; r < mpi.size(); ++r) {
-          shards.push_back(folder / ("montecarlo-shard-" + std::to_string(r) + "-of-" +
-                                     std::to_string(mpi.size()) + ".h5"));
-        }
-        return app::run_montecarlo_merge(folder, shards, std::cout);
+        return app::run_montecarlo_ranks(
+            mc_model, mc_case, mc_output, mc_samples, command_line, mpi.rank(), mpi.size(),
+            [&] { mpi.barrier(); }, std::cout);
       }
       return app::run_montecarlo(mc_model, mc_case, mc_output, mc_samples, mc_shard, command_line,
                                  std::cout);

@@ -12,8 +12,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "app/build_info.hpp"
@@ -537,6 +539,33 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
               wall_s, set.envelope,        results};
   write_study(dir, study, out);
   return 0;
+}
+
+int run_montecarlo_ranks(const fs::path& model_file, const fs::path& case_file,
+                         const fs::path& output_dir, long samples, const std::string& command_line,
+                         int rank, int ranks, const std::function<void()>& barrier,
+                         std::ostream& out) {
+  std::ostringstream quiet;  // ranks other than 0 print nothing
+  std::string failure;
+  int code = 0;
+  try {
+    code = run_montecarlo(model_file, case_file, output_dir, samples,
+                          std::to_string(rank) + "/" + std::to_string(ranks), command_line,
+                          rank == 0 ? out : quiet);
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  barrier();  // every rank's shard is written (or failed)
+  if (!failure.empty()) throw CaseError("rank " + std::to_string(rank) + ": " + failure);
+  if (rank != 0) return code;
+  const fs::path dir = output_dir.empty()
+                           ? fs::path("out") / load_montecarlo_case(case_file).descent.name
+                           : output_dir;
+  std::vector<fs::path> shards;
+  for (int r = 0; r < ranks; ++r) {
+    shards.push_back(dir / fmt::format("montecarlo-shard-{}-of-{}.h5", r, ranks));
+  }
+  return run_montecarlo_merge(dir, shards, out);
 }
 
 }  // namespace app

@@ -119,8 +119,8 @@ void DualTimeIntegrator::update_grid_motion(double a0, double a2) {
   grid_motion_stale_ = false;
 }
 
-void DualTimeIntegrator::newton_product(const FlowState& iterate, double a0, ConstVectorRef x,
-                                        VectorRef y) {
+void DualTimeIntegrator::newton_product(const FlowState& iterate, double a0, double q_rms,
+                                        ConstVectorRef x, VectorRef y) {
   const Mesh& mesh = disc_.mesh();
   const int n = mesh.cell_count();
   const double dt = options_.time_step;
@@ -130,11 +130,6 @@ void DualTimeIntegrator::newton_product(const FlowState& iterate, double a0, Con
     return;
   }
   // The step of the difference: sqrt(machine epsilon) relative to the state (Knoll & Keyes).
-  double q_sum = 0.0;
-  for (int k = 0; k < kFlowVariables; ++k) {
-    for (int c = 0; c < n; ++c) q_sum += iterate.q[k][c] * iterate.q[k][c];
-  }
-  const double q_rms = std::sqrt(q_sum / (kFlowVariables * static_cast<double>(n)));
   const double eps = 1.5e-8 * (1.0 + q_rms) / x_rms;
   for (int k = 0; k < kFlowVariables; ++k) {
 #pragma omp parallel for schedule(static)
@@ -252,12 +247,18 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       const bool was_frozen = disc_.limiter_frozen();
       disc_.freeze_limiter(true);  // the limiter of the residual evaluation above
       trial_.q = iterate.q;
+      double q_sum = 0.0;  // the state's RMS, for the difference steps of this solve
+      for (int k = 0; k < kFlowVariables; ++k) {
+        for (int c = 0; c < n; ++c) q_sum += iterate.q[k][c] * iterate.q[k][c];
+      }
+      const double q_rms = std::sqrt(q_sum / (kFlowVariables * static_cast<double>(n)));
       trial_.turbulence = iterate.turbulence;
       report.linear_iterations +=
           krylov_
-              .solve([&](ConstVectorRef x, VectorRef y) { newton_product(iterate, a0, x, y); },
-                     [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
-                     options_.newton_linear)
+              .solve(
+                  [&](ConstVectorRef x, VectorRef y) { newton_product(iterate, a0, q_rms, x, y); },
+                  [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, residual_, dq_,
+                  options_.newton_linear)
               .iterations;
       disc_.freeze_limiter(was_frozen);
     } else {

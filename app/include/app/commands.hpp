@@ -75,6 +75,14 @@ int run_montecarlo(const std::filesystem::path& model_file, const std::filesyste
                    const std::filesystem::path& output_dir, long samples, const std::string& shard,
                    const std::string& command_line, std::ostream& out);
 
+/// `mpirun -np N pararom montecarlo ...`: this rank (of `ranks`) flies shard rank/ranks (only rank
+/// 0 prints), all wait at `barrier`, and rank 0 merges the shards into montecarlo.h5.
+int run_montecarlo_ranks(const std::filesystem::path& model_file,
+                         const std::filesystem::path& case_file,
+                         const std::filesystem::path& output_dir, long samples,
+                         const std::string& command_line, int rank, int ranks,
+                         const std::function<void()>& barrier, std::ostream& out);
+
 /// `pararom montecarlo-merge DIR SHARD.h5...`: the shards of one study (each present once, all
 /// its samples there exactly once) into DIR/montecarlo.h5 and its reports. CaseError otherwise.
 int run_montecarlo_merge(const std::filesystem::path& output_dir,

@@ -131,8 +131,10 @@ class DualTimeIntegrator {
   Gmres krylov_;
   BlockVector residual_, dq_, turbulence_residual_, d_turbulence_;
   BlockVector base_residual_, perturbed_residual_;  ///< Newton-Krylov's R(Q) and R(Q + eps v)
-  /// The Jacobian-free product y = (diagonal + dR/dQ) x at `iterate` (Newton-Krylov).
-  void newton_product(const FlowState& iterate, double a0, ConstVectorRef x, VectorRef y);
+  /// The Jacobian-free product y = (diagonal + dR/dQ) x at `iterate` (Newton-Krylov), with
+  /// `q_rms` the iterate's RMS (computed once per solve) setting the difference step.
+  void newton_product(const FlowState& iterate, double a0, double q_rms, ConstVectorRef x,
+                      VectorRef y);
   std::vector<double> wave_sums_;
   std::shared_ptr<TurbulenceUpdate> turbulence_;  ///< segregated model update (SA only)
   /// Builds the grid fluxes from the node positions of levels n-1, n and n+1 (the mesh's).
