@@ -2,6 +2,11 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "rans/canopy_mesh.hpp"
 #include "rans/discretisation.hpp"
@@ -111,5 +116,28 @@ TEST_CASE("The capsule option adds an Apollo-like wall upstream with its own bou
   // Boundary-layer cells on the capsule too, of the y+ = 1 height.
   CHECK(smallest < 3.0 * options.first_cell_height());
   CHECK(mesh.statistics().min_angle_deg > 5.0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("The canopy generator gives the same mesh file whatever the heap looks like") {
+  // gmsh 4.8's boundary-layer field alone gave triangles that depended on the process's heap
+  // layout: the same options gave 10 169, 10 197, 10 197 and 9 981 cells in four calls of one
+  // process. The generator's second pass must make the file the same byte for byte.
+  const fs::path dir = fs::temp_directory_path() / ("pararom-repeat-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  rans::CanopyMeshOptions options;
+  options.level = rans::RefinementLevel::coarse;
+  options.wake_refinement = true;
+  auto read = [](const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const auto first = rans::generate_canopy_mesh(options, dir / "a.msh");
+  std::vector<std::unique_ptr<char[]>> held;  // a different heap for the second call
+  for (int i = 0; i < 20000; ++i) held.emplace_back(new char[16 + (37 * i) % 200]);
+  const auto second = rans::generate_canopy_mesh(options, dir / "b.msh");
+  CHECK(first.cell_count() == second.cell_count());
+  const bool same_file = read(dir / "a.msh") == read(dir / "b.msh");
+  CHECK(same_file);
   fs::remove_all(dir);
 }
