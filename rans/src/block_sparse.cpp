@@ -70,76 +70,177 @@ void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
   }
 }
 
-bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
-  pattern_ = &a.pattern();
-  const SparsePattern& pattern = *pattern_;
-  const int n = a.rows();
-  partition_start_ = partition_rows(n, partitions);
-  partitions = static_cast<int>(partition_start_.size()) - 1;
-  const auto& start = pattern.row_start;
-  const auto& cols = pattern.columns;
-  const auto& diagonal = pattern.diagonal;
-  lu_.resize(cols.size());
-  inverse_diagonal_.resize(n);
-  bool ok = true;
-  // IKJ variant restricted to the pattern of A and to each partition's own rows and columns, one
-  // row at a time in double precision, stored in single.
-#pragma omp parallel for schedule(static, 1) reduction(&& : ok)
-  for (int part = 0; part < partitions; ++part) {
-    const int lo = partition_start_[part], hi = partition_start_[part + 1];
-    std::vector<Block> row;
-    for (int i = lo; i < hi && ok; ++i) {
-      const int first = start[i];
-      row.resize(start[i + 1] - first);
-      for (int p = first; p < start[i + 1]; ++p) row[p - first] = a.block(p).cast<double>();
-      for (int p = first; p < diagonal[i]; ++p) {
-        const int k = cols[p];
-        if (k < lo) continue;
-        const Block l_ik = row[p - first] * inverse_diagonal_[k].cast<double>();
-        row[p - first] = l_ik;
-        for (int q = diagonal[k] + 1; q < start[k + 1]; ++q) {
-          const int j = cols[q];
-          if (j >= hi) continue;
-          const int ij = pattern.find(i, j);
-          if (ij >= 0) row[ij - first].noalias() -= l_ik * lu_[q].cast<double>();
-        }
-      }
-      const Eigen::FullPivLU<Block> pivot(row[diagonal[i] - first]);
-      if (!pivot.isInvertible()) {
-        ok = false;
-      } else {
-        inverse_diagonal_[i] = pivot.inverse().cast<float>();
-      }
-      for (int p = first; p < start[i + 1]; ++p) lu_[p] = row[p - first].cast<float>();
+bool IluOrdering::built_for(const SparsePattern& p, int parts) const {
+  return pattern == &p && partitions == parts && !rows.empty() &&
+         rows.size() + 1 == p.row_start.size();
+}
+
+void IluOrdering::build(const SparsePattern& p, int parts) {
+  const int n = static_cast<int>(p.row_start.size()) - 1;
+  pattern = &p;
+  std::vector<int> range_start = partition_rows(n, parts);
+  partitions = static_cast<int>(range_start.size()) - 1;
+  const int ranges = partitions;
+  std::vector<int> range(n), rank(n);
+  std::vector<char> separator(n, 0);
+  auto classify = [&] {
+    for (int r = 0; r < ranges; ++r) {
+      for (int i = range_start[r]; i < range_start[r + 1]; ++i) range[i] = r;
     }
+    for (int i = 0; i < n; ++i) {
+      separator[i] = 0;
+      for (int q = p.row_start[i]; q < p.row_start[i + 1]; ++q) {
+        if (range[p.columns[q]] < range[i]) separator[i] = 1;
+      }
+    }
+  };
+  classify();
+  if (ranges > 1) {
+    // Balance the interiors: each range loses its separator rows, so boundary r moves to where
+    // the interiors before it hold r / P of all interior rows (the separator counts of the
+    // first split taken as they are).
+    std::vector<int> separator_before(ranges + 1, 0);
+    for (int r = 0; r < ranges; ++r) {
+      int count = 0;
+      for (int i = range_start[r]; i < range_start[r + 1]; ++i) count += separator[i];
+      separator_before[r + 1] = separator_before[r] + count;
+    }
+    const int total = separator_before[ranges];
+    for (int r = 1; r < ranges; ++r) {
+      const long long wanted = static_cast<long long>(n - total) * r / ranges + separator_before[r];
+      range_start[r] =
+          std::clamp(static_cast<int>(wanted), range_start[r - 1] + 1, n - (ranges - r));
+    }
+    classify();
   }
+  rows.clear();
+  start.assign(1, 0);
+  // The first range's interior in the rows' order, the later ones' in reverse: each range's
+  // separator rows come first in it, and a range eliminated towards its separator makes no
+  // fill-in there on a chain of rows (the last range's only neighbour is the separator before
+  // it; a middle range of P > 2 has separators at both ends).
+  for (int r = 0; r < ranges; ++r) {
+    const size_t first = rows.size();
+    for (int i = range_start[r]; i < range_start[r + 1]; ++i) {
+      if (!separator[i]) rows.push_back(i);
+    }
+    if (r > 0) std::reverse(rows.begin() + static_cast<std::ptrdiff_t>(first), rows.end());
+    start.push_back(static_cast<int>(rows.size()));
+  }
+  for (int i = 0; i < n; ++i) {
+    if (separator[i]) rows.push_back(i);
+  }
+  start.push_back(n);
+  for (int k = 0; k < n; ++k) rank[rows[k]] = k;
+  positions.resize(p.columns.size());
+  lower_count.assign(n, 0);
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> lower, upper;
+    for (int q = p.row_start[i]; q < p.row_start[i + 1]; ++q) {
+      if (q == p.diagonal[i]) continue;
+      (rank[p.columns[q]] < rank[i] ? lower : upper).push_back(q);
+    }
+    std::sort(lower.begin(), lower.end(),
+              [&](int a, int b) { return rank[p.columns[a]] < rank[p.columns[b]]; });
+    int out = p.row_start[i];
+    for (int q : lower) positions[out++] = q;
+    positions[out++] = p.diagonal[i];
+    for (int q : upper) positions[out++] = q;
+    lower_count[i] = static_cast<int>(lower.size());
+  }
+}
+
+namespace {
+
+// Calls row(i) for every row in elimination order: the interiors in parallel, then the
+// separator; returns false when a call did.
+template <typename Row>
+bool eliminate_rows(const IluOrdering& o, Row&& row) {
+  bool ok = true;
+  const int parts = o.partitions;
+#pragma omp parallel for schedule(static, 1) reduction(&& : ok)
+  for (int part = 0; part < parts; ++part) {
+    for (int k = o.start[part]; k < o.start[part + 1] && ok; ++k) ok = row(o.rows[k]);
+  }
+  for (int k = o.start[parts]; k < o.start[parts + 1] && ok; ++k) ok = row(o.rows[k]);
   return ok;
 }
 
-void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
-  const auto& start = pattern_->row_start;
-  const auto& cols = pattern_->columns;
-  const auto& diagonal = pattern_->diagonal;
-  const int partitions = static_cast<int>(partition_start_.size()) - 1;
-  x = b;
+// The triangular solves: forward in elimination order (interiors in parallel, then the
+// separator), backward in reverse (the separator, then the interiors in parallel).
+template <typename Forward, typename Backward>
+void triangular_solves(const IluOrdering& o, Forward&& forward, Backward&& backward) {
+  const int parts = o.partitions;
 #pragma omp parallel for schedule(static, 1)
-  for (int part = 0; part < partitions; ++part) {
-    const int lo = partition_start_[part], hi = partition_start_[part + 1];
-    for (int i = lo; i < hi; ++i) {  // forward: unit lower triangle
-      Eigen::Vector4d s = x.segment<4>(4 * i);
-      for (int p = start[i]; p < diagonal[i]; ++p) {
-        if (cols[p] >= lo) s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
-      }
-      x.segment<4>(4 * i) = s;
-    }
-    for (int i = hi - 1; i >= lo; --i) {  // backward: upper triangle
-      Eigen::Vector4d s = x.segment<4>(4 * i);
-      for (int p = diagonal[i] + 1; p < start[i + 1]; ++p) {
-        if (cols[p] < hi) s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
-      }
-      x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
-    }
+  for (int part = 0; part < parts; ++part) {
+    for (int k = o.start[part]; k < o.start[part + 1]; ++k) forward(o.rows[k]);
   }
+  for (int k = o.start[parts]; k < o.start[parts + 1]; ++k) forward(o.rows[k]);
+  for (int k = o.start[parts + 1] - 1; k >= o.start[parts]; --k) backward(o.rows[k]);
+#pragma omp parallel for schedule(static, 1)
+  for (int part = 0; part < parts; ++part) {
+    for (int k = o.start[part + 1] - 1; k >= o.start[part]; --k) backward(o.rows[k]);
+  }
+}
+
+}  // namespace
+
+bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
+  const SparsePattern& pattern = a.pattern();
+  if (!ordering_.built_for(pattern, partitions)) ordering_.build(pattern, partitions);
+  const auto& o = ordering_;
+  const auto& start = pattern.row_start;
+  const auto& cols = pattern.columns;
+  lu_.resize(cols.size());
+  inverse_diagonal_.resize(a.rows());
+  // IKJ variant restricted to the pattern of A, one row at a time in double precision, stored in
+  // single: each lower entry (in elimination order) eliminated with its row's upper entries.
+  return eliminate_rows(o, [&](int i) {
+    const int first = start[i];
+    thread_local std::vector<Block> row;
+    row.resize(start[i + 1] - first);
+    for (int p = first; p < start[i + 1]; ++p) row[p - first] = a.block(p).cast<double>();
+    for (int e = first; e < first + o.lower_count[i]; ++e) {
+      const int p = o.positions[e], k = cols[p];
+      const Block l_ik = row[p - first] * inverse_diagonal_[k].cast<double>();
+      row[p - first] = l_ik;
+      for (int f = start[k] + o.lower_count[k] + 1; f < start[k + 1]; ++f) {
+        const int q = o.positions[f];
+        const int ij = pattern.find(i, cols[q]);
+        if (ij >= 0) row[ij - first].noalias() -= l_ik * lu_[q].cast<double>();
+      }
+    }
+    for (int p = first; p < start[i + 1]; ++p) lu_[p] = row[p - first].cast<float>();
+    const Eigen::FullPivLU<Block> pivot(row[pattern.diagonal[i] - first]);
+    if (!pivot.isInvertible()) return false;
+    inverse_diagonal_[i] = pivot.inverse().cast<float>();
+    return true;
+  });
+}
+
+void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
+  const auto& o = ordering_;
+  const auto& start = o.pattern->row_start;
+  const auto& cols = o.pattern->columns;
+  x = b;
+  triangular_solves(
+      o,
+      [&](int i) {  // unit lower triangle
+        Eigen::Vector4d s = x.segment<4>(4 * i);
+        for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
+          const int p = o.positions[e];
+          s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
+        }
+        x.segment<4>(4 * i) = s;
+      },
+      [&](int i) {  // upper triangle
+        Eigen::Vector4d s = x.segment<4>(4 * i);
+        for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
+          const int p = o.positions[e];
+          s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
+        }
+        x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
+      });
 }
 
 ScalarMatrix::ScalarMatrix(const std::vector<std::vector<int>>& neighbours)
@@ -160,67 +261,52 @@ void ScalarMatrix::multiply(ConstVectorRef x, VectorRef y) const {
 }
 
 bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
-  pattern_ = &a.pattern();
-  const SparsePattern& pattern = *pattern_;
-  const int n = a.rows();
-  lu_.resize(pattern.columns.size());
-  for (size_t p = 0; p < lu_.size(); ++p) lu_[p] = a.value(static_cast<int>(p));
-  partition_start_ = partition_rows(n, partitions);
-  const int parts = static_cast<int>(partition_start_.size()) - 1;
+  const SparsePattern& pattern = a.pattern();
+  if (!ordering_.built_for(pattern, partitions)) ordering_.build(pattern, partitions);
+  const auto& o = ordering_;
   const auto& start = pattern.row_start;
   const auto& cols = pattern.columns;
-  inverse_diagonal_.resize(n);
-  bool ok = true;
-#pragma omp parallel for schedule(static, 1) reduction(&& : ok)
-  for (int part = 0; part < parts; ++part) {
-    const int lo = partition_start_[part], hi = partition_start_[part + 1];
-    for (int i = lo; i < hi && ok; ++i) {
-      for (int p = start[i]; p < pattern.diagonal[i]; ++p) {
-        const int k = cols[p];
-        if (k < lo) continue;
-        lu_[p] *= inverse_diagonal_[k];
-        for (int q = pattern.diagonal[k] + 1; q < start[k + 1]; ++q) {
-          const int j = cols[q];
-          if (j >= hi) continue;
-          const int ij = pattern.find(i, j);
-          if (ij >= 0) lu_[ij] -= lu_[p] * lu_[q];
-        }
-      }
-      const double pivot = lu_[pattern.diagonal[i]];
-      if (pivot == 0.0 || !std::isfinite(pivot)) {
-        ok = false;
-      } else {
-        inverse_diagonal_[i] = 1.0 / pivot;
+  lu_.resize(cols.size());
+  for (size_t p = 0; p < lu_.size(); ++p) lu_[p] = a.value(static_cast<int>(p));
+  inverse_diagonal_.resize(a.rows());
+  return eliminate_rows(o, [&](int i) {
+    for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
+      const int p = o.positions[e], k = cols[p];
+      lu_[p] *= inverse_diagonal_[k];
+      for (int f = start[k] + o.lower_count[k] + 1; f < start[k + 1]; ++f) {
+        const int q = o.positions[f];
+        const int ij = pattern.find(i, cols[q]);
+        if (ij >= 0) lu_[ij] -= lu_[p] * lu_[q];
       }
     }
-  }
-  return ok;
+    const double pivot = lu_[pattern.diagonal[i]];
+    if (pivot == 0.0 || !std::isfinite(pivot)) return false;
+    inverse_diagonal_[i] = 1.0 / pivot;
+    return true;
+  });
 }
 
 void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
-  const auto& start = pattern_->row_start;
-  const auto& cols = pattern_->columns;
-  const auto& diagonal = pattern_->diagonal;
-  const int parts = static_cast<int>(partition_start_.size()) - 1;
+  const auto& o = ordering_;
+  const auto& start = o.pattern->row_start;
+  const auto& cols = o.pattern->columns;
   x = b;
-#pragma omp parallel for schedule(static, 1)
-  for (int part = 0; part < parts; ++part) {
-    const int lo = partition_start_[part], hi = partition_start_[part + 1];
-    for (int i = lo; i < hi; ++i) {
-      double s = x(i);
-      for (int p = start[i]; p < diagonal[i]; ++p) {
-        if (cols[p] >= lo) s -= lu_[p] * x(cols[p]);
-      }
-      x(i) = s;
-    }
-    for (int i = hi - 1; i >= lo; --i) {
-      double s = x(i);
-      for (int p = diagonal[i] + 1; p < start[i + 1]; ++p) {
-        if (cols[p] < hi) s -= lu_[p] * x(cols[p]);
-      }
-      x(i) = inverse_diagonal_[i] * s;
-    }
-  }
+  triangular_solves(
+      o,
+      [&](int i) {
+        double s = x(i);
+        for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
+          s -= lu_[o.positions[e]] * x(cols[o.positions[e]]);
+        }
+        x(i) = s;
+      },
+      [&](int i) {
+        double s = x(i);
+        for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
+          s -= lu_[o.positions[e]] * x(cols[o.positions[e]]);
+        }
+        x(i) = inverse_diagonal_[i] * s;
+      });
 }
 
 namespace {

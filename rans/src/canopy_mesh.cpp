@@ -143,16 +143,19 @@ std::pair<std::vector<int>, int> far_field(double radius, double h_far) {
   return {curves, geo::addCurveLoop(curves)};
 }
 
-// The triangles' sizes: the surface spacing h near the body (distance_field measures from it),
-// graded to h_far at the far field, and the optional wake box; set as the background mesh.
-void set_triangle_sizes(const CanopyMeshOptions& o, int distance_field, double h, double h_far) {
+// The triangles' sizes: the surface spacing h up to 0.05 D from the walls, graded to h_far at
+// the far field, and the optional wake box; set as the background mesh. distance_field measures
+// from the walls less `offset` (the second pass measures from the boundary layer's outer edge,
+// `offset` = its thickness, off the walls).
+void set_triangle_sizes(const CanopyMeshOptions& o, int distance_field, double offset, double h,
+                        double h_far) {
   namespace field = gmsh::model::mesh::field;
   const int grading = field::add("Threshold");
   field::setNumber(grading, "InField", distance_field);
   field::setNumber(grading, "SizeMin", h);
   field::setNumber(grading, "SizeMax", h_far);
-  field::setNumber(grading, "DistMin", 0.05);
-  field::setNumber(grading, "DistMax", o.farfield_radius);
+  field::setNumber(grading, "DistMin", std::max(0.0, 0.05 - offset));
+  field::setNumber(grading, "DistMax", o.farfield_radius - offset);
   if (!o.wake_refinement) {
     field::setAsBackgroundMesh(grading);
     return;
@@ -333,14 +336,15 @@ Mesh generate_canopy_mesh(const CanopyMeshOptions& o, const std::filesystem::pat
     field::setNumbers(bl, "CurvesList", wall_curves);
     field::setNumber(bl, "hwall_n", o.first_cell_height());
     field::setNumber(bl, "ratio", o.boundary_layer_growth);
-    field::setNumber(bl, "thickness", 2.0 * h);
+    const double layer_thickness = 2.0 * h;
+    field::setNumber(bl, "thickness", layer_thickness);
     field::setNumber(bl, "hfar", h);
     field::setNumber(bl, "Quads", 1);
     field::setAsBoundaryLayer(bl);
     const int wall_distance = field::add("Distance");
     field::setNumbers(wall_distance, "CurvesList", wall_curves);
     field::setNumber(wall_distance, "NumPointsPerCurve", 200);
-    set_triangle_sizes(o, wall_distance, h, h_far);
+    set_triangle_sizes(o, wall_distance, 0.0, h, h_far);
     gmsh::model::mesh::generate(2);
     const auto layer = extract_boundary_layer(bl_surface, wall_groups);
 
@@ -368,7 +372,7 @@ Mesh generate_canopy_mesh(const CanopyMeshOptions& o, const std::filesystem::pat
     }
     const int edge_distance = field::add("Distance");
     field::setNumbers(edge_distance, "PointsList", edge_point_list);
-    set_triangle_sizes(o, edge_distance, h, h_far);
+    set_triangle_sizes(o, edge_distance, layer_thickness, h, h_far);
     gmsh::model::mesh::generate(2);
 
     // The layer joins the triangles' mesh: its outer-edge nodes are the second pass's points.

@@ -43,8 +43,13 @@ Eigen::MatrixXd dense(const rans::BlockMatrix& a) {
 TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
   const auto mesh = support::box_mesh(12, 1);  // a row of cells: tridiagonal face graph
   const auto a = random_matrix(mesh, 6.0);
+  // One partition: the plain ILU(0). Two: the separator row goes last and each half is
+  // eliminated towards it, which makes no fill-in on a chain either, so the factors stay exact (a
+  // block-Jacobi split, which drops the couplings between the partitions, would not be).
+  const int partitions = GENERATE(1, 2);
   rans::BlockIlu0 ilu;
-  REQUIRE(ilu.factorise(a, 1));  // one partition: the plain ILU(0)
+  REQUIRE(ilu.factorise(a, partitions));
+  CHECK(ilu.ordering().start.size() == static_cast<size_t>(partitions) + 2);
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(4 * a.rows(), -1.0, 2.0);
   Eigen::VectorXd x(b.size());
   ilu.solve(b, x);
@@ -99,4 +104,68 @@ TEST_CASE("GMRES with a single-precision Krylov basis solves to the solvers' tol
   Eigen::VectorXd ax(b.size());
   a.multiply(x, ax);
   CHECK((b - ax).norm() / b.norm() < 1.5e-5);
+}
+
+TEST_CASE("The partitioned ILU(0) is the ILU(0) of the matrix in its elimination order") {
+  // Reference: the block IKJ elimination restricted to the pattern, on the dense matrix permuted
+  // into the ordering's elimination order (Saad, Iterative Methods, Algorithm 10.3), in double.
+  const auto mesh = support::box_mesh(9, 7, true, 0.2);
+  const auto a = random_matrix(mesh, 8.0);
+  const int partitions = GENERATE(2, 3);
+  rans::BlockIlu0 ilu;
+  REQUIRE(ilu.factorise(a, partitions));
+  const auto& order = ilu.ordering().rows;
+  const int n = a.rows();
+  REQUIRE(static_cast<int>(order.size()) == n);
+  const int interiors = ilu.ordering().start[partitions];
+  INFO("separator rows: " << n - interiors);
+  CHECK(n - interiors > 0);
+  CHECK(n - interiors < n / 3);
+  const Eigen::MatrixXd d = dense(a);
+  Eigen::MatrixXd lu(4 * n, 4 * n);
+  std::vector<std::vector<char>> in_pattern(n, std::vector<char>(n, 0));
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      lu.block<4, 4>(4 * r, 4 * c) = d.block<4, 4>(4 * order[r], 4 * order[c]);
+      in_pattern[r][c] = a.find(order[r], order[c]) >= 0;
+    }
+  }
+  for (int i = 1; i < n; ++i) {
+    for (int k = 0; k < i; ++k) {
+      if (!in_pattern[i][k]) continue;
+      const Eigen::Matrix4d l =
+          lu.block<4, 4>(4 * i, 4 * k) * lu.block<4, 4>(4 * k, 4 * k).inverse();
+      lu.block<4, 4>(4 * i, 4 * k) = l;
+      for (int j = k + 1; j < n; ++j) {
+        if (in_pattern[i][j]) lu.block<4, 4>(4 * i, 4 * j) -= l * lu.block<4, 4>(4 * k, 4 * j);
+      }
+    }
+  }
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(4 * n, -1.0, 2.0);
+  Eigen::VectorXd y(4 * n);  // b in elimination order, then the two triangular solves
+  for (int r = 0; r < n; ++r) y.segment<4>(4 * r) = b.segment<4>(4 * order[r]);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < i; ++k) {
+      if (in_pattern[i][k])
+        y.segment<4>(4 * i) -= lu.block<4, 4>(4 * i, 4 * k) * y.segment<4>(4 * k);
+    }
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    for (int j = i + 1; j < n; ++j) {
+      if (in_pattern[i][j])
+        y.segment<4>(4 * i) -= lu.block<4, 4>(4 * i, 4 * j) * y.segment<4>(4 * j);
+    }
+    y.segment<4>(4 * i) = lu.block<4, 4>(4 * i, 4 * i).inverse() * y.segment<4>(4 * i);
+  }
+  Eigen::VectorXd expected(4 * n), x(4 * n);
+  for (int r = 0; r < n; ++r) expected.segment<4>(4 * order[r]) = y.segment<4>(4 * r);
+  ilu.solve(b, x);
+  // Single-precision factors: agreement to about 1e-6; a dropped coupling is off by order 0.1.
+  CHECK((x - expected).norm() / expected.norm() < 1e-5);
+  // And it is not the plain ILU(0) (the order differs), which it would be with one partition.
+  rans::BlockIlu0 plain;
+  REQUIRE(plain.factorise(a, 1));
+  Eigen::VectorXd x1(4 * n);
+  plain.solve(b, x1);
+  CHECK((x1 - expected).norm() / expected.norm() > 1e-4);
 }

@@ -58,13 +58,35 @@ class BlockMatrix {
   std::vector<StoredBlock> blocks_;
 };
 
-/// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3). With P
-/// partitions (contiguous row ranges; one per OpenMP thread by default) the couplings between
-/// partitions are dropped, giving a block-Jacobi preconditioner with ILU(0) inside each block
-/// that factorises and solves in parallel; P = 1 is the plain ILU(0). Each row is factorised in
-/// double precision and its factors stored in single precision (mixed-precision
-/// preconditioning: half the memory and memory traffic; GMRES still converges to its double
-/// precision tolerance because the operator it inverts is A itself).
+/// The elimination order of the parallel ILU(0) factorisations. The rows are split into P
+/// contiguous ranges (one per OpenMP thread by default); the rows of a range that couple to a
+/// row of an earlier range form the separator. Each range's other rows (its interior) couple only
+/// to their own range and to the separator, so the interiors are eliminated in parallel (the
+/// first in the rows' order, the others in reverse, towards their separator rows) and the
+/// separator after them on one thread. Nothing is dropped: the factors
+/// are the ILU(0) of the matrix reordered so (interiors, then the separator), for any P; P = 1
+/// is the plain ILU(0) in the rows' order. The ranges' boundaries are moved so that the
+/// interiors have about the same size.
+struct IluOrdering {
+  void build(const SparsePattern& pattern, int partitions);
+  bool built_for(const SparsePattern& pattern, int partitions) const;
+  int partitions = 0;
+  const SparsePattern* pattern = nullptr;
+  /// The rows in elimination order: each range's interior, then the separator.
+  std::vector<int> rows;
+  /// P + 2 boundaries in `rows`: the P interiors, then the separator [start[P], start[P + 1]).
+  std::vector<int> start;
+  /// Per row, in the pattern's CSR layout (row_start): the positions of its lower entries
+  /// (earlier in elimination order) in elimination order, its diagonal, then its upper entries.
+  std::vector<int> positions;
+  std::vector<int> lower_count;
+};
+
+/// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3), in the
+/// parallel elimination order of IluOrdering. Each row is factorised in double precision and its
+/// factors stored in single precision (mixed-precision preconditioning: half the memory and
+/// memory traffic; GMRES still converges to its double precision tolerance because the operator
+/// it inverts is A itself).
 class BlockIlu0 {
  public:
   /// Factorises a copy of A; returns false when a pivot block is singular. partitions <= 0: one
@@ -72,11 +94,11 @@ class BlockIlu0 {
   bool factorise(const BlockMatrix& a, int partitions = 0);
   /// x = (L U)^-1 b (x of the size of b).
   void solve(ConstVectorRef b, VectorRef x) const;
+  const IluOrdering& ordering() const { return ordering_; }
 
  private:
-  const SparsePattern* pattern_ = nullptr;  ///< the factorised matrix's (it must outlive solves)
+  IluOrdering ordering_;
   std::vector<StoredBlock> lu_, inverse_diagonal_;
-  std::vector<int> partition_start_;  ///< P + 1 row boundaries
 };
 
 /// Scalar CSR matrix with the same kind of pattern (the turbulence model's implicit operator).
@@ -102,16 +124,15 @@ class ScalarMatrix {
   std::vector<double> values_;
 };
 
-/// Scalar ILU(0) with the same partitioning as BlockIlu0.
+/// Scalar ILU(0) in the same elimination order as BlockIlu0.
 class ScalarIlu0 {
  public:
   bool factorise(const ScalarMatrix& a, int partitions = 0);
   void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
-  const SparsePattern* pattern_ = nullptr;  ///< the factorised matrix's (it must outlive solves)
+  IluOrdering ordering_;
   std::vector<double> lu_, inverse_diagonal_;
-  std::vector<int> partition_start_;
 };
 
 struct GmresOptions {
