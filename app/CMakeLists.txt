@@ -15,6 +15,7 @@ add_library(pararom_app
   src/generate_command.cpp
   src/case_file.cpp
   src/commands.cpp
+  src/demo_command.cpp
   src/flow_picture.cpp
   src/mesh_command.cpp
   src/rom_commands.cpp

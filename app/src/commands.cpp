@@ -135,18 +135,6 @@ int run_simulate(const fs::path& case_file, const fs::path& output_dir,
                        out);
 }
 
-int run_demo(const fs::path& output_dir, const std::string& command_line, std::ostream& out) {
-  fmt::print(out, "pararom demo: step 1/1, a descent trajectory of the built-in case\n");
-  const SimulateCase c = parse_simulate_case(kDemoCase, "<built-in demo case>");
-  const int code = simulate_case(c, output_dir, command_line, out);
-  fmt::print(out,
-             "pararom demo: done. Open {}/trajectory.h5 (h5dump, h5py) or trajectory.csv.\n"
-             "  (RANS training, ROM fitting, validation and Monte Carlo join the demo as they are\n"
-             "  built; see README.md.)\n",
-             output_dir.string());
-  return code;
-}
-
 int run_bench_trajectories(int count, int repeats, double relative_tolerance, std::ostream& out) {
   SimulateCase c = parse_simulate_case(kDemoCase, "<built-in demo case>");
   // A full 60 s descent: start high enough that the end altitude is not reached.

@@ -99,8 +99,16 @@ int main(int argc, char** argv) {
   mesh->add_option("-o,--output", mesh_output, "output folder (default: out/<case name>)");
 
   std::string demo_dir = "demo-output";
-  auto* demo = cli.add_subcommand("demo", "Run the built-in demonstration case end to end");
+  auto* demo = cli.add_subcommand(
+      "demo",
+      "The whole pipeline on a built-in case: RANS campaign, ROM fits, validation, Monte Carlo");
   demo->add_option("-o,--output", demo_dir, "output folder")->capture_default_str();
+  std::string demo_campaign;
+  demo->add_option("--campaign", demo_campaign,
+                   "run the pipeline on this campaign case instead of the built-in one");
+  long demo_samples = 0;
+  demo->add_option("-n,--samples", demo_samples, "Monte-Carlo descents (default: 2000)")
+      ->check(CLI::PositiveNumber);
 
   auto* bench = cli.add_subcommand("bench", "Benchmarks (not tests): timings on this machine");
   bench->require_subcommand(1);
@@ -306,7 +314,7 @@ int main(int argc, char** argv) {
       std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());
       return app::run_merge(merge_output, inputs, std::cout);
     }
-    if (*demo) return app::run_demo(demo_dir, command_line, std::cout);
+    if (*demo) return app::run_demo(demo_dir, demo_campaign, demo_samples, command_line, std::cout);
     if (*bench_trajectories)
       return app::run_bench_trajectories(count, repeats, bench_rtol, std::cout);
     if (*bench_rans) return app::run_bench_rans(bench_rans_options, std::cout);

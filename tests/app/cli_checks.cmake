@@ -266,9 +266,30 @@ elseif(CHECK STREQUAL "generate_trajectory")
   expect_h5dump("${dir}/dataset.h5" "23000, 22999\\.[0-9]+, 22998\\."
                 "the altitude is not recorded falling" -A 0 -d /runs/descent/altitude)
 elseif(CHECK STREQUAL "demo")
-  run_pararom(demo -o "${WORK_DIR}/demo")
-  if(NOT code EQUAL 0 OR NOT EXISTS "${WORK_DIR}/demo/trajectory.h5")
+  # The whole pipeline (campaign, fits, validation, Monte Carlo) on a small cylinder campaign in
+  # place of the built-in canopy one (which takes minutes).
+  set(dir "${WORK_DIR}/demo")
+  file(REMOVE_RECURSE "${dir}")
+  run_pararom(demo --campaign "${SOURCE_DIR}/tests/app/data/cylinder-demo.toml" -n 200 -o "${dir}")
+  if(NOT code EQUAL 0 OR NOT out MATCHES "step 4/4" OR NOT out MATCHES "pararom demo: done in")
     message(FATAL_ERROR "demo failed (${code}): ${out} ${err}")
+  endif()
+  foreach(file index.html campaign/dataset.h5 model.h5 validation/report.html
+               montecarlo/report.html montecarlo/montecarlo.h5 montecarlo.toml)
+    if(NOT EXISTS "${dir}/${file}")
+      message(FATAL_ERROR "demo did not write ${file}: ${out}")
+    endif()
+  endforeach()
+  file(READ "${dir}/index.html" index)
+  if(NOT index MATCHES "validation/report.html" OR NOT index MATCHES "montecarlo/report.html")
+    message(FATAL_ERROR "index.html does not link the reports: ${index}")
+  endif()
+  expect_h5dump("${dir}/montecarlo/montecarlo.h5" "pararom-montecarlo"
+                "h5dump cannot read the demo's Monte-Carlo file" -a /format)
+  # A campaign that does not exist: a one-line error, exit 2.
+  run_pararom(demo --campaign "${dir}/no-such.toml" -o "${dir}-bad")
+  if(NOT code EQUAL 2 OR NOT err MATCHES "no-such.toml")
+    message(FATAL_ERROR "demo with a missing campaign: exit ${code}: ${err}")
   endif()
 elseif(CHECK STREQUAL "rom")
   # synthetic -> fit -> validate: the whole ROM half of the pipeline on known answers.

@@ -92,11 +92,29 @@ TEST_CASE("Every case file under cases/ parses") {
   CHECK(parsed >= 6);
 }
 
-TEST_CASE("cases/demo/case.toml is the built-in demo case") {
-  std::ifstream in(std::string(PARAROM_SOURCE_DIR) + "/cases/demo/case.toml");
-  std::ostringstream text;
-  text << in.rdbuf();
-  CHECK(text.str() == demo());
+TEST_CASE("cases/demo/ holds the built-in demo's cases") {
+  auto read = [](const std::string& name) {
+    std::ifstream in(std::string(PARAROM_SOURCE_DIR) + "/cases/demo/" + name);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  CHECK(read("case.toml") == demo());
+  CHECK(read("campaign.toml") == app::demo_campaign_text());
+  CHECK(read("montecarlo.toml") == app::demo_montecarlo_text());
+}
+
+TEST_CASE("The demo's campaign and Monte-Carlo cases parse") {
+  const auto campaign = app::parse_campaign_case(app::demo_campaign_text(), "campaign.toml", ".");
+  CHECK(campaign.runs.size() == 9);
+  int heldout = 0;
+  for (const auto& run : campaign.runs) heldout += run.role == "heldout";
+  CHECK(heldout == 2);
+  std::string mc = app::demo_montecarlo_text();
+  mc.replace(mc.find("\"MODEL\""), 7, "\"indicial\"");
+  const auto study = app::parse_montecarlo_case(mc, "montecarlo.toml");
+  CHECK(study.options.samples == 2000);
+  CHECK(study.dispersions.size() == 6);
 }
 
 TEST_CASE("An unknown key is an error naming the table, the key and the known keys") {

@@ -93,11 +93,25 @@ int run_montecarlo_merge(const std::filesystem::path& output_dir,
 int run_mesh(const std::filesystem::path& case_file, const std::filesystem::path& output_dir,
              std::ostream& out);
 
-/// `pararom demo`: the built-in case end to end (for now: a Mars descent trajectory).
-int run_demo(const std::filesystem::path& output_dir, const std::string& command_line,
-             std::ostream& out);
+/// `pararom demo`: the whole pipeline on a built-in case into OUTPUT_DIR — the RANS training
+/// campaign with held-out runs (demo_campaign_text(), or `campaign_file` when not empty) into
+/// campaign/dataset.h5, the ROM fits (model.h5), their validation against the held-out runs
+/// (validation/report.html) and a Monte-Carlo study of descents with the fitted indicial ROM
+/// (demo_montecarlo_text(); montecarlo/report.html), and index.html linking them. Exit 0 when
+/// the pipeline ran to the end (whatever the validation's verdict), 1 when the campaign failed.
+/// `samples` > 0 overrides the Monte-Carlo case's 2000.
+int run_demo(const std::filesystem::path& output_dir, const std::filesystem::path& campaign_file,
+             long samples, const std::string& command_line, std::ostream& out);
 
-/// The case text flown by `pararom demo` (cases/demo/case.toml is a copy kept in sync by a test).
+/// The demo's campaign and Monte-Carlo case texts (cases/demo/campaign.toml and montecarlo.toml
+/// are copies kept in sync by a test; the Monte-Carlo case's model is "MODEL" there, replaced
+/// by the fitted family).
+const char* demo_campaign_text();
+const char* demo_montecarlo_text();
+
+/// The descent case of `pararom demo-case` and `pararom bench trajectories`: the paper's system
+/// from its subsonic deployment point on Mars with an analytic aerodynamic model
+/// (cases/demo/case.toml is a copy kept in sync by a test).
 const char* demo_case_text();
 
 /// `pararom bench trajectories`: `count` 60 s descents with the analytic model on one core,
