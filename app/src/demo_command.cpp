@@ -139,7 +139,7 @@ duration = 31.0
 )toml";
 
 // The Monte-Carlo study: the paper's system from its subsonic deployment point on Mars, flown
-// with the fitted ROM (MODEL is replaced by the family the fit produced).
+// with the fitted indicial ROM (or the quasi-steady one when the fit has no indicial model).
 constexpr const char* kDemoMonteCarlo =
     R"toml(# pararom demo: the Monte-Carlo study of the built-in demo. The paper's system (D 4.4 m,
 # L 8.4 m) from M 0.43 at q = 73.5 Pa on Mars, 60 s of descent, flown with the ROM fitted to the
@@ -176,7 +176,7 @@ internal_state_tolerance = 1e-6
 [montecarlo]
 samples = 2000
 seed = 2026
-model = "MODEL"
+model = "indicial"   # the demo flies the quasi-steady ROM when the fit has no indicial one
 success_theta_deg = 15.0
 confidence = 0.9
 success_levels = [0.9, 0.99]
@@ -309,7 +309,10 @@ int run_demo(const fs::path& output_dir, const fs::path& campaign_file, long sam
   out.flush();
   t = Clock::now();
   std::string mc_text = kDemoMonteCarlo;
-  mc_text.replace(mc_text.find("\"MODEL\""), 7, "\"" + family + "\"");
+  if (family != "indicial") {
+    const std::string key = "model = \"indicial\"";
+    mc_text.replace(mc_text.find(key), key.size(), "model = \"" + family + "\"");
+  }
   const fs::path mc_case = output_dir / "montecarlo.toml";
   write_text(mc_case, mc_text);
   run_montecarlo(model, mc_case, output_dir / "montecarlo", samples, "0/1", command_line, out);

@@ -110,9 +110,7 @@ TEST_CASE("The demo's campaign and Monte-Carlo cases parse") {
   int heldout = 0;
   for (const auto& run : campaign.runs) heldout += run.role == "heldout";
   CHECK(heldout == 2);
-  std::string mc = app::demo_montecarlo_text();
-  mc.replace(mc.find("\"MODEL\""), 7, "\"indicial\"");
-  const auto study = app::parse_montecarlo_case(mc, "montecarlo.toml");
+  const auto study = app::parse_montecarlo_case(app::demo_montecarlo_text(), "montecarlo.toml");
   CHECK(study.options.samples == 2000);
   CHECK(study.dispersions.size() == 6);
 }

@@ -104,8 +104,7 @@ int run_demo(const std::filesystem::path& output_dir, const std::filesystem::pat
              long samples, const std::string& command_line, std::ostream& out);
 
 /// The demo's campaign and Monte-Carlo case texts (cases/demo/campaign.toml and montecarlo.toml
-/// are copies kept in sync by a test; the Monte-Carlo case's model is "MODEL" there, replaced
-/// by the fitted family).
+/// are copies kept in sync by a test).
 const char* demo_campaign_text();
 const char* demo_montecarlo_text();
 
