@@ -4,7 +4,9 @@
 # levels of the wake-refined family (spacing ratio sqrt 2), then the same time-accurate run at
 # 0 deg on the coarse, medium (unsteady-0deg.toml) and fine (unsteady-fine.toml) levels, and on
 # the fine level at 10 deg.
-# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|all]   (default: all)
+# unsteady-nk: the 0 deg time-accurate run with Newton-Krylov sub-iterations (unsteady-nk.toml) on
+# the fine, medium and coarse levels (not part of all: about an hour).
+# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 pararom="${PARAROM:-$here/../../build/release/app/pararom}"
@@ -12,7 +14,7 @@ out="${OUT_DIR:-out}/canopy-m03-sa"
 what="${1:-all}"
 mkdir -p "$out"
 value() { sed -E "s/.*\"$2\": ([-0-9.e+]+).*/\1/" "$1"; }
-if [ "$what" != unsteady ]; then
+if [ "$what" = steady ] || [ "$what" = all ]; then
   for alpha in 0 10; do
     for level in coarse medium fine; do
       case_file="$out/steady-$alpha-$level.toml"
@@ -36,6 +38,14 @@ if [ "$what" != unsteady ]; then
       }'
     done
   done
+fi
+if [ "$what" = unsteady-nk ]; then
+  for level in fine medium coarse; do
+    sed -e "s/^level = .*/level = \"$level\"/" -e "s/^name = .*/name = \"canopy-m03-sa-unsteady-nk-$level\"/" \
+        "$here/unsteady-nk.toml" > "$out/unsteady-nk-$level.toml"
+    "$pararom" steady "$out/unsteady-nk-$level.toml" -o "$out/unsteady-nk-$level" | tail -n 4
+  done
+  exit 0
 fi
 if [ "$what" != steady ]; then
   # The same time-accurate treatment on all three levels at 0 deg (coarse from the medium file).
