@@ -71,13 +71,17 @@ void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
 }
 
 bool IluOrdering::built_for(const SparsePattern& p, int parts) const {
-  return pattern == &p && partitions == parts && !rows.empty() &&
-         rows.size() + 1 == p.row_start.size();
+  const int n = static_cast<int>(p.row_start.size()) - 1;
+  return pattern == &p && !rows.empty() &&
+         partitions == static_cast<int>(partition_rows(n, parts).size()) - 1 &&
+         row_start == p.row_start && columns == p.columns;
 }
 
 void IluOrdering::build(const SparsePattern& p, int parts) {
   const int n = static_cast<int>(p.row_start.size()) - 1;
   pattern = &p;
+  row_start = p.row_start;
+  columns = p.columns;
   std::vector<int> range_start = partition_rows(n, parts);
   partitions = static_cast<int>(range_start.size()) - 1;
   const int ranges = partitions;
