@@ -72,14 +72,12 @@ void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
 
 bool IluOrdering::built_for(const SparsePattern& p, int parts) const {
   const int n = static_cast<int>(p.row_start.size()) - 1;
-  return pattern == &p && !rows.empty() &&
-         partitions == static_cast<int>(partition_rows(n, parts).size()) - 1 &&
+  return !rows.empty() && partitions == static_cast<int>(partition_rows(n, parts).size()) - 1 &&
          row_start == p.row_start && columns == p.columns;
 }
 
 void IluOrdering::build(const SparsePattern& p, int parts) {
   const int n = static_cast<int>(p.row_start.size()) - 1;
-  pattern = &p;
   row_start = p.row_start;
   columns = p.columns;
   std::vector<int> range_start = partition_rows(n, parts);
@@ -224,8 +222,8 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
 
 void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& o = ordering_;
-  const auto& start = o.pattern->row_start;
-  const auto& cols = o.pattern->columns;
+  const auto& start = o.row_start;
+  const auto& cols = o.columns;
   x = b;
   triangular_solves(
       o,
@@ -292,8 +290,8 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
 
 void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& o = ordering_;
-  const auto& start = o.pattern->row_start;
-  const auto& cols = o.pattern->columns;
+  const auto& start = o.row_start;
+  const auto& cols = o.columns;
   x = b;
   triangular_solves(
       o,

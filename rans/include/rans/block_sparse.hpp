@@ -69,12 +69,11 @@ class BlockMatrix {
 /// interiors have about the same size.
 struct IluOrdering {
   void build(const SparsePattern& pattern, int partitions);
-  /// Whether it was built for this pattern (the same object and the same rows and columns) and
-  /// this partition count (<= 0: one per OpenMP thread), so that it can be reused.
+  /// Whether it was built for this pattern (the same rows and columns) and this partition count
+  /// (<= 0: one per OpenMP thread), so that it can be reused.
   bool built_for(const SparsePattern& pattern, int partitions) const;
-  int partitions = 0;  ///< the ranges (P)
-  const SparsePattern* pattern = nullptr;
-  std::vector<int> row_start, columns;  ///< the pattern it was built for
+  int partitions = 0;                   ///< the ranges (P)
+  std::vector<int> row_start, columns;  ///< the pattern it was built for (the solves use it)
   /// The rows in elimination order: each range's interior, then the separator.
   std::vector<int> rows;
   /// P + 2 boundaries in `rows`: the P interiors, then the separator [start[P], start[P + 1]).
