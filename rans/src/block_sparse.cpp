@@ -72,14 +72,28 @@ void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
 
 bool IluOrdering::built_for(const SparsePattern& p, int parts) const {
   const int n = static_cast<int>(p.row_start.size()) - 1;
-  return !rows.empty() && partitions == static_cast<int>(partition_rows(n, parts).size()) - 1 &&
-         row_start == p.row_start && columns == p.columns;
+  if (rows.empty() || partitions != static_cast<int>(partition_rows(n, parts).size()) - 1 ||
+      row_start != p.row_start) {
+    return false;
+  }
+  // The same row lengths; the same columns in each row (in another order here).
+  for (int i = 0; i < n; ++i) {
+    for (int q = p.row_start[i]; q < p.row_start[i + 1]; ++q) {
+      if (find(i, p.columns[q]) < 0) return false;
+    }
+  }
+  return true;
+}
+
+int IluOrdering::find(int i, int j) const {
+  for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+    if (columns[e] == j) return e;
+  }
+  return -1;
 }
 
 void IluOrdering::build(const SparsePattern& p, int parts) {
   const int n = static_cast<int>(p.row_start.size()) - 1;
-  row_start = p.row_start;
-  columns = p.columns;
   std::vector<int> range_start = partition_rows(n, parts);
   partitions = static_cast<int>(range_start.size()) - 1;
   const int ranges = partitions;
@@ -134,7 +148,8 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
   }
   start.push_back(n);
   for (int k = 0; k < n; ++k) rank[rows[k]] = k;
-  positions.resize(p.columns.size());
+  row_start = p.row_start;
+  columns.resize(p.columns.size());
   lower_count.assign(n, 0);
   for (int i = 0; i < n; ++i) {
     std::vector<int> lower, upper;
@@ -145,9 +160,9 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
     std::sort(lower.begin(), lower.end(),
               [&](int a, int b) { return rank[p.columns[a]] < rank[p.columns[b]]; });
     int out = p.row_start[i];
-    for (int q : lower) positions[out++] = q;
-    positions[out++] = p.diagonal[i];
-    for (int q : upper) positions[out++] = q;
+    for (int q : lower) columns[out++] = p.columns[q];
+    columns[out++] = i;
+    for (int q : upper) columns[out++] = p.columns[q];
     lower_count[i] = static_cast<int>(lower.size());
   }
 }
@@ -191,29 +206,30 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
   const SparsePattern& pattern = a.pattern();
   if (!ordering_.built_for(pattern, partitions)) ordering_.build(pattern, partitions);
   const auto& o = ordering_;
-  const auto& start = pattern.row_start;
-  const auto& cols = pattern.columns;
+  const auto& start = o.row_start;
+  const auto& cols = o.columns;
   lu_.resize(cols.size());
   inverse_diagonal_.resize(a.rows());
   // IKJ variant restricted to the pattern of A, one row at a time in double precision, stored in
   // single: each lower entry (in elimination order) eliminated with its row's upper entries.
   return eliminate_rows(o, [&](int i) {
-    const int first = start[i];
+    const int first = start[i], diagonal = first + o.lower_count[i];
     thread_local std::vector<Block> row;
     row.resize(start[i + 1] - first);
-    for (int p = first; p < start[i + 1]; ++p) row[p - first] = a.block(p).cast<double>();
-    for (int e = first; e < first + o.lower_count[i]; ++e) {
-      const int p = o.positions[e], k = cols[p];
-      const Block l_ik = row[p - first] * inverse_diagonal_[k].cast<double>();
-      row[p - first] = l_ik;
+    for (int e = first; e < start[i + 1]; ++e) {
+      row[e - first] = a.block(pattern.find(i, cols[e])).cast<double>();
+    }
+    for (int e = first; e < diagonal; ++e) {
+      const int k = cols[e];
+      const Block l_ik = row[e - first] * inverse_diagonal_[k].cast<double>();
+      row[e - first] = l_ik;
       for (int f = start[k] + o.lower_count[k] + 1; f < start[k + 1]; ++f) {
-        const int q = o.positions[f];
-        const int ij = pattern.find(i, cols[q]);
-        if (ij >= 0) row[ij - first].noalias() -= l_ik * lu_[q].cast<double>();
+        const int ij = o.find(i, cols[f]);
+        if (ij >= 0) row[ij - first].noalias() -= l_ik * lu_[f].cast<double>();
       }
     }
-    for (int p = first; p < start[i + 1]; ++p) lu_[p] = row[p - first].cast<float>();
-    const Eigen::FullPivLU<Block> pivot(row[pattern.diagonal[i] - first]);
+    for (int e = first; e < start[i + 1]; ++e) lu_[e] = row[e - first].cast<float>();
+    const Eigen::FullPivLU<Block> pivot(row[diagonal - first]);
     if (!pivot.isInvertible()) return false;
     inverse_diagonal_[i] = pivot.inverse().cast<float>();
     return true;
@@ -230,16 +246,14 @@ void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
       [&](int i) {  // unit lower triangle
         Eigen::Vector4d s = x.segment<4>(4 * i);
         for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
-          const int p = o.positions[e];
-          s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
+          s.noalias() -= lu_[e].cast<double>() * x.segment<4>(4 * cols[e]);
         }
         x.segment<4>(4 * i) = s;
       },
       [&](int i) {  // upper triangle
         Eigen::Vector4d s = x.segment<4>(4 * i);
         for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
-          const int p = o.positions[e];
-          s.noalias() -= lu_[p].cast<double>() * x.segment<4>(4 * cols[p]);
+          s.noalias() -= lu_[e].cast<double>() * x.segment<4>(4 * cols[e]);
         }
         x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
       });
@@ -266,22 +280,22 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
   const SparsePattern& pattern = a.pattern();
   if (!ordering_.built_for(pattern, partitions)) ordering_.build(pattern, partitions);
   const auto& o = ordering_;
-  const auto& start = pattern.row_start;
-  const auto& cols = pattern.columns;
+  const auto& start = o.row_start;
+  const auto& cols = o.columns;
   lu_.resize(cols.size());
-  for (size_t p = 0; p < lu_.size(); ++p) lu_[p] = a.value(static_cast<int>(p));
   inverse_diagonal_.resize(a.rows());
   return eliminate_rows(o, [&](int i) {
-    for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
-      const int p = o.positions[e], k = cols[p];
-      lu_[p] *= inverse_diagonal_[k];
+    const int diagonal = start[i] + o.lower_count[i];
+    for (int e = start[i]; e < start[i + 1]; ++e) lu_[e] = a.value(pattern.find(i, cols[e]));
+    for (int e = start[i]; e < diagonal; ++e) {
+      const int k = cols[e];
+      lu_[e] *= inverse_diagonal_[k];
       for (int f = start[k] + o.lower_count[k] + 1; f < start[k + 1]; ++f) {
-        const int q = o.positions[f];
-        const int ij = pattern.find(i, cols[q]);
-        if (ij >= 0) lu_[ij] -= lu_[p] * lu_[q];
+        const int ij = o.find(i, cols[f]);
+        if (ij >= 0) lu_[ij] -= lu_[e] * lu_[f];
       }
     }
-    const double pivot = lu_[pattern.diagonal[i]];
+    const double pivot = lu_[diagonal];
     if (pivot == 0.0 || !std::isfinite(pivot)) return false;
     inverse_diagonal_[i] = 1.0 / pivot;
     return true;
@@ -297,15 +311,13 @@ void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
       o,
       [&](int i) {
         double s = x(i);
-        for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
-          s -= lu_[o.positions[e]] * x(cols[o.positions[e]]);
-        }
+        for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) s -= lu_[e] * x(cols[e]);
         x(i) = s;
       },
       [&](int i) {
         double s = x(i);
         for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
-          s -= lu_[o.positions[e]] * x(cols[o.positions[e]]);
+          s -= lu_[e] * x(cols[e]);
         }
         x(i) = inverse_diagonal_[i] * s;
       });

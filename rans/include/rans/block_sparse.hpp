@@ -69,18 +69,21 @@ class BlockMatrix {
 /// interiors have about the same size.
 struct IluOrdering {
   void build(const SparsePattern& pattern, int partitions);
-  /// Whether it was built for this pattern (the same rows and columns) and this partition count
-  /// (<= 0: one per OpenMP thread), so that it can be reused.
+  /// Whether it was built for this pattern (the same columns in every row) and this partition
+  /// count (<= 0: one per OpenMP thread), so that it can be reused.
   bool built_for(const SparsePattern& pattern, int partitions) const;
-  int partitions = 0;                   ///< the ranges (P)
-  std::vector<int> row_start, columns;  ///< the pattern it was built for (the solves use it)
+  /// Position of column j in row i of the factors' layout; -1 when (i, j) is not in the pattern.
+  int find(int i, int j) const;
+  int partitions = 0;  ///< the ranges (P)
   /// The rows in elimination order: each range's interior, then the separator.
   std::vector<int> rows;
   /// P + 2 boundaries in `rows`: the P interiors, then the separator [start[P], start[P + 1]).
   std::vector<int> start;
-  /// Per row, in the pattern's CSR layout (row_start): the positions of its lower entries
-  /// (earlier in elimination order) in elimination order, its diagonal, then its upper entries.
-  std::vector<int> positions;
+  /// The factors' layout, CSR over the rows as numbered (row_start as the pattern's): each row's
+  /// lower entries (earlier in elimination order) in elimination order, its diagonal, then its
+  /// upper entries; `columns` holds their columns in that order (the solves read it
+  /// sequentially).
+  std::vector<int> row_start, columns;
   std::vector<int> lower_count;
 };
 
