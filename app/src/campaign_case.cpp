@@ -1,5 +1,6 @@
 #include "app/campaign_case.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -133,8 +134,9 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
 CampaignCase parse_campaign_case(std::string_view text, const std::string& source_name,
                                  const std::filesystem::path& base_dir) {
   const toml::table root = toml_reader::parse(text, source_name);
-  check_top_level(root, source_name,
-                  {"case", "mesh", "flow", "solver", "unsteady", "system", "runs", "validation"});
+  check_top_level(
+      root, source_name,
+      {"case", "mesh", "flow", "solver", "unsteady", "system", "damping", "runs", "validation"});
   parse_validation_table(root, source_name);  // checked now, used by `pararom validate`
   CampaignCase c;
   c.flow = parse_steady_tables(root, text, source_name, base_dir, true);
@@ -195,6 +197,12 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
   c.checkpoint_every =
       static_cast<int>(sys.number_or("checkpoint_every", c.checkpoint_every, {1.0, 1e7}, "steps"));
 
+  TableReader damping =
+      table(root, "damping", source_name, false, {"a1_per_s", "rayleigh_beta_s", "damping_ratio"});
+  c.damping.a1_per_s = damping.number_or("a1_per_s", 0.0, kNonNegative, "1/s");
+  c.damping.rayleigh_beta_s = damping.number_or("rayleigh_beta_s", 0.0, kNonNegative, "s");
+  c.damping.damping_ratio = damping.number_or("damping_ratio", 0.0, kNonNegative, "");
+
   const toml::node* runs = root.get("runs");
   if (runs == nullptr || runs->as_array() == nullptr || runs->as_array()->empty()) {
     throw CaseError(source_name + ": at least one [[runs]] entry is required");
@@ -213,6 +221,14 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
                                   t->source().begin.line, run.id));
     }
     c.runs.push_back(std::move(run));
+  }
+  const bool damped =
+      c.damping.a1_per_s > 0.0 || c.damping.rayleigh_beta_s > 0.0 || c.damping.damping_ratio > 0.0;
+  if (damped && std::none_of(c.runs.begin(), c.runs.end(),
+                             [](const CampaignRun& r) { return r.equation == "pendulum"; })) {
+    throw CaseError(source_name +
+                    ": [damping] applies to free runs with equation = \"pendulum\" only (Eq. 5 "
+                    "runs take their a1)");
   }
   return c;
 }

@@ -402,8 +402,8 @@ class Campaign {
     masses.added_kg = c_.added_mass_kg;
     const auto formulation = c_.formulation == "paper" ? dynamics::Formulation::paper
                                                        : dynamics::Formulation::consistent;
-    const auto eq =
-        dynamics::pendulum_equation(formulation, masses, c_.riser_length_m, c_.gravity_m_s2, {});
+    const auto eq = dynamics::pendulum_equation(formulation, masses, c_.riser_length_m,
+                                                c_.gravity_m_s2, c_.damping);
     const double tau = seconds_per_s();
     const double q = 0.5 * c_.density_kg_m3 * c_.speed_m_s * c_.speed_m_s;
     const double area = M_PI * c_.diameter_m * c_.diameter_m / 4.0;
@@ -414,6 +414,7 @@ class Campaign {
       return tau * tau * eq.generalized_force(theta, loads.c_n * q * area);
     };
     record.numbers["stiffness_per_s2"] = eq.stiffness_per_s2;
+    record.numbers["damping_per_s"] = eq.damping_per_s;
     record.texts["equation"] = "pendulum (Eq. 1, " + c_.formulation + "), F_N = c_n q pi D^2 / 4";
     return e;
   }

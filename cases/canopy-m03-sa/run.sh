@@ -5,7 +5,8 @@
 # 0 deg on the coarse, medium (unsteady-0deg.toml) and fine (unsteady-fine.toml) levels, and on
 # the fine level at 10 deg.
 # unsteady-nk: the 0 deg time-accurate run with Newton-Krylov sub-iterations (unsteady-nk.toml) on
-# the fine, medium and coarse levels (not part of all: about an hour).
+# the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
+# a subset).
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -40,7 +41,7 @@ if [ "$what" = steady ] || [ "$what" = all ]; then
   done
 fi
 if [ "$what" = unsteady-nk ]; then
-  for level in fine medium coarse; do
+  for level in ${LEVELS:-fine medium coarse}; do
     sed -e "s/^level = .*/level = \"$level\"/" -e "s/^name = .*/name = \"canopy-m03-sa-unsteady-nk-$level\"/" \
         "$here/unsteady-nk.toml" > "$out/unsteady-nk-$level.toml"
     "$pararom" steady "$out/unsteady-nk-$level.toml" -o "$out/unsteady-nk-$level" | tail -n 4

@@ -40,6 +40,7 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
   r.kind = run.kind;
   r.role = run.role;
   r.mach = number_or(run.numbers, "mach", number_or(dataset.case_attributes.numbers, "mach", 0.0));
+  r.wall_time_s = number_or(run.numbers, "wall_time_s", 0.0);
   r.motion_kind = text_or(run.texts, "motion_kind");
   r.reduced_frequency = number_or(run.numbers, "reduced_frequency", 0.0);
   r.amplitude_rad = number_or(run.numbers, "amplitude_rad", 0.0);
@@ -128,7 +129,9 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
         const double force_per_c_n =
             0.5 * density * speed * speed * M_PI * diameter * diameter / 4.0;
         r.equation = "pendulum";
-        r.structure.damping = pendulum.damping_per_s * tau;
+        // The structural damping the run flew with (its case's [damping]; none in datasets
+        // written before that attribute existed).
+        r.structure.damping = number_or(run.numbers, "damping_per_s", pendulum.damping_per_s) * tau;
         r.structure.stiffness = pendulum.stiffness_per_s2 * tau * tau;
         // f(theta, F_N) is linear in F_N: its value at F_N = 0 is the offset, the slope the gain.
         r.structure.offset = [pendulum, tau](double theta) {

@@ -1,6 +1,7 @@
 #include "rom/validation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -11,6 +12,30 @@
 
 namespace rom {
 namespace {
+
+// Wall time of one call of f in ms: repeated until 20 ms have passed (at most 1 000 calls), the
+// mean; f's last result is left in `out`.
+template <typename F, typename Out>
+double timed_ms(F&& f, Out& out) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  int calls = 0;
+  double elapsed = 0.0;
+  do {
+    out = f();
+    ++calls;
+    elapsed = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  } while (elapsed < 20.0 && calls < 1000);
+  return elapsed / calls;
+}
+
+// The cost of the ROM's prediction beside the RANS run's (reported, never a pass criterion).
+void add_cost(Comparison& c, double model_ms, double rans_wall_s) {
+  c.metrics.push_back({"ROM time ms", model_ms, 0.0, true});
+  if (rans_wall_s > 0.0 && model_ms > 0.0) {
+    c.metrics.push_back({"speed-up over RANS", 1e3 * rans_wall_s / model_ms, 0.0, true});
+  }
+}
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
@@ -115,14 +140,20 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
       c.s = r.s;
       if (r.kind == "forced") {
         SimulatedLoads loads;
-        if (const auto* fd = dynamic_cast<const FrequencyDomainModel*>(model.get())) {
-          // A frequency-domain model answers a sinusoid at the sinusoid's own k.
-          loads.c_n = fd->predict_c_n(r.alpha, r.rate, r.mach,
-                                      r.motion_kind == "sinusoid" ? r.reduced_frequency : 0.0);
-          loads.c_a = fd->predict_c_a(r.alpha, r.mach);
-        } else {
-          loads = open_loop(*model, r.s, r.alpha, r.rate, r.mach, r.acceleration);
-        }
+        const double model_ms = timed_ms(
+            [&] {
+              SimulatedLoads l;
+              if (const auto* fd = dynamic_cast<const FrequencyDomainModel*>(model.get())) {
+                // A frequency-domain model answers a sinusoid at the sinusoid's own k.
+                l.c_n = fd->predict_c_n(r.alpha, r.rate, r.mach,
+                                        r.motion_kind == "sinusoid" ? r.reduced_frequency : 0.0);
+                l.c_a = fd->predict_c_a(r.alpha, r.mach);
+              } else {
+                l = open_loop(*model, r.s, r.alpha, r.rate, r.mach, r.acceleration);
+              }
+              return l;
+            },
+            loads);
         const auto en = signal_error(r.c_n, loads.c_n);
         const auto ea = signal_error(r.c_a, loads.c_a);
         add(c, "c_n NRMSE %", en.nrmse_percent, t.c_n_nrmse_percent);
@@ -141,13 +172,16 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
             add(c, "c_n harmonic phase error deg", h.phase_error_deg, t.phase_error_deg);
           }
         }
+        add_cost(c, model_ms, r.wall_time_s);
         c.quantity = "c_n";
         c.reference = r.c_n;
         c.prediction = loads.c_n;
         c.c_a_reference = r.c_a;
         c.c_a_prediction = loads.c_a;
       } else if (!r.equation.empty()) {
-        const auto loads = free_response(*model, r.structure, r.s, r.mach);
+        SimulatedLoads loads;
+        const double model_ms =
+            timed_ms([&] { return free_response(*model, r.structure, r.s, r.mach); }, loads);
         std::vector<double> theta = loads.theta;
         if (theta.size() < r.s.size()) {
           c.warnings.push_back("the predicted motion left |theta| < 180 deg at s = " +
@@ -175,6 +209,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
             c.pass = false;
           }
         }
+        add_cost(c, model_ms, r.wall_time_s);
         c.quantity = "theta";
         c.reference = r.theta;
         c.prediction = theta;

@@ -255,6 +255,10 @@ elseif(CHECK STREQUAL "generate_trajectory")
                 -d /runs/descent/x_dot)
   expect_h5dump("${dir}/dataset.h5" "0\\.2, 0\\.199[0-9]*,.* 0\\.19[78][0-9]*"
                 "the Mach number does not fall with the speed" -A 0 -d /runs/descent/mach)
+  # [damping] rayleigh_beta_s = 0.9 s: c = 0.9 k, k = g m_a / (L (m_a + m_c)) = 1.10508 /s^2 with
+  # the default masses (9.80665 * 124 / (8.4 * 131)), so c = 0.994568 /s.
+  expect_h5dump("${dir}/dataset.h5" "0\\.99456[78]" "the case's damping is not the run's"
+                -a /runs/descent/damping_per_s)
   # The same descent in the US Standard Atmosphere from 23 km: the far field follows the altitude,
   # which the run records (it falls by about 0.9 m per step at 59 m/s).
   set(dir "${WORK_DIR}/generate-us76")

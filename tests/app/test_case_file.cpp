@@ -283,6 +283,15 @@ time_step_convective = 0.1
   CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"forced\"\nmotion = \"3211\"\nunit_time = 0.1\n"
                    "duration = 3\n"),
              Contains("unit_time must exceed rise_time"));
+  const std::string pendulum =
+      "[[runs]]\nid = \"p\"\nkind = \"free\"\nequation = \"pendulum\"\nduration = 3\n";
+  CHECK_THAT(error("[damping]\nrayleigh_beta_s = -1\n" + pendulum), Contains("rayleigh_beta_s"));
+  CHECK_THAT(error("[damping]\nrayleigh_beta_s = 0.9\n[[runs]]\nid = \"a\"\nkind = \"steady\"\n"),
+             Contains("equation = \"pendulum\" only"));
+  const auto damped = app::parse_campaign_case(
+      head + "[damping]\nrayleigh_beta_s = 0.9\n" + pendulum, "c.toml", ".");
+  CHECK(damped.damping.rayleigh_beta_s == 0.9);
+  CHECK(damped.damping.a1_per_s == 0.0);
   const auto ok = app::parse_campaign_case(
       head +
           "[[runs]]\nid = \"s\"\nkind = \"forced\"\nmotion = \"sinusoid\"\n"

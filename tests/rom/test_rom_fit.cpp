@@ -252,6 +252,17 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   const auto flown = rom::free_response(no_load, r.structure, r.s, r.mach);
   const auto response = dynamics::analyse_free_response(r.s, flown.theta);
   CHECK(response.period * tau == Approx(2.0 * M_PI / std::sqrt(k)).epsilon(1e-3));
+  CHECK(std::abs(response.damping_ratio) < 1e-3);
+  // A run flown with structural damping (its case's [damping]: the run's damping_per_s) is
+  // replayed with it: damping ratio c / (2 sqrt k) of the unloaded pendulum.
+  datasets::Dataset damped_dataset = dataset;
+  damped_dataset.runs.resize(1);
+  damped_dataset.runs[0].numbers["damping_per_s"] = 0.05;
+  const auto damped = rom::split_dataset(damped_dataset).heldout.at(0);
+  CHECK(damped.structure.damping == Approx(0.05 * tau).epsilon(1e-12));
+  const auto decaying = dynamics::analyse_free_response(
+      damped.s, rom::free_response(no_load, damped.structure, damped.s, damped.mach).theta);
+  CHECK(decaying.damping_ratio == Approx(0.05 / (2.0 * std::sqrt(k))).epsilon(0.02));
 }
 
 TEST_CASE(

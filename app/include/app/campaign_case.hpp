@@ -12,6 +12,7 @@
 #include "app/steady_case.hpp"
 #include "coupling/free_pitch.hpp"
 #include "dynamics/atmosphere.hpp"
+#include "dynamics/equations_of_motion.hpp"
 #include "dynamics/motion_profile.hpp"
 
 namespace app {
@@ -52,6 +53,9 @@ struct CampaignCase {
   bool flexible = false;
   double fabric_modulus_pa = 90e6, poisson_ratio = 0.2, fabric_thickness_m = 1e-4;
   int checkpoint_every = 50;  ///< steps between checkpoints of forced and free runs
+  /// [damping] of pendulum runs: Eq. (1)'s c = a1 + beta k + 2 zeta sqrt(k) (1/s; the paper's
+  /// "Rayleigh-type damping of 90 % of the stiffness" read as rayleigh_beta_s = 0.9).
+  dynamics::StructuralDamping damping;
   /// [system] atmosphere = "us76" | "mars" with altitude_m: the free stream (speed from the
   /// Mach number, density, gas constant) at the release altitude, and in trajectory runs the
   /// far field's density and pressure at the current altitude every step.

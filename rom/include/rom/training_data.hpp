@@ -16,6 +16,7 @@ struct RunSignals {
   std::string id, kind, role;
   std::string motion_kind;  ///< forced runs: sinusoid, step, ramp, chirp, 3211
   double mach = 0.0;
+  double wall_time_s = 0.0;        ///< the RANS run's own wall time (0 when the dataset lacks it)
   double reduced_frequency = 0.0;  ///< forced sinusoids and chirps (start value)
   double amplitude_rad = 0.0;
   double start_time = 0.0;  ///< s at which the forced motion starts
