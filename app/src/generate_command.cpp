@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <functional>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -499,6 +500,8 @@ class Campaign {
       rec.add("diameter", "m", flow.pose().scale * c_.diameter_m);
       rec.add("sub_iterations", "1", step ? step->sub_iterations : 0);
       rec.add("sub_iteration_drop", "decades", step ? step->drop() : 0.0);
+      rec.add("cut_cells", "1", step ? step->cut_cells : 0);
+      rec.add("newton_fallbacks", "1", step ? step->newton_fallbacks : 0);
       if (disc.turbulent()) {
         rec.add("turbulence_sub_iteration_drop", "decades", step ? step->turbulence_drop() : 0.0);
       }
@@ -716,8 +719,22 @@ class Campaign {
       record.numbers["turbulence_sub_iteration_drop.mean"] = t_mean;
       turbulence = fmt::format(" (the turbulence model's {:.2f})", t_mean);
     }
-    fmt::print(out_, "  run {}: complete, {} steps, R* fell {:.2f} decades per step on average{}\n",
-               run.id, steps, mean_drop, turbulence);
+    const auto& cuts = rec.values("cut_cells");
+    const double cut_total = std::accumulate(cuts.begin(), cuts.end(), 0.0);
+    std::string cut_note =
+        cut_total > 0.0 ? fmt::format("; {:.0f} cell updates shortened for positivity", cut_total)
+                        : std::string();
+    record.numbers["cut_cells.total"] = cut_total;
+    const auto& fallbacks = rec.values("newton_fallbacks");
+    const double fallback_total = std::accumulate(fallbacks.begin(), fallbacks.end(), 0.0);
+    record.numbers["newton_fallbacks.total"] = fallback_total;
+    if (fallback_total > 0.0) {
+      cut_note +=
+          fmt::format("; {:.0f} sub-iterations fell back to defect correction", fallback_total);
+    }
+    fmt::print(out_,
+               "  run {}: complete, {} steps, R* fell {:.2f} decades per step on average{}{}\n",
+               run.id, steps, mean_drop, turbulence, cut_note);
   }
 
   const CampaignCase& c_;

@@ -125,6 +125,8 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                            "decades (log10 of first over last R* of the turbulence model)",
                            {}};
   std::string unsteady_failure;
+  long cut_cells = 0;         // cell updates the sub-iterations shortened to keep rho, p > 0
+  long newton_fallbacks = 0;  // Newton-Krylov sub-iterations that took defect correction
   if (c.unsteady && summary.status != rans::SolveStatus::diverged) {
     const auto& u = *c.unsteady;
     fmt::print(
@@ -157,6 +159,8 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                               : 16.0;
       hist_sub.values.push_back(step.sub_iterations);
       hist_drop.values.push_back(drop);
+      cut_cells += step.cut_cells;
+      newton_fallbacks += step.newton_fallbacks;
       if (disc.turbulent()) hist_turbulence_drop.values.push_back(step.turbulence_drop());
       const auto now = Clock::now();
       if (k == 1 || k == u.steps || now - last_print >= std::chrono::seconds(2)) {
@@ -353,6 +357,18 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
             : fmt::format(", the turbulence model's {:.2f}", median(hist_turbulence_drop.values)),
         std::accumulate(hist_sub.values.begin(), hist_sub.values.end(), 0.0) /
             static_cast<double>(hist_sub.values.size()));
+    if (cut_cells > 0) {
+      fmt::print(out,
+                 "  positivity: {} cell updates of the sub-iterations were shortened to keep "
+                 "rho > 0 and p > 0\n",
+                 cut_cells);
+    }
+    if (newton_fallbacks > 0) {
+      fmt::print(out,
+                 "  Newton-Krylov: {} sub-iterations had non-finite Jacobian products and took the "
+                 "defect-correction update\n",
+                 newton_fallbacks);
+    }
     if (shedding) {
       fmt::print(out,
                  "  side-force spectrum: Strouhal number f L/U = {:.4f} (c_l amplitude {:.4f}, "

@@ -46,6 +46,23 @@ if [ "$what" = unsteady-nk ]; then
         "$here/unsteady-nk.toml" > "$out/unsteady-nk-$level.toml"
     "$pararom" steady "$out/unsteady-nk-$level.toml" -o "$out/unsteady-nk-$level" | tail -n 4
   done
+  # The three levels' time-averaged loads, with the observed order where the differences shrink.
+  if [ -f "$out/unsteady-nk-coarse/summary.json" ] && [ -f "$out/unsteady-nk-medium/summary.json" ] &&
+     [ -f "$out/unsteady-nk-fine/summary.json" ]; then
+    for key in mean_c_d rms_c_d mean_c_l rms_c_l strouhal; do
+      awk -v k="$key" -v f3="$(value "$out/unsteady-nk-coarse/summary.json" $key)" \
+          -v f2="$(value "$out/unsteady-nk-medium/summary.json" $key)" \
+          -v f1="$(value "$out/unsteady-nk-fine/summary.json" $key)" 'BEGIN {
+        r = sqrt(2); e21 = f2 - f1; e32 = f3 - f2
+        printf "%-9s coarse %+.5f  medium %+.5f  fine %+.5f", k, f3, f2, f1
+        if (e21 * e32 > 0 && (e32 / e21) > 1) {
+          p = log(e32 / e21) / log(r); printf "  order %.2f  Richardson %+.5f\n", p, f1 + (f1 - f2) / (r ^ p - 1)
+        } else {
+          printf "  (differences do not shrink: no order)\n"
+        }
+      }'
+    done
+  fi
   exit 0
 fi
 if [ "$what" != steady ]; then

@@ -2,7 +2,7 @@
 # The paper's supersonic demonstration (Figs. 11-12) on the 2D canopy: case.toml without
 # structural damping, then the same with [damping] rayleigh_beta_s = 0.9 (c = 0.9 s * k), the
 # second starting from the first's steady checkpoint; prints the table of README.md.
-# About 25 minutes on 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
+# About 15 minutes on 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)

@@ -3,6 +3,7 @@
 // Private to rans.
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "rans/discretisation.hpp"
@@ -20,6 +21,21 @@ inline int first_inadmissible(const FlowState& s, const PerfectGas& gas) {
     if (!finite || !(q[0] > 0.0) || !(gas.primitive(q).p > 0.0)) return c;
   }
   return -1;
+}
+
+/// What is wrong with cell c's state, for messages: "rho = ..., p = ..." or which variable is
+/// not finite.
+inline std::string inadmissible_state(const FlowState& s, int c, const PerfectGas& gas) {
+  const Conserved q = s.at(c);
+  for (double v : q) {
+    if (!std::isfinite(v)) return "a non-finite flow variable";
+  }
+  if (!s.turbulence.empty() && !std::isfinite(s.turbulence[c])) {
+    return "a non-finite turbulence variable";
+  }
+  char text[96];
+  std::snprintf(text, sizeof text, "rho = %.3g, p = %.3g", q[0], gas.primitive(q).p);
+  return text;
 }
 
 /// Adds the flow update dq (4 per cell) to `state`, scaled in each cell so that neither the
@@ -40,6 +56,39 @@ inline void add_relaxed_update(FlowState& state, const BlockVector& dq, const Pe
     const double scale = change > max_relative_change ? max_relative_change / change : 1.0;
     for (int k = 0; k < kFlowVariables; ++k) state.q[k][c] += scale * dq(4 * c + k);
   }
+}
+
+/// add_relaxed_update, and in a cell whose new state would still not be admissible (the
+/// pressure bound is linearised, and the kinetic energy is not linear in the update) the cell's
+/// update halved until it is, at most `halvings` times. Returns the cells so cut; a cell that
+/// stays inadmissible after them is left for first_inadmissible() to report. Used by the dual-time
+/// sub-iterations, whose Newton updates the step's converged residual, not the path, decides.
+inline int add_admissible_update(FlowState& state, const BlockVector& dq, const PerfectGas& gas,
+                                 double max_relative_change, int halvings = 20) {
+  int cut = 0;
+  for (int c = 0; c < state.cell_count(); ++c) {
+    const Conserved q = state.at(c);
+    const double rho = q[0], u = q[1] / rho, v = q[2] / rho;
+    const double p = (gas.gamma - 1.0) * (q[3] - 0.5 * rho * (u * u + v * v));
+    const double d_rho = dq(4 * c);
+    const double d_p = (gas.gamma - 1.0) * (dq(4 * c + 3) - u * dq(4 * c + 1) - v * dq(4 * c + 2) +
+                                            0.5 * (u * u + v * v) * d_rho);
+    const double change = std::max(std::abs(d_rho) / rho, std::abs(d_p) / p);
+    double scale = change > max_relative_change ? max_relative_change / change : 1.0;
+    for (int h = 0; h <= halvings; ++h, scale *= 0.5) {
+      Conserved trial;
+      for (int k = 0; k < kFlowVariables; ++k) trial[k] = q[k] + scale * dq(4 * c + k);
+      const double r = trial[0];
+      const double e = trial[3] - 0.5 * (trial[1] * trial[1] + trial[2] * trial[2]) / r;
+      const bool ok = std::isfinite(e) && r > 0.0 && e > 0.0;
+      if (ok || h == halvings) {
+        for (int k = 0; k < kFlowVariables; ++k) state.q[k][c] = trial[k];
+        if (h > 0 && ok) ++cut;
+        break;
+      }
+    }
+  }
+  return cut;
 }
 
 /// "cell 12 (x = 0.1, y = 0.2)" for messages; empty for c < 0.

@@ -261,7 +261,12 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
                   options_.newton_linear)
               .iterations;
       disc_.freeze_limiter(was_frozen);
-    } else {
+      // A difference step can push a near-vacuum cell (the lee of a supersonic cup) to a
+      // negative pressure, whose residual is not finite: this sub-iteration then takes the
+      // defect-correction update of the first-order operator instead.
+      if (!dq_.allFinite()) ++report.newton_fallbacks;
+    }
+    if (!newton || !dq_.allFinite()) {
       report.linear_iterations +=
           krylov_
               .solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
@@ -269,7 +274,8 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
                      options_.linear)
               .iterations;
     }
-    add_relaxed_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
+    report.cut_cells +=
+        add_admissible_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
     if (turbulence_) {
       for (int c = 0; c < n; ++c) iterate.turbulence[c] += d_turbulence_(c);
     }
@@ -277,7 +283,8 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       report.admissible = false;
       report.message = "step " + std::to_string(report.step) + ", sub-iteration " +
                        std::to_string(sub) + ": " + cell_position(mesh, c) +
-                       " would get a non-positive density or pressure";
+                       " would get a non-positive density or pressure (" +
+                       inadmissible_state(iterate, c, disc_.gas()) + ")";
       return report;  // the integrator keeps the last completed step
     }
     report.sub_iterations = sub;

@@ -1,7 +1,9 @@
 #include "rom/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <span>
 
 namespace rom {
 namespace {
@@ -141,6 +143,92 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
     if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi) break;
     const auto c = loads_now(s[k]);
     record(out, y[0], y[1], dy[1], c);
+  }
+  return out;
+}
+
+SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralEquation& eq,
+                             const TranslationEquation& tr, const std::vector<double>& s,
+                             double mach0, double max_step) {
+  SimulatedLoads out;
+  if (s.empty()) return out;
+  const int n = model.internal_state_count();
+  // y = theta, theta', X, X', Y, Y', lag states (all in mesh units and s = t U0 / D)
+  constexpr int kRigid = 6;
+  std::vector<double> y(kRigid + n, 0.0), scratch(n);
+  y[0] = eq.theta0_rad;
+  y[1] = eq.rate0;
+  struct Flight {
+    dynamics::AeroInput input;
+    double v = 1.0;
+  };
+  const auto flight = [&](double sv, const std::vector<double>& yv, double acceleration) {
+    Flight f;
+    const double ux = 1.0 - yv[3], uy = -yv[5];  // the air's velocity at the body, over U0
+    f.v = std::hypot(ux, uy);
+    f.input.time_s = sv;
+    f.input.theta_rad = yv[0];
+    f.input.angle_of_attack_rad = yv[0] - std::atan2(uy, ux);
+    f.input.theta_rate_rad_s = yv[1];
+    f.input.theta_accel_rad_s2 = acceleration;
+    f.input.mach = mach0 * f.v;
+    f.input.speed_m_s = f.v;  // time unit D / U0, length unit D
+    f.input.diameter_m = 1.0;
+    f.input.dynamic_pressure_pa = f.v * f.v;
+    return f;
+  };
+  {
+    std::vector<double> x(n);
+    model.initial_internal_states(flight(s[0], y, 0.0).input, x);
+    std::copy(x.begin(), x.end(), y.begin() + kRigid);
+  }
+  // The loads of a state: the model's at theta'' = 0, and its apparent-mass load C theta'' / v^2
+  // (C per nondimensional acceleration on the current speed) moved to the pitch equation's left
+  // side: theta'' (1 - gain C) = -c theta' - k theta + offset + gain v^2 c_n,rest.
+  struct Loads {
+    dynamics::AeroCoefficients c;
+    double theta_acceleration = 0.0, v = 1.0;
+  };
+  const auto loads = [&](double sv, const std::vector<double>& yv, std::span<double> rates) {
+    const Flight f = flight(sv, yv, 0.0);
+    const std::span<const double> states(yv.data() + kRigid, n);
+    Loads l;
+    l.v = f.v;
+    l.c = model.evaluate(f.input, states, rates);
+    const double gain = eq.gain ? eq.gain(yv[0]) : 1.0;
+    const double offset = eq.offset ? eq.offset(yv[0]) : 0.0;
+    const double apparent = model.c_n_per_acceleration(f.input.mach);
+    const double v2 = f.v * f.v;
+    l.theta_acceleration =
+        (-eq.damping * yv[1] - eq.stiffness * yv[0] + offset + gain * v2 * l.c.c_n) /
+        (1.0 - gain * apparent);
+    l.c.c_n += apparent * l.theta_acceleration / v2;
+    return l;
+  };
+  const auto rhs = [&](double sv, const std::vector<double>& yv, std::vector<double>& dy) {
+    const Loads l = loads(sv, yv, std::span<double>(dy.data() + kRigid, n));
+    const double v2 = l.v * l.v, c = std::cos(yv[0]), sn = std::sin(yv[0]);
+    const double c_x = v2 * (l.c.c_a * c - l.c.c_n * sn), c_y = v2 * (l.c.c_a * sn + l.c.c_n * c);
+    dy[0] = yv[1];
+    dy[1] = l.theta_acceleration;
+    dy[2] = yv[3];
+    dy[3] = tr.gravity + tr.force_per_coefficient * c_x;
+    dy[4] = yv[5];
+    dy[5] = tr.force_per_coefficient * c_y;
+  };
+  const auto sample = [&](double sv) {
+    const Loads l = loads(sv, y, scratch);
+    record(out, y[0], y[1], l.theta_acceleration, l.c);
+    out.speed_ratio.push_back(l.v);
+  };
+  sample(s[0]);
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const double h_total = s[k] - s[k - 1];
+    const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
+    const double h = h_total / sub;
+    for (int j = 0; j < sub; ++j) rk4(y, s[k - 1] + j * h, h, rhs);
+    if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi || !(y[3] < 1.0)) break;
+    sample(s[k]);
   }
   return out;
 }

@@ -105,8 +105,10 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
       r.a2 = number_or(run.numbers, "a2", 0.0);
       r.a3 = number_or(run.numbers, "a3", 1.0);
       r.structure = StructuralEquation::from({r.a1, r.a2, r.a3, r.theta0_rad, r.rate0});
-    } else if (eq.rfind("pendulum", 0) == 0 && run.find("x") != nullptr) {
-      r.why_not = "a free run with translation (Eqs. 2-3): not flown by the ROMs yet";
+    } else if (eq.rfind("pendulum", 0) == 0 && run.find("altitude") != nullptr) {
+      r.why_not =
+          "a free run with translation through an atmosphere (the far field following the "
+          "altitude): not flown by the ROMs yet";
     } else if (eq.rfind("pendulum", 0) == 0) {
       // Eq. (1) in s as `pararom generate` integrates it: theta'' = tau^2 (-k theta +
       // F_N / (L (m_a + m_c)) [+ k (theta - sin theta)]), F_N = c_n q pi D^2 / 4, tau = D / U.
@@ -143,6 +145,21 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
         r.structure.gain = [gain](double) { return gain; };
         r.structure.theta0_rad = r.theta0_rad;
         r.structure.rate0 = r.rate0;
+        if (const auto* speed_series = run.find("speed")) {
+          // Eqs. (2)-(3) as pararom generate flies them (its translation_equation): the paper's
+          // formulation m_s X'' = F_x - m_t g, the consistent one m_t X'' = F_x - m_s g, in mesh
+          // units (reference_length per D) and s.
+          const double m_s = masses.canopy_kg + masses.payload_kg;
+          const double m_t = m_s + masses.added_kg;
+          const bool paper = formulation == dynamics::Formulation::paper;
+          const double inertia = paper ? m_s : m_t, weight = paper ? m_t : m_s;
+          const double scale =
+              number_or(c.numbers, "reference_length", 1.0) * diameter / (speed * speed * inertia);
+          r.translating = true;
+          r.translation.force_per_coefficient = scale * force_per_c_n;
+          r.translation.gravity = -scale * gravity * weight;
+          for (double v : speed_series->values) r.speed_ratio.push_back(v / speed);
+        }
       } else {
         r.why_not = "a pendulum run whose case lacks the masses, riser length or flight condition";
       }

@@ -180,8 +180,12 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
         c.c_a_prediction = loads.c_a;
       } else if (!r.equation.empty()) {
         SimulatedLoads loads;
-        const double model_ms =
-            timed_ms([&] { return free_response(*model, r.structure, r.s, r.mach); }, loads);
+        const double model_ms = timed_ms(
+            [&] {
+              return r.translating ? free_response(*model, r.structure, r.translation, r.s, r.mach)
+                                   : free_response(*model, r.structure, r.s, r.mach);
+            },
+            loads);
         std::vector<double> theta = loads.theta;
         if (theta.size() < r.s.size()) {
           c.warnings.push_back("the predicted motion left |theta| < 180 deg at s = " +
@@ -191,6 +195,18 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
         const auto e = signal_error(r.theta, theta);
         add(c, "theta NRMSE %", e.nrmse_percent, t.theta_nrmse_percent);
         add(c, "theta max error %", e.max_error_percent, 0.0);
+        if (r.translating && r.speed_ratio.size() == r.s.size()) {
+          // The speed relative to the air (Eqs. 2-3 flown with the model's c_a and c_n): its
+          // error in % of the initial speed at the end and at most (reported only).
+          std::vector<double> v = loads.speed_ratio;
+          v.resize(r.s.size(), v.empty() ? 1.0 : v.back());
+          double worst = 0.0;
+          for (std::size_t k = 0; k < v.size(); ++k) {
+            worst = std::max(worst, std::abs(v[k] - r.speed_ratio[k]));
+          }
+          add(c, "speed error at the end % of U0", 100.0 * (v.back() - r.speed_ratio.back()), 0.0);
+          add(c, "speed max error % of U0", 100.0 * worst, 0.0);
+        }
         const auto cmp = compare_free_responses(r.s, r.theta, theta, 0.0, t.verdict_tolerance);
         if (cmp.message.empty()) {
           add(c, "period error %", cmp.period_error_percent, t.period_error_percent);

@@ -217,3 +217,30 @@ TEST_CASE("Dual-time options and the inner solver's names are checked") {
         rans::InnerSolver::defect_correction);
   CHECK_FALSE(rans::inner_solver_from_string("newton"));
 }
+
+#include "../../rans/src/admissibility.hpp"
+
+TEST_CASE("A sub-iteration's update is shortened in a cell until rho and p stay positive") {
+  // Two cells at rho 1, u 0.5, p 1 (gamma 1.4). Cell 0 gets a small update, taken whole; cell 1
+  // a momentum jump of 3 whose linearised pressure change, -(gamma - 1) u d(rho u) = -0.6, is
+  // scaled to the bound 0.5 (scale 5/6), which still leaves a negative internal energy
+  // (E - (rho u)^2 / (2 rho) = 2.625 - 9 / 2): halved once (scale 5/12) it is positive.
+  rans::PerfectGas gas;
+  rans::FlowState s;
+  for (auto& v : s.q) v.resize(2);
+  for (int c = 0; c < 2; ++c) s.set(c, gas.conserved({1.0, 0.5, 0.0, 1.0}));
+  rans::BlockVector dq = rans::BlockVector::Zero(8);
+  dq(0) = 0.01;
+  dq(3) = 0.02;
+  dq(4 + 1) = 3.0;
+  rans::FlowState relaxed = s;
+  rans::add_relaxed_update(relaxed, dq, gas, 0.5);
+  CHECK(rans::first_inadmissible(relaxed, gas) == 1);  // the bound alone does not keep it
+  const int cut = rans::add_admissible_update(s, dq, gas, 0.5);
+  CHECK(cut == 1);
+  CHECK(rans::first_inadmissible(s, gas) == -1);
+  CHECK(s.q[0][0] == Approx(1.01).epsilon(1e-15));
+  CHECK(s.q[3][0] == Approx(2.625 + 0.02).epsilon(1e-15));
+  CHECK(s.q[1][1] == Approx(0.5 + 3.0 * 5.0 / 12.0).epsilon(1e-15));
+  CHECK(s.q[0][1] == 1.0);
+}

@@ -230,13 +230,31 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   auto translated = run;
   translated.id = "free-translating";
   translated.series.push_back({"x", "m", zeros});
+  translated.series.push_back({"speed", "m/s", std::vector<double>(s.size(), 100.0)});
   dataset.runs.push_back(translated);
+  auto in_atmosphere = translated;
+  in_atmosphere.id = "free-in-an-atmosphere";
+  in_atmosphere.series.push_back({"altitude", "m", zeros});
+  dataset.runs.push_back(in_atmosphere);
+  c.numbers["reference_length"] = 1.0;
   const auto split = rom::split_dataset(dataset);
-  REQUIRE(split.heldout.size() == 2);
+  REQUIRE(split.heldout.size() == 3);
   const auto& r = split.heldout[0];
   REQUIRE(r.equation == "pendulum");
-  CHECK(split.heldout[1].equation.empty());
-  CHECK_THAT(split.heldout[1].why_not, Catch::Contains("translation"));
+  CHECK_FALSE(r.translating);
+  // With translation: Eqs. (2)-(3) as pararom generate flies them; the consistent formulation's
+  // m_t X'' = F_x - m_s g in mesh units (D) and s: X'' per unit c_x = D q S / (U^2 m_t), gravity
+  // -D g m_s / (U^2 m_t).
+  const auto& moving = split.heldout[1];
+  REQUIRE(moving.equation == "pendulum");
+  CHECK(moving.translating);
+  CHECK(moving.translation.force_per_coefficient ==
+        Approx(4.4 * 0.5 * 0.01 * 100.0 * 100.0 * M_PI * 4.4 * 4.4 / 4.0 / (1e4 * 128.0))
+            .epsilon(1e-12));
+  CHECK(moving.translation.gravity == Approx(-4.4 * 3.71 * 98.0 / (1e4 * 128.0)).epsilon(1e-12));
+  CHECK(moving.speed_ratio.front() == 1.0);
+  CHECK(split.heldout[2].equation.empty());
+  CHECK_THAT(split.heldout[2].why_not, Catch::Contains("atmosphere"));
   // Eq. (1): k = g m_a / (L (m_a + m_c)), the gain tau^2 q S / (L (m_a + m_c)) (the consistent
   // formulation's gravity is k sin theta: its offset k (theta - sin theta) vanishes to first
   // order).
@@ -263,6 +281,32 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   const auto decaying = dynamics::analyse_free_response(
       damped.s, rom::free_response(no_load, damped.structure, damped.s, damped.mach).theta);
   CHECK(decaying.damping_ratio == Approx(0.05 / (2.0 * std::sqrt(k))).epsilon(0.02));
+}
+
+TEST_CASE("A ROM flown with translation decelerates as the closed form of Eqs. (2)-(3)") {
+  // theta = 0, c_n = 0, c_a = 0.6 at every Mach: along the free stream only, the speed ratio
+  // v = 1 - X' obeys dv/ds = a - b v^2 with a = -gravity, b = force_per_coefficient c_a (the drag
+  // on q0 v^2), whose solution from v(0) = 1 above the terminal ratio sqrt(a / b) is
+  // v = sqrt(a / b) coth(sqrt(a b) s + acoth(sqrt(b / a))).
+  const rom::QuasiSteadyModel drag(
+      rom::QuasiSteadyTable({{"a", 0.43, -1.0, 0.6, 0.0, 0.0}, {"b", 0.43, 1.0, 0.6, 0.0, 0.0}},
+                            {.mirror_one_sided = false}));
+  rom::StructuralEquation pitch;  // theta'' = c_n: stays at rest
+  rom::TranslationEquation tr;
+  tr.force_per_coefficient = 0.02;
+  tr.gravity = -0.004;
+  std::vector<double> s;
+  for (int k = 0; k <= 400; ++k) s.push_back(0.5 * k);
+  const auto flown = rom::free_response(drag, pitch, tr, s, 0.43);
+  REQUIRE(flown.speed_ratio.size() == s.size());
+  const double a = 0.004, b = 0.02 * 0.6, terminal = std::sqrt(a / b), k = std::sqrt(a * b);
+  const double start = std::atanh(terminal);  // acoth(1 / terminal)
+  for (size_t i = 0; i < s.size(); i += 40) {
+    const double exact = terminal / std::tanh(k * s[i] + start);
+    CHECK(flown.speed_ratio[i] == Approx(exact).epsilon(1e-9));
+    CHECK(flown.theta[i] == 0.0);
+  }
+  CHECK(flown.speed_ratio.back() < 0.7);  // it has slowed towards 0.577
 }
 
 TEST_CASE(

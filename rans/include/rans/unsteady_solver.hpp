@@ -63,9 +63,15 @@ struct StepReport {
   int sub_iterations = 0;
   double initial_residual = 0.0;  ///< RMS of R* / area at the first sub-iteration
   double final_residual = 0.0;
-  bool admissible = true;         ///< false when a sub-iteration produced rho <= 0 or p <= 0
-  int linear_iterations = 0;      ///< mean-flow GMRES iterations over the step's sub-iterations
-  std::vector<double> residuals;  ///< RMS of R* / area at each sub-iteration's start
+  bool admissible = true;     ///< false when a sub-iteration produced rho <= 0 or p <= 0
+  int linear_iterations = 0;  ///< mean-flow GMRES iterations over the step's sub-iterations
+  /// Cell updates of the step's sub-iterations shortened further to keep rho > 0 and p > 0 (each
+  /// halved until admissible; the bounded relative change alone did not keep them so).
+  int cut_cells = 0;
+  /// Newton-Krylov sub-iterations whose Jacobian-vector products were not finite and that took
+  /// the defect-correction update instead.
+  int newton_fallbacks = 0;
+  std::vector<double> residuals;             ///< RMS of R* / area at each sub-iteration's start
   std::vector<double> turbulence_residuals;  ///< the same of the turbulence model's R*
   std::string message;
   /// Decades R* fell over the step (log10 of the first over the last), 0 when not measured.

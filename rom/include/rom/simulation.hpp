@@ -14,6 +14,8 @@ namespace rom {
 
 struct SimulatedLoads {
   std::vector<double> theta, rate, acceleration, c_a, c_n, c_m;  ///< rate, acceleration in s
+  /// Runs with translation: the speed relative to the air over the initial speed, V / U0.
+  std::vector<double> speed_ratio;
 };
 
 /// The loads on the prescribed alpha(s), q(s) = d theta / ds and q'(s) (theta = alpha; an empty
@@ -40,6 +42,25 @@ struct StructuralEquation {
   double theta0_rad = 0.0, rate0 = 0.0;
   static StructuralEquation from(const Equation5& eq);
 };
+
+/// The translation of the system's mass centre in free runs with `translation` (pararom
+/// generate's coupling::TranslationEquation): in the frame that moves with the initial velocity,
+/// mesh units of D and s = t U0 / D, the free stream along +x,
+///   X'' = gravity + force_per_coefficient c_x,   Y'' = force_per_coefficient c_y,
+/// c_x, c_y the loads in mesh axes on the initial dynamic pressure q0. The air then comes at the
+/// body with U0 (1 - X', -Y'): speed ratio v = |(1 - X', -Y')|, incidence alpha = theta -
+/// atan2(-Y', 1 - X'), Mach M0 v (the temperature held), q = q0 v^2; the pitch equation's c_n term
+/// is on q0 too (gain v^2 c_n with the model's c_n on q).
+struct TranslationEquation {
+  double force_per_coefficient = 0.0;
+  double gravity = 0.0;
+};
+
+/// A free response with translation (the structural equation's gain on q0), sampled at s; the
+/// model is flown at the current speed and Mach. Stops early like free_response.
+SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralEquation& equation,
+                             const TranslationEquation& translation, const std::vector<double>& s,
+                             double mach0, double max_step = 0.02);
 
 /// The free response sampled at s; stops early (shorter vectors) if theta leaves |theta| < pi.
 /// An apparent-mass load C q' (AeroModel::c_n_per_acceleration) is moved to the left side:

@@ -27,6 +27,11 @@ struct RunSignals {
   /// here (free runs with translation), and `why_not` says why.
   std::string equation;  ///< "eq5" | "pendulum" | ""
   StructuralEquation structure;
+  /// Pendulum runs with translation (in a constant atmosphere): Eqs. (2)-(3) as the run flew
+  /// them, and the RANS speed relative to the air over the initial speed.
+  bool translating = false;
+  TranslationEquation translation;
+  std::vector<double> speed_ratio;
   std::string why_not;
   double a1 = 0.0, a2 = 0.0, a3 = 1.0, theta0_rad = 0.0, rate0 = 0.0;
 };
