@@ -2,7 +2,7 @@
 # The paper's supersonic demonstration (Figs. 11-12) on the 2D canopy: case.toml without
 # structural damping, then the same with [damping] rayleigh_beta_s = 0.9 (c = 0.9 s * k), the
 # second starting from the first's steady checkpoint; prints the table of README.md.
-# About 15 minutes on 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
+# About 8 minutes on 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -25,9 +25,9 @@ printf '\n[damping]\nrayleigh_beta_s = 0.9   # c = 0.9 s * k (facts.md, item 6)\
 cp -n "$out/undamped/checkpoints/"steady-*.h5 "$out/damped/checkpoints/" 2>/dev/null || true
 "$PARAROM" generate "$out/damped/case.toml" -o "$out/damped"
 
-# The table: Mach at 0 / 1.25 / 2.5 s, theta's largest excursion and its value at the end, and the
-# drag oscillation's relative amplitude (half the peak-to-peak over the mean) in the first and the
-# last 0.5 s.
+# The table: Mach at the start, half-way and the end; theta's largest excursion, when, and its
+# value at the end; the drag oscillation's relative amplitude (half the peak-to-peak over the
+# mean) in the first and the last fifth of the run.
 for run in undamped damped; do
   file="$out/$run/dataset.h5"
   paste <(series "$file" "$run" t) <(series "$file" "$run" mach) <(series "$file" "$run" theta) \
@@ -36,16 +36,16 @@ for run in undamped damped; do
     { t[NR] = $1; m[NR] = $2; th[NR] = $3; cd[NR] = $4; n = NR }
     END {
       for (i = 1; i <= n; ++i) {
-        if (t[i] <= 1.25 + 1e-9) mid = m[i]
-        a = th[i] < 0 ? -th[i] : th[i]; if (a > big) big = a
+        if (t[i] <= 0.5 * t[n] + 1e-9) mid = m[i]
+        a = th[i] < 0 ? -th[i] : th[i]; if (a > big) { big = a; when = t[i] }
       }
       for (w = 0; w < 2; ++w) {
-        lo = w == 0 ? 0.0 : t[n] - 0.5; hi = lo + 0.5; mn = 1e30; mx = -1e30; s = 0; k = 0
+        lo = w == 0 ? 0.0 : 0.8 * t[n]; hi = lo + 0.2 * t[n]; mn = 1e30; mx = -1e30; s = 0; k = 0
         for (i = 1; i <= n; ++i) if (t[i] >= lo && t[i] <= hi) {
           if (cd[i] < mn) mn = cd[i]; if (cd[i] > mx) mx = cd[i]; s += cd[i]; ++k }
         amp[w] = 50 * (mx - mn) / (s / k)
       }
-      printf "| %s | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.1f %% | %.1f %% | %.2f s |\n", run, c,
-             m[1], mid, m[n], big * 57.29578, th[n] * 57.29578, amp[0], amp[1], t[n]
+      printf "| %s | %.3f | %.3f | %.3f at %.2f s | %.3f | %.2f at %.2f s | %.2f | %.1f %% | %.1f %% |\n", run, c,
+             m[1], mid, 0.5 * t[n], m[n], big * 57.29578, when, th[n] * 57.29578, amp[0], amp[1]
     }' "$out/$run/series.txt"
-done | { echo "| run | c (1/s) | M at 0 s | M at 1.25 s | M at the end | max abs theta (deg) | theta at the end (deg) | c_d oscillation, first 0.5 s | last 0.5 s | end |"; echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"; cat; }
+done | { echo "| run | c (1/s) | M at 0 s | M half-way | M at the end | max abs theta (deg) | theta at the end (deg) | c_d oscillation, first fifth | last fifth |"; echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"; cat; }
