@@ -38,6 +38,19 @@ inline std::string inadmissible_state(const FlowState& s, int c, const PerfectGa
   return text;
 }
 
+/// The factor (<= 1) that bounds cell c's relative change of density and linearised pressure
+/// under the update dq by `max_relative_change`.
+inline double relaxation_scale(const Conserved& q, const BlockVector& dq, int c,
+                               const PerfectGas& gas, double max_relative_change) {
+  const double rho = q[0], u = q[1] / rho, v = q[2] / rho;
+  const double p = (gas.gamma - 1.0) * (q[3] - 0.5 * rho * (u * u + v * v));
+  const double d_rho = dq(4 * c);
+  const double d_p = (gas.gamma - 1.0) * (dq(4 * c + 3) - u * dq(4 * c + 1) - v * dq(4 * c + 2) +
+                                          0.5 * (u * u + v * v) * d_rho);
+  const double change = std::max(std::abs(d_rho) / rho, std::abs(d_p) / p);
+  return change > max_relative_change ? max_relative_change / change : 1.0;
+}
+
 /// Adds the flow update dq (4 per cell) to `state`, scaled in each cell so that neither the
 /// density nor the (linearised) pressure changes by more than `max_relative_change` of its value:
 /// an implicit step at a large CFL can otherwise empty a cell of internal energy without making
@@ -47,13 +60,7 @@ inline void add_relaxed_update(FlowState& state, const BlockVector& dq, const Pe
                                double max_relative_change) {
   for (int c = 0; c < state.cell_count(); ++c) {
     const Conserved q = state.at(c);
-    const double rho = q[0], u = q[1] / rho, v = q[2] / rho;
-    const double p = (gas.gamma - 1.0) * (q[3] - 0.5 * rho * (u * u + v * v));
-    const double d_rho = dq(4 * c);
-    const double d_p = (gas.gamma - 1.0) * (dq(4 * c + 3) - u * dq(4 * c + 1) - v * dq(4 * c + 2) +
-                                            0.5 * (u * u + v * v) * d_rho);
-    const double change = std::max(std::abs(d_rho) / rho, std::abs(d_p) / p);
-    const double scale = change > max_relative_change ? max_relative_change / change : 1.0;
+    const double scale = relaxation_scale(q, dq, c, gas, max_relative_change);
     for (int k = 0; k < kFlowVariables; ++k) state.q[k][c] += scale * dq(4 * c + k);
   }
 }
@@ -62,19 +69,13 @@ inline void add_relaxed_update(FlowState& state, const BlockVector& dq, const Pe
 /// pressure bound is linearised, and the kinetic energy is not linear in the update) the cell's
 /// update halved until it is, at most `halvings` times. Returns the cells so cut; a cell that
 /// stays inadmissible after them is left for first_inadmissible() to report. Used by the dual-time
-/// sub-iterations, whose Newton updates the step's converged residual, not the path, decides.
+/// sub-iterations, whose answer the converged residual decides, not the path to it.
 inline int add_admissible_update(FlowState& state, const BlockVector& dq, const PerfectGas& gas,
                                  double max_relative_change, int halvings = 20) {
   int cut = 0;
   for (int c = 0; c < state.cell_count(); ++c) {
     const Conserved q = state.at(c);
-    const double rho = q[0], u = q[1] / rho, v = q[2] / rho;
-    const double p = (gas.gamma - 1.0) * (q[3] - 0.5 * rho * (u * u + v * v));
-    const double d_rho = dq(4 * c);
-    const double d_p = (gas.gamma - 1.0) * (dq(4 * c + 3) - u * dq(4 * c + 1) - v * dq(4 * c + 2) +
-                                            0.5 * (u * u + v * v) * d_rho);
-    const double change = std::max(std::abs(d_rho) / rho, std::abs(d_p) / p);
-    double scale = change > max_relative_change ? max_relative_change / change : 1.0;
+    double scale = relaxation_scale(q, dq, c, gas, max_relative_change);
     for (int h = 0; h <= halvings; ++h, scale *= 0.5) {
       Conserved trial;
       for (int k = 0; k < kFlowVariables; ++k) trial[k] = q[k] + scale * dq(4 * c + k);

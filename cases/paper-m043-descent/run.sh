@@ -1,0 +1,52 @@
+#!/bin/bash
+# The paper's subsonic demonstration (Figs. 9-10) on the 2D canopy: case.toml (one free run of
+# Eqs. 1-3 with translation, 20 s) with Mars and with Earth gravity; prints the tables of
+# README.md. About 30 minutes on 2 cores.
+# PARAROM, OUT and OMP_NUM_THREADS may be set.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+PARAROM=${PARAROM:-$root/build/release/app/pararom}
+out=${OUT:-$root/out/paper-m043-descent}
+mkdir -p "$out"
+
+series() {  # series FILE RUN SERIES: a run's series, one value per line
+  h5dump -A 0 -y -m %.17g -d "/runs/$2/$3" "$1" | sed -n '/DATA {/,/}/p' | tr -s ' ,' '\n\n' |
+    grep -E '^-?[0-9.]'
+}
+
+# case.toml (Mars gravity), then the same with Earth's (the paper's linear-theory period of
+# 5.62 s needs it: reference/facts.md, item 3), starting from the first one's steady checkpoint.
+"$PARAROM" generate "$here/case.toml" -o "$out/mars-g" || true
+mkdir -p "$out/earth-g/checkpoints"
+sed -e 's/^gravity_m_s2 = 3.71/gravity_m_s2 = 9.80665/' \
+    -e 's/^name = "paper-m043-descent"/name = "paper-m043-descent-earth-g"/' \
+  "$here/case.toml" > "$out/earth-g/case.toml"
+cp -n "$out/mars-g/checkpoints/"steady-*.h5 "$out/earth-g/checkpoints/" 2>/dev/null || true
+"$PARAROM" generate "$out/earth-g/case.toml" -o "$out/earth-g" || true
+for g in mars-g earth-g; do
+file="$out/$g/dataset.h5"
+echo "== $g"
+paste <(series "$file" released t) <(series "$file" released mach) \
+      <(series "$file" released theta) <(series "$file" released c_d) \
+      <(series "$file" released speed) > "$out/$g/series.txt"
+# Mach and speed at 0, 5, 10, 20 s; the zero crossings of theta - its running mean are not
+# needed: theta starts at 0 with a rate, so its sign changes mark the half cycles; the first
+# cycle's period is the time of the second crossing (theta back through 0 upwards) less 0.
+awk '
+  { t[NR] = $1; m[NR] = $2; th[NR] = $3; cd[NR] = $4; v[NR] = $5; n = NR }
+  END {
+    printf "| t (s) | Mach | speed (m/s) | theta (deg) | c_d (on the current q) |\n| --- | --- | --- | --- | --- |\n"
+    for (i = 1; i <= n; ++i) {
+      if (i == 1 || int(t[i] / 2.0 + 1e-9) != int(t[i - 1] / 2.0 + 1e-9) || i == n)
+        printf "| %.2f | %.4f | %.2f | %+.3f | %.4f |\n", t[i], m[i], v[i], th[i] * 57.29578, cd[i]
+      a = th[i] < 0 ? -th[i] : th[i]; if (a > big) { big = a; when = t[i] }
+    }
+    crossings = 0
+    for (i = 3; i <= n; ++i) if (th[i - 1] * th[i] < 0) { c[++crossings] = t[i - 1] - th[i - 1] * (t[i] - t[i - 1]) / (th[i] - th[i - 1]) }
+    printf "\nmax |theta| %.3f deg at %.2f s; theta crossings at", big * 57.29578, when
+    for (k = 1; k <= crossings && k <= 6; ++k) printf " %.2f", c[k]
+    if (crossings >= 2) printf " s: first cycle %.2f s", c[2]
+    printf "\n"
+  }' "$out/$g/series.txt"
+done
