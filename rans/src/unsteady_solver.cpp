@@ -242,6 +242,7 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       }
     }
     residual_ *= -1.0;  // the right-hand side
+    bool defect_correction = !newton;
     if (newton) {
       // Products of the second-order residual with the limiter of this sub-iteration's state.
       const bool was_frozen = disc_.limiter_frozen();
@@ -264,9 +265,12 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       // A difference step can push a near-vacuum cell (the lee of a supersonic cup) to a
       // negative pressure, whose residual is not finite: this sub-iteration then takes the
       // defect-correction update of the first-order operator instead.
-      if (!dq_.allFinite()) ++report.newton_fallbacks;
+      if (!dq_.allFinite()) {
+        ++report.newton_fallbacks;
+        defect_correction = true;
+      }
     }
-    if (!newton || !dq_.allFinite()) {
+    if (defect_correction) {
       report.linear_iterations +=
           krylov_
               .solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
