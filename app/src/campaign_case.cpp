@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "damping_table.hpp"
 #include "steady_tables.hpp"
 #include "toml_reader.hpp"
 #include "validation_table.hpp"
@@ -199,9 +200,7 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
 
   TableReader damping =
       table(root, "damping", source_name, false, {"a1_per_s", "rayleigh_beta_s", "damping_ratio"});
-  c.damping.a1_per_s = damping.number_or("a1_per_s", 0.0, kNonNegative, "1/s");
-  c.damping.rayleigh_beta_s = damping.number_or("rayleigh_beta_s", 0.0, kNonNegative, "s");
-  c.damping.damping_ratio = damping.number_or("damping_ratio", 0.0, kNonNegative, "");
+  c.damping = read_damping_table(damping, kNonNegative);
 
   const toml::node* runs = root.get("runs");
   if (runs == nullptr || runs->as_array() == nullptr || runs->as_array()->empty()) {

@@ -1,5 +1,6 @@
 #include "app/case_file.hpp"
 
+#include "damping_table.hpp"
 #include "toml_reader.hpp"
 
 #include <fmt/format.h>
@@ -42,13 +43,6 @@ void read_system(TableReader& t, SimulateCase& c) {
   s.canopy_height_ratio =
       t.number_or("canopy_height_ratio", s.canopy_height_ratio, kPositive, "height / D");
   c.model.flexible = t.boolean("flexible").value_or(false);
-}
-
-void read_damping(TableReader& t, SimulateCase& c) {
-  auto& d = c.model.damping;
-  d.a1_per_s = t.number_or("a1_per_s", 0.0, kAny, "1/s");
-  d.rayleigh_beta_s = t.number_or("rayleigh_beta_s", 0.0, kNonNegative, "s");
-  d.damping_ratio = t.number_or("damping_ratio", 0.0, kNonNegative, "");
 }
 
 void read_atmosphere(TableReader& t, SimulateCase& c) {
@@ -165,7 +159,7 @@ SimulateCase parse_descent(const toml::table& root, std::string_view text,
   read_system(system, c);
   TableReader damping =
       table(root, "damping", source_name, false, {"a1_per_s", "rayleigh_beta_s", "damping_ratio"});
-  read_damping(damping, c);
+  c.model.damping = read_damping_table(damping, kAny);
   TableReader atmosphere = table(root, "atmosphere", source_name, true,
                                  {"model", "density_scale", "density_kg_m3", "temperature_k",
                                   "gravity_m_s2", "gamma", "gas_constant_j_kg_k"});

@@ -362,15 +362,16 @@ class Campaign {
     coupling::TranslationEquation t;
     if (!run.translation) return t;
     t.enabled = true;
-    const double m_s = c_.canopy_mass_kg + c_.payload_mass_kg;
-    const double m_t = m_s + c_.added_mass_kg;
+    dynamics::MassProperties masses;
+    masses.canopy_kg = c_.canopy_mass_kg;
+    masses.payload_kg = c_.payload_mass_kg;
+    masses.added_kg = c_.added_mass_kg;
     const bool paper = c_.formulation == "paper";
-    const double inertia = paper ? m_s : m_t, weight = paper ? m_t : m_s;
-    const double scale =
-        c_.flow.reference.length * c_.diameter_m / (c_.speed_m_s * c_.speed_m_s * inertia);
-    const double q0 = 0.5 * c_.density_kg_m3 * c_.speed_m_s * c_.speed_m_s;
-    t.force_per_coefficient = scale * q0 * M_PI * c_.diameter_m * c_.diameter_m / 4.0;
-    t.gravity = -scale * c_.gravity_m_s2 * weight;
+    const auto scales = dynamics::translation_scales(
+        paper ? dynamics::Formulation::paper : dynamics::Formulation::consistent, masses,
+        c_.flow.reference.length, c_.diameter_m, c_.speed_m_s, c_.density_kg_m3, c_.gravity_m_s2);
+    t.force_per_coefficient = scales.force_per_coefficient;
+    t.gravity = scales.gravity;
     record.texts["translation"] = paper ? "Eqs. (2)-(3) as printed (m_s X'' = F_x - m_t g)"
                                         : "consistent (m_t X'' = F_x - m_s g)";
     return t;

@@ -29,4 +29,16 @@ Newmark make_pendulum_newmark(const PendulumEquation& e, NewmarkOptions options)
                  Eigen::MatrixXd::Constant(1, 1, e.stiffness_per_s2), options);
 }
 
+TranslationScales translation_scales(Formulation formulation, const MassProperties& masses,
+                                     double reference_length, double diameter_m, double speed_m_s,
+                                     double density_kg_m3, double gravity_m_s2) {
+  const double m_s = masses.canopy_kg + masses.payload_kg;
+  const double m_t = m_s + masses.added_kg;
+  const bool paper = formulation == Formulation::paper;
+  const double inertia = paper ? m_s : m_t, weight = paper ? m_t : m_s;
+  const double scale = reference_length * diameter_m / (speed_m_s * speed_m_s * inertia);
+  const double q = 0.5 * density_kg_m3 * speed_m_s * speed_m_s;
+  return {scale * q * M_PI * diameter_m * diameter_m / 4.0, -scale * gravity_m_s2 * weight};
+}
+
 }  // namespace dynamics

@@ -38,6 +38,20 @@ void rk4(std::vector<double>& y, double s, double h, F&& f) {
   for (std::size_t i = 0; i < n; ++i) y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
+// RK4 from each sample s[k-1] to the next in sub-steps of at most max_step; after each sample
+// interval keep(s[k]) records it, or returns false to stop the march.
+template <typename F, typename Keep>
+void march(const std::vector<double>& s, double max_step, std::vector<double>& y, F&& f,
+           Keep&& keep) {
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const double h_total = s[k] - s[k - 1];
+    const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
+    const double h = h_total / sub;
+    for (int j = 0; j < sub; ++j) rk4(y, s[k - 1] + j * h, h, f);
+    if (!keep(s[k])) break;
+  }
+}
+
 void record(SimulatedLoads& out, double theta, double rate, double acceleration,
             const dynamics::AeroCoefficients& c) {
   out.theta.push_back(theta);
@@ -135,15 +149,12 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
     const auto c = loads_now(s[0]);
     record(out, y[0], y[1], dy[1], c);
   }
-  for (std::size_t k = 1; k < s.size(); ++k) {
-    const double h_total = s[k] - s[k - 1];
-    const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
-    const double h = h_total / sub;
-    for (int j = 0; j < sub; ++j) rk4(y, s[k - 1] + j * h, h, rhs);
-    if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi) break;
-    const auto c = loads_now(s[k]);
+  march(s, max_step, y, rhs, [&](double sv) {
+    if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi) return false;
+    const auto c = loads_now(sv);
     record(out, y[0], y[1], dy[1], c);
-  }
+    return true;
+  });
   return out;
 }
 
@@ -162,7 +173,7 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
     dynamics::AeroInput input;
     double v = 1.0;
   };
-  const auto flight = [&](double sv, const std::vector<double>& yv, double acceleration) {
+  const auto flight = [&](double sv, const std::vector<double>& yv) {
     Flight f;
     const double ux = 1.0 - yv[3], uy = -yv[5];  // the air's velocity at the body, over U0
     f.v = std::hypot(ux, uy);
@@ -170,7 +181,7 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
     f.input.theta_rad = yv[0];
     f.input.angle_of_attack_rad = yv[0] - std::atan2(uy, ux);
     f.input.theta_rate_rad_s = yv[1];
-    f.input.theta_accel_rad_s2 = acceleration;
+    // theta_accel_rad_s2 stays 0: the apparent-mass load is moved to the equation's left side.
     f.input.mach = mach0 * f.v;
     f.input.speed_m_s = f.v;  // time unit D / U0, length unit D
     f.input.diameter_m = 1.0;
@@ -179,7 +190,7 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
   };
   {
     std::vector<double> x(n);
-    model.initial_internal_states(flight(s[0], y, 0.0).input, x);
+    model.initial_internal_states(flight(s[0], y).input, x);
     std::copy(x.begin(), x.end(), y.begin() + kRigid);
   }
   // The loads of a state: the model's at theta'' = 0, and its apparent-mass load C theta'' / v^2
@@ -190,7 +201,7 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
     double theta_acceleration = 0.0, v = 1.0;
   };
   const auto loads = [&](double sv, const std::vector<double>& yv, std::span<double> rates) {
-    const Flight f = flight(sv, yv, 0.0);
+    const Flight f = flight(sv, yv);
     const std::span<const double> states(yv.data() + kRigid, n);
     Loads l;
     l.v = f.v;
@@ -222,14 +233,11 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
     out.speed_ratio.push_back(l.v);
   };
   sample(s[0]);
-  for (std::size_t k = 1; k < s.size(); ++k) {
-    const double h_total = s[k] - s[k - 1];
-    const int sub = std::max(1, static_cast<int>(std::ceil(h_total / max_step)));
-    const double h = h_total / sub;
-    for (int j = 0; j < sub; ++j) rk4(y, s[k - 1] + j * h, h, rhs);
-    if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi || !(y[3] < 1.0)) break;
-    sample(s[k]);
-  }
+  march(s, max_step, y, rhs, [&](double sv) {
+    if (!std::isfinite(y[0]) || std::abs(y[0]) > std::numbers::pi || !(y[3] < 1.0)) return false;
+    sample(sv);
+    return true;
+  });
   return out;
 }
 

@@ -146,18 +146,13 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
         r.structure.theta0_rad = r.theta0_rad;
         r.structure.rate0 = r.rate0;
         if (const auto* speed_series = run.find("speed")) {
-          // Eqs. (2)-(3) as pararom generate flies them (its translation_equation): the paper's
-          // formulation m_s X'' = F_x - m_t g, the consistent one m_t X'' = F_x - m_s g, in mesh
-          // units (reference_length per D) and s.
-          const double m_s = masses.canopy_kg + masses.payload_kg;
-          const double m_t = m_s + masses.added_kg;
-          const bool paper = formulation == dynamics::Formulation::paper;
-          const double inertia = paper ? m_s : m_t, weight = paper ? m_t : m_s;
-          const double scale =
-              number_or(c.numbers, "reference_length", 1.0) * diameter / (speed * speed * inertia);
+          // Eqs. (2)-(3) as pararom generate flies them.
+          const auto scales = dynamics::translation_scales(
+              formulation, masses, number_or(c.numbers, "reference_length", 1.0), diameter, speed,
+              density, gravity);
           r.translating = true;
-          r.translation.force_per_coefficient = scale * force_per_c_n;
-          r.translation.gravity = -scale * gravity * weight;
+          r.translation.force_per_coefficient = scales.force_per_coefficient;
+          r.translation.gravity = scales.gravity;
           for (double v : speed_series->values) r.speed_ratio.push_back(v / speed);
         }
       } else {

@@ -23,6 +23,19 @@ PendulumEquation pendulum_equation(Formulation formulation, const MassProperties
                                    double riser_length_m, double gravity_m_s2,
                                    const StructuralDamping& damping);
 
+/// Eqs. (2)-(3) of a free run with translation in the frame moving with the initial velocity,
+/// in mesh units (reference_length per D) and s = t U / D: X'' = gravity + force_per_coefficient
+/// c_x, Y'' = force_per_coefficient c_y, c_x and c_y on the initial q. The paper's formulation
+/// is m_s X'' = F_x - m_t g, the consistent one m_t X'' = F_x - m_s g.
+struct TranslationScales {
+  double force_per_coefficient = 0.0;  ///< L_ref D q S / (U^2 m_inertia), S = pi D^2 / 4
+  double gravity = 0.0;                ///< -L_ref D g m_weight / (U^2 m_inertia)
+};
+
+TranslationScales translation_scales(Formulation formulation, const MassProperties& masses,
+                                     double reference_length, double diameter_m, double speed_m_s,
+                                     double density_kg_m3, double gravity_m_s2);
+
 /// A one-DOF Newmark integrator with M = 1, C = c, K = k of the equation.
 Newmark make_pendulum_newmark(const PendulumEquation& equation, NewmarkOptions options = {});
 
