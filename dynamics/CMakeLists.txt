@@ -3,6 +3,7 @@ add_library(dynamics
   src/atmosphere.cpp
   src/cvode_solver.cpp
   src/equations_of_motion.cpp
+  src/fast_serial_ops.cpp
   src/flexibility.cpp
   src/harmonic_analysis.cpp
   src/montecarlo.cpp

@@ -11,6 +11,7 @@ add_executable(pararom_tests
   dynamics/test_motion_and_analysis.cpp
   datasets/test_dataset_file.cpp
   dynamics/test_atmosphere.cpp
+  dynamics/test_fast_serial_ops.cpp
   dynamics/test_flexibility.cpp
   dynamics/test_newmark.cpp
   dynamics/test_pendulum_period.cpp
@@ -26,7 +27,9 @@ add_executable(pararom_tests
   rans/test_unsteady.cpp
   rom/test_rom_fit.cpp
   rom/test_rom_models.cpp)
-target_include_directories(pararom_tests PRIVATE .)
+# The dynamics module's private vector kernels are tested against SUNDIALS' own serial ones.
+target_include_directories(pararom_tests PRIVATE . ${PROJECT_SOURCE_DIR}/dynamics/src)
+target_link_libraries(pararom_tests PRIVATE SUNDIALS::nvecserial_shared)
 target_link_libraries(pararom_tests PRIVATE test_main pararom_app coupling rom dynamics datasets rans hdf5::hdf5
                                             ${GMSH_LIBRARY})
 target_include_directories(pararom_tests SYSTEM PRIVATE ${GMSH_INCLUDE_DIR})

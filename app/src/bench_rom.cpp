@@ -100,15 +100,23 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
   }
   if (!indicial) throw CaseError("bench rom: no indicial model fitted");
   double first_ms = 0.0;
-  // (relative tolerance, absolute tolerance of the lag states)
-  const std::pair<double, double> tolerances[] = {{1e-8, 1e-9}, {1e-6, 1e-9}, {1e-6, 1e-6}};
-  for (const auto& [rtol, lag_atol] : tolerances) {
+  // Relative tolerance, absolute tolerance of the lag states, and CVODE's vector kernels: the
+  // project's compiled ones, or (the last row) SUNDIALS' own, built without optimisation.
+  struct Setting {
+    double rtol, lag_atol;
+    bool compiled_kernels;
+  };
+  const Setting settings[] = {
+      {1e-8, 1e-9, true}, {1e-6, 1e-9, true}, {1e-6, 1e-6, true}, {1e-6, 1e-9, false}};
+  for (const auto& [rtol, lag_atol, compiled_kernels] : settings) {
     dynamics::TrajectoryOptions flight = c.trajectory;
     flight.relative_tolerance = rtol;
     flight.internal_state_tolerance = lag_atol;
+    flight.compiled_vector_kernels = compiled_kernels;
     dynamics::TrajectorySimulator simulator(c.model, *indicial, flight);
     std::vector<double> per_ms;
     long steps = 0;
+    long rejected = 0;
     int complete = 0;
     double final_theta = 0.0;
     for (int r = 0; r < repeats; ++r) {
@@ -118,6 +126,7 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
         initial.theta_rate_rad_s *= 0.5 + static_cast<double>(i % 101) / 100.0;
         const auto result = simulator.run(initial);
         steps += result.steps;
+        rejected += result.error_test_failures;
         complete += result.termination == dynamics::Termination::end_time ? 1 : 0;
         if (i == 0) final_theta = result.final_state.theta_rad;
       }
@@ -126,13 +135,15 @@ int run_bench_rom(int repeats, int trajectories, std::ostream& out) {
     if (first_ms == 0.0) first_ms = median(per_ms);
     fmt::print(
         out,
-        "  60 s descent, indicial model ({} lag states), CVODE {} rtol {:g}, lag-state atol "
-        "{:g}: {:.3f} ms per trajectory (ratio {:.2f}), {:.0f} steps, {} of {} reached 60 s, "
+        "  60 s descent, indicial model ({} lag states), CVODE {}{} rtol {:g}, lag-state atol "
+        "{:g}: {:.3f} ms per trajectory (ratio {:.2f}), {:.0f} steps ({:.0f} rejected), {} "
+        "of {} reached 60 s, "
         "final theta {:.6f} rad (target <= 1 ms)\n",
         indicial->internal_state_count(),
-        flight.method == dynamics::IntegrationMethod::adams ? "Adams" : "BDF", rtol, lag_atol,
-        median(per_ms), median(per_ms) / first_ms,
-        static_cast<double>(steps) / (repeats * trajectories), complete, repeats * trajectories,
+        flight.method == dynamics::IntegrationMethod::adams ? "Adams" : "BDF",
+        compiled_kernels ? "" : " (SUNDIALS' serial kernels)", rtol, lag_atol, median(per_ms),
+        median(per_ms) / first_ms, static_cast<double>(steps) / (repeats * trajectories),
+        static_cast<double>(rejected) / (repeats * trajectories), complete, repeats * trajectories,
         final_theta);
   }
   std::error_code ec;

@@ -149,9 +149,11 @@ int run_bench_trajectories(int count, int repeats, double relative_tolerance, st
     const char* name;
     dynamics::IntegrationMethod method;
     double output_interval_s;
+    bool compiled_kernels = true;
   };
   const Variant variants[] = {
       {"adams, no history", dynamics::IntegrationMethod::adams, 0.0},
+      {"adams, SUNDIALS' kernels", dynamics::IntegrationMethod::adams, 0.0, false},
       {"bdf, no history", dynamics::IntegrationMethod::bdf, 0.0},
       {"adams, history every 0.05 s", dynamics::IntegrationMethod::adams, 0.05}};
   fmt::print(out,
@@ -164,6 +166,7 @@ int run_bench_trajectories(int count, int repeats, double relative_tolerance, st
     dynamics::TrajectoryOptions options = c.trajectory;
     options.method = v.method;
     options.output_interval_s = v.output_interval_s;
+    options.compiled_vector_kernels = v.compiled_kernels;
     dynamics::TrajectorySimulator simulator(c.model, aero, options);
     std::vector<double> per_trajectory_ms;
     long steps = 0;

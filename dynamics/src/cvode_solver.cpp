@@ -1,5 +1,7 @@
 #include "cvode_solver.hpp"
 
+#include "fast_serial_ops.hpp"
+
 #include <cvode/cvode_ls.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -30,13 +32,18 @@ void Solver::check(int flag, const char* call) const {
   }
 }
 
-Solver::Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, void* user_data)
+Solver::Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, void* user_data,
+               bool compiled_kernels)
     : size_(size), root_count_(root_count), rhs_(rhs) {
   if (SUNContext_Create(nullptr, &context_) != 0) throw std::runtime_error("SUNContext_Create");
   y_ = N_VNew_Serial(size, context_);
   atol_ = N_VNew_Serial(size, context_);
   if (y_ == nullptr || atol_ == nullptr) throw std::runtime_error("N_VNew_Serial");
   N_VConst(0.0, y_);
+  if (compiled_kernels) {
+    install_fast_serial_ops(y_);  // the vectors CVODE clones from y_ inherit them
+    install_fast_serial_ops(atol_);
+  }
   memory_ = CVodeCreate(method == Method::bdf ? CV_BDF : CV_ADAMS, context_);
   if (memory_ == nullptr) throw std::runtime_error("CVodeCreate");
   check(CVodeSetErrHandlerFn(memory_, silent_error_handler, nullptr), "CVodeSetErrHandlerFn");
@@ -108,6 +115,12 @@ std::span<const double> Solver::state() const {
 long Solver::steps() const {
   long n = 0;
   CVodeGetNumSteps(memory_, &n);
+  return n;
+}
+
+long Solver::error_test_failures() const {
+  long n = 0;
+  CVodeGetNumErrTestFails(memory_, &n);
   return n;
 }
 

@@ -26,7 +26,10 @@ class Solver {
   using Roots = int (*)(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data);
 
   /// `roots` may be null when `root_count` is 0. `user_data` is passed to both callbacks.
-  Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, void* user_data);
+  /// `compiled_kernels`: the vectors use fast_serial_ops (false: SUNDIALS' own serial kernels,
+  /// kept for the benchmark's comparison).
+  Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, void* user_data,
+         bool compiled_kernels = true);
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
@@ -43,6 +46,8 @@ class Solver {
   std::span<const double> state() const;
   long steps() const;
   long rhs_evaluations() const;
+  /// Steps rejected by the local error test.
+  long error_test_failures() const;
   /// The CVODE message of the last failure.
   const std::string& failure() const { return failure_; }
 

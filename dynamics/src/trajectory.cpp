@@ -85,7 +85,7 @@ class TrajectorySimulator::Impl {
         solver_(
             kMotionStates + internal_count_,
             options.method == IntegrationMethod::bdf ? cvode::Method::bdf : cvode::Method::adams,
-            &Impl::rhs_callback, &Impl::roots_callback, 2, this) {}
+            &Impl::rhs_callback, &Impl::roots_callback, 2, this, options.compiled_vector_kernels) {}
 
   TrajectoryResult run(const InitialConditions& initial);
 
@@ -276,6 +276,7 @@ TrajectoryResult TrajectorySimulator::Impl::run(const InitialConditions& initial
   result.max_abs_theta_rad = max_theta;
   result.steps = solver_.steps();
   result.rhs_evaluations = solver_.rhs_evaluations();
+  result.error_test_failures = solver_.error_test_failures();
   return result;
 }
 

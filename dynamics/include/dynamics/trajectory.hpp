@@ -52,6 +52,10 @@ struct TrajectoryOptions {
   /// aerodynamic lag states.
   IntegrationMethod method = IntegrationMethod::adams;
   long max_steps = 200000;
+  /// CVODE's vector arithmetic in the project's compiled kernels (Debian's SUNDIALS library is
+  /// built without optimisation); false takes SUNDIALS' own serial kernels, the same arithmetic,
+  /// for the benchmarks' comparison.
+  bool compiled_vector_kernels = true;
   std::optional<std::string> validate() const;
 };
 
@@ -76,6 +80,7 @@ struct TrajectoryResult {
   double max_abs_theta_rad = 0.0;
   long steps = 0;
   long rhs_evaluations = 0;
+  long error_test_failures = 0;  ///< steps CVODE rejected by its local error test
   TrajectoryHistory history;
 };
 
