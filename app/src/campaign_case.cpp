@@ -49,7 +49,8 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
                  "rate0",
                  "translation",
                  "coupling",
-                 "time_step_convective"});
+                 "time_step_convective",
+                 "snapshot_every"});
   CampaignRun run;
   const auto id = r.text("id");
   if (!id) r.missing("id", "a run id of letters, digits, '-', '_' or '.'");
@@ -74,13 +75,15 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
     only({"equation", "a1", "a2", "a3", "rate0", "coupling", "translation"}, "free");
   }
   if (run.kind == "steady") {
-    for (auto key : {"duration", "time_step_convective"}) {
+    for (auto key : {"duration", "time_step_convective", "snapshot_every"}) {
       if (r.has(key)) r.problem(key, "only for forced and free runs");
     }
     return run;
   }
   run.time_step_convective =
       r.number_or("time_step_convective", 0.0, kPositive, "dt U / D, this run's own step");
+  run.snapshot_every = static_cast<int>(
+      r.number_or("snapshot_every", 0.0, {0.0, 1e7}, "steps between flow snapshots (0: none)"));
   auto& m = run.motion;
   if (run.kind == "forced") {
     const auto motion = r.choice("motion", {"sinusoid", "step", "ramp", "chirp", "3211"});

@@ -135,7 +135,7 @@ equation = "eq5"
 a1 = 0.33728809051833414   # A1, A2 of a converged k = 0.4 sine (cases/canopy-m03-coupled)
 a2 = 0.5363957362236238
 rate0 = 0.034907
-duration = 31.0
+duration = 62.0   # about four cycles: eight extrema for the period and damping
 )toml";
 
 // The Monte-Carlo study: the paper's system from its subsonic deployment point on Mars, flown

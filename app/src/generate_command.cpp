@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <optional>
 #include <ostream>
@@ -27,6 +29,7 @@
 #include "dynamics/equations_of_motion.hpp"
 #include "dynamics/harmonic_analysis.hpp"
 #include "dynamics/pendulum_equation.hpp"
+#include "flow_picture.hpp"
 #include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
 #include "rans/vtk_output.hpp"
@@ -65,6 +68,65 @@ double number(const datasets::Checkpoint& c, const std::string& key, const fs::p
   if (it == c.numbers.end()) throw datasets::FormatError(file, "checkpoint lacks " + key);
   return it->second;
 }
+
+// Flow snapshots of one run every `every` steps: snapshots/<run>/step-NNNNNN.vtk (the moved mesh
+// and its flow, for ParaView), mach-NNNNNN.png (gnuplot, when it is installed) and
+// flow.vtk.series, ParaView's time-series file of the snapshots present with their times in
+// seconds, rewritten after each one so that it is complete at every moment (a resumed run adds
+// to it).
+class Snapshots {
+ public:
+  Snapshots(const fs::path& campaign_dir, const std::string& run_id, int every, double tau_s)
+      : folder_(campaign_dir / "snapshots" / run_id),
+        run_id_(run_id),
+        every_(every),
+        tau_s_(tau_s) {}
+  bool due(int step) const { return every_ > 0 && step % every_ == 0; }
+  const fs::path& folder() const { return folder_; }
+
+  void write(int step, double s, double theta_rad, const rans::Discretisation& disc,
+             const rans::FlowState& state, std::ostream& out) {
+    fs::create_directories(folder_);
+    rans::write_vtk(folder_ / fmt::format("step-{:06d}.vtk", step), disc, state);
+    const auto no_picture =
+        write_mach_picture(folder_ / fmt::format("mach-{:06d}.png", step), disc, state,
+                           fmt::format("{}: t = {:.4f} s (s = {:.2f}), theta = {:+.2f} deg",
+                                       run_id_, s * tau_s_, s, theta_rad * 180.0 / M_PI));
+    if (no_picture && !warned_) {
+      fmt::print(out, "  run {}: snapshots without Mach pictures: {}\n", run_id_, *no_picture);
+      warned_ = true;
+    }
+    // The time series for ParaView (its JSON ".series" file, read by the legacy VTK reader):
+    // every snapshot file present, in step order, at its time in seconds.
+    std::ostringstream series;
+    series << "{\n  \"file-series-version\": \"1.0\",\n  \"files\": [";
+    const char* separator = "\n";
+    for (int k = 0; k <= step; k += every_) {
+      const std::string name = fmt::format("step-{:06d}.vtk", k);
+      if (!fs::exists(folder_ / name)) continue;
+      // The run's time step is uniform: step k is at s = k * (s / step).
+      const double t = step > 0 ? tau_s_ * s * k / step : 0.0;
+      series << separator << fmt::format("    {{ \"name\": \"{}\", \"time\": {:.9g} }}", name, t);
+      separator = ",\n";
+    }
+    series << "\n  ]\n}\n";
+    const fs::path file = folder_ / "flow.vtk.series";
+    const fs::path temporary = file.string() + ".tmp";
+    {
+      std::ofstream f(temporary);
+      f << series.str();
+      if (!f) throw std::runtime_error("cannot write " + temporary.string());
+    }
+    fs::rename(temporary, file);
+  }
+
+ private:
+  fs::path folder_;
+  std::string run_id_;
+  int every_;
+  double tau_s_;
+  bool warned_ = false;
+};
 
 // The time series of one run, by name, in the order of the dataset.
 struct Recorder {
@@ -599,6 +661,10 @@ class Campaign {
     };
     const auto breathe = breathing();
     coupling::BodyLoads last_loads = flow.loads();
+    Snapshots snapshots(dir_, run.id, run.snapshot_every, tau);
+    if (first_step == 1 && snapshots.due(0)) {
+      snapshots.write(0, 0.0, rec.values("theta").back(), disc, flow.integrator().state(), out_);
+    }
     const auto begin = Clock::now();
     auto last_print = begin;
     std::string failure;
@@ -634,6 +700,10 @@ class Campaign {
         record_sample(s, st.theta_rad, st.rate, st.acceleration, step.loads, &step.flow,
                       step.coupling_change_rad);
       }
+      // The snapshot before the checkpoint: a run killed in between writes it again on resuming.
+      if (snapshots.due(i)) {
+        snapshots.write(i, s, rec.values("theta").back(), disc, flow.integrator().state(), out_);
+      }
       if (i % c_.checkpoint_every == 0 && i < steps) save_checkpoint(i);
       const auto now = Clock::now();
       if (i == first_step || i == steps || now - last_print >= std::chrono::seconds(2)) {
@@ -660,6 +730,12 @@ class Campaign {
       return;
     }
     record.status = datasets::RunStatus::complete;
+    if (run.snapshot_every > 0) {
+      fmt::print(out_,
+                 "  run {}: flow snapshots every {} steps in {} (open flow.vtk.series in "
+                 "ParaView)\n",
+                 run.id, run.snapshot_every, snapshots.folder().string());
+    }
     if (run.kind == "forced" && run.motion.kind == dynamics::MotionKind::sinusoid) {
       try {
         const auto r = dynamics::analyse_forced_sinusoid(
@@ -686,7 +762,11 @@ class Campaign {
     }
     if (run.kind == "free") {
       try {
-        const auto r = dynamics::analyse_free_response(rec.values("s"), rec.values("theta"));
+        // About the response's own equilibrium: a wake with a steady side force at theta = 0
+        // makes the run settle about an offset.
+        const auto r =
+            dynamics::analyse_free_response_about_equilibrium(rec.values("s"), rec.values("theta"));
+        record.numbers["response.equilibrium_rad"] = r.equilibrium;
         record.numbers["response.period_convective"] = r.period;
         record.numbers["response.period_s"] = r.period * tau;
         record.numbers["response.growth_per_cycle"] = r.growth_per_cycle;
@@ -697,10 +777,10 @@ class Campaign {
                                                           : "neutral";
         record.texts["response.verdict"] = verdict;
         fmt::print(out_,
-                   "  run {}: free response over {} half cycles: period {:.4g} (t U / D; {:.4g} "
-                   "s), peaks x {:.4f} per cycle (damping ratio {:+.4f}): {}\n",
-                   run.id, r.half_cycles, r.period, r.period * tau, r.growth_per_cycle,
-                   r.damping_ratio, verdict);
+                   "  run {}: free response over {} half cycles about {:+.3f} deg: period {:.4g} "
+                   "(t U / D; {:.4g} s), peaks x {:.4f} per cycle (damping ratio {:+.4f}): {}\n",
+                   run.id, r.half_cycles, r.equilibrium * 180.0 / std::numbers::pi, r.period,
+                   r.period * tau, r.growth_per_cycle, r.damping_ratio, verdict);
       } catch (const std::invalid_argument& e) {
         fmt::print(out_, "  run {}: no free-response analysis ({})\n", run.id, e.what());
       }

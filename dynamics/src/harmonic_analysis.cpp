@@ -1,6 +1,7 @@
 #include "dynamics/harmonic_analysis.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -119,12 +120,17 @@ FreeResponse analyse_free_response(const std::vector<double>& s, const std::vect
   FreeResponse r;
   r.half_cycles = static_cast<int>(crossings.size()) - 1;
   r.period = 2.0 * (crossings.back() - crossings.front()) / r.half_cycles;
+  r.equilibrium = mean;
   for (size_t k = 0; k + 1 < crossing_index.size(); ++k) {
-    double peak = 0.0;
+    double peak = 0.0, extremum = mean;
     for (size_t i = crossing_index[k]; i < crossing_index[k + 1]; ++i) {
-      peak = std::max(peak, std::abs(theta[i] - mean));
+      if (std::abs(theta[i] - mean) > peak) {
+        peak = std::abs(theta[i] - mean);
+        extremum = theta[i];
+      }
     }
     r.peaks.push_back(peak);
+    r.extrema.push_back(extremum);
   }
   // Successive half-cycle peaks: ratio per half cycle, squared per cycle.
   double log_sum = 0.0;
@@ -139,6 +145,42 @@ FreeResponse analyse_free_response(const std::vector<double>& s, const std::vect
     const double log_growth = 2.0 * log_sum / count;
     r.growth_per_cycle = std::exp(log_growth);
     r.damping_ratio = -log_growth / (2.0 * std::numbers::pi);
+  }
+  return r;
+}
+
+FreeResponse analyse_free_response_about_equilibrium(const std::vector<double>& s,
+                                                     const std::vector<double>& theta,
+                                                     double s_begin) {
+  FreeResponse r = analyse_free_response(s, theta, 0.0, s_begin);
+  double largest = 0.0;
+  for (double p : r.peaks) largest = std::max(largest, p);
+  for (int pass = 0; pass < 8 && r.extrema.size() >= 3; ++pass) {
+    // Least squares of e_k = c - rho e_(k-1) over the successive pairs.
+    const size_t n = r.extrema.size() - 1;
+    double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+    for (size_t k = 1; k <= n; ++k) {
+      const double x = r.extrema[k - 1], y = r.extrema[k];
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double nn = static_cast<double>(n);
+    const double det = nn * sxx - sx * sx;
+    if (!(std::abs(det) > 0.0)) break;
+    const double rho = -(nn * sxy - sx * sy) / det;
+    const double c = (sy + rho * sx) / nn;
+    if (!(rho > 0.0) || !std::isfinite(rho)) break;  // not an oscillation about one mean
+    const double mean = c / (1.0 + rho);
+    if (!std::isfinite(mean) || std::abs(mean - r.equilibrium) <= 1e-9 * largest) break;
+    FreeResponse next;
+    try {
+      next = analyse_free_response(s, theta, mean, s_begin);
+    } catch (const std::invalid_argument&) {
+      break;  // the estimated mean leaves too few crossings: keep the last analysis
+    }
+    r = std::move(next);
   }
   return r;
 }

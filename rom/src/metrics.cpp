@@ -58,12 +58,16 @@ std::string stability_verdict(double growth_per_cycle, double tolerance) {
 
 ResponseComparison compare_free_responses(const std::vector<double>& s,
                                           const std::vector<double>& reference,
-                                          const std::vector<double>& prediction, double mean,
-                                          double verdict_tolerance) {
+                                          const std::vector<double>& prediction,
+                                          std::optional<double> mean, double verdict_tolerance) {
   ResponseComparison c;
   dynamics::FreeResponse r, p;
+  const auto analyse = [&](const std::vector<double>& theta) {
+    return mean ? dynamics::analyse_free_response(s, theta, *mean)
+                : dynamics::analyse_free_response_about_equilibrium(s, theta);
+  };
   try {
-    r = dynamics::analyse_free_response(s, reference, mean);
+    r = analyse(reference);
   } catch (const std::invalid_argument& e) {
     c.message = std::string("the reference's period and damping not measured: ") + e.what();
     return c;
@@ -71,12 +75,14 @@ ResponseComparison compare_free_responses(const std::vector<double>& s,
   c.reference_measured = true;
   c.verdict_reference = stability_verdict(r.growth_per_cycle, verdict_tolerance);
   try {
-    p = dynamics::analyse_free_response(s, prediction, mean);
+    p = analyse(prediction);
   } catch (const std::invalid_argument& e) {
     c.message = std::string("the prediction does not oscillate like the reference: ") + e.what();
     c.verdict_prediction = "aperiodic";
     return c;
   }
+  c.equilibrium_reference = r.equilibrium;
+  c.equilibrium_prediction = p.equilibrium;
   c.period_reference = r.period;
   c.period_prediction = p.period;
   c.period_error_percent = 100.0 * (p.period - r.period) / r.period;

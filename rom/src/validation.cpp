@@ -207,12 +207,19 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
           add(c, "speed error at the end % of U0", 100.0 * (v.back() - r.speed_ratio.back()), 0.0);
           add(c, "speed max error % of U0", 100.0 * worst, 0.0);
         }
-        const auto cmp = compare_free_responses(r.s, r.theta, theta, 0.0, t.verdict_tolerance);
+        const auto cmp =
+            compare_free_responses(r.s, r.theta, theta, std::nullopt, t.verdict_tolerance);
         if (cmp.message.empty()) {
           add(c, "period error %", cmp.period_error_percent, t.period_error_percent);
           add(c, "damping ratio error", cmp.damping_ratio_error, t.damping_ratio_error);
           add(c, "envelope error %", cmp.envelope_error_percent, 0.0);
           add(c, "damping ratio (RANS)", cmp.damping_ratio_reference, 0.0);
+          // Each response is analysed about its own equilibrium; the offset is reported apart.
+          add(c, "equilibrium (RANS) deg", cmp.equilibrium_reference * 180.0 / std::numbers::pi,
+              0.0);
+          add(c, "equilibrium error deg",
+              (cmp.equilibrium_prediction - cmp.equilibrium_reference) * 180.0 / std::numbers::pi,
+              0.0);
           const bool agree = cmp.verdicts_agree;
           add(c, "verdict agrees (1 yes)", agree ? 1.0 : 0.0, 0.0);
           if (!agree) c.pass = false;

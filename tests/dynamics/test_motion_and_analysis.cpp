@@ -159,3 +159,28 @@ TEST_CASE("A free response's period and peak growth come from its zero crossings
   CHECK(r.half_cycles >= 10);
   CHECK_THROWS_AS(dynamics::analyse_free_response({0, 1, 2}, {1, 1, 1}), std::invalid_argument);
 }
+
+TEST_CASE("A free response about an unknown offset: the equilibrium from its extrema") {
+  // theta = m + A exp(-zeta w s) cos(w_d s): successive extrema are pi / w_d apart and
+  // e_k - m = -rho (e_(k-1) - m) with rho = exp(-pi zeta w / w_d) exactly, so the line through
+  // them gives m (to the sampling of the peaks, 1/400 of a period here: 1e-5 of A) and the
+  // damping ratio zeta w / w_d. About 0 the same signal's peaks alternate in size (m is 30 % of
+  // A) and its damping ratio is wrong by more than 0.02.
+  const double zeta = 0.05, w = 0.4, wd = w * std::sqrt(1 - zeta * zeta), m = 0.03, a = 0.1;
+  std::vector<double> s, theta;
+  for (double t = 0.0; t < 4 * 2 * M_PI / wd; t += 2 * M_PI / wd / 400) {
+    s.push_back(t);
+    theta.push_back(m + a * std::exp(-zeta * w * t) * std::cos(wd * t));
+  }
+  const auto r = dynamics::analyse_free_response_about_equilibrium(s, theta);
+  CHECK_THAT(r.equilibrium, WithinAbs(m, 1e-5));
+  CHECK_THAT(r.damping_ratio, WithinAbs(zeta * w / wd, 1e-3));
+  CHECK_THAT(r.period, WithinRel(2 * M_PI / wd, 2e-3));
+  const auto about_zero = dynamics::analyse_free_response(s, theta);
+  CHECK(std::abs(about_zero.damping_ratio - zeta * w / wd) > 0.02);
+  // Without an offset the estimate stays at 0 and the result is that of the plain analysis.
+  for (auto& v : theta) v -= m;
+  const auto centred = dynamics::analyse_free_response_about_equilibrium(s, theta);
+  CHECK_THAT(centred.equilibrium, WithinAbs(0.0, 1e-5));
+  CHECK_THAT(centred.damping_ratio, WithinAbs(zeta * w / wd, 1e-3));
+}

@@ -200,6 +200,16 @@ TEST_CASE("The metrics measure known errors exactly") {
   CHECK(c.damping_ratio_error == Approx(0.03).margin(1e-3));
   CHECK(c.verdict_reference == "stable");
   CHECK(c.verdicts_agree);
+  // The reference settling about +0.3 (a steady side force), the prediction about 0, the same
+  // damping: each is analysed about its own equilibrium, the offset reported apart.
+  std::vector<double> settled = a;
+  for (double& v : settled) v += 0.3;
+  const auto e0 = rom::compare_free_responses(s, settled, a, std::nullopt, 0.02);
+  CHECK(e0.message.empty());
+  CHECK(e0.equilibrium_reference == Approx(0.3).margin(1e-3));
+  CHECK(e0.equilibrium_prediction == Approx(0.0).margin(1e-3));
+  CHECK(e0.damping_ratio_error == Approx(0.0).margin(1e-3));
+  CHECK(e0.verdicts_agree);
   CHECK(rom::stability_verdict(1.01, 0.02) == "neutral");
   CHECK(rom::stability_verdict(1.05, 0.02) == "unstable");
 }

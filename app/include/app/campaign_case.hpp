@@ -25,6 +25,9 @@ struct CampaignRun {
   dynamics::MotionProfile motion;     ///< forced (its mean is theta0)
   double duration = 0.0;              ///< forced, free: length in s = t U / D
   double time_step_convective = 0.0;  ///< the run's own dt U / D (0: the campaign's [unsteady])
+  /// Steps between flow snapshots of a forced or free run (VTK and a Mach picture, with a
+  /// ParaView collection over time; 0: none).
+  int snapshot_every = 0;
   // Free runs: "eq5" (theta'' + A1 theta' + A2 theta = A3 c_n cos theta, nondimensional s) or
   // "pendulum" (the paper's Eq. 1 with the [system] masses, dimensional).
   std::string equation = "eq5";

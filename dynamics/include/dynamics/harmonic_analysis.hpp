@@ -60,9 +60,11 @@ ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
 /// A free response theta(s): its period from the zero crossings of theta - mean and the growth
 /// of its peaks (log decrement), for neutral / diverging / converging verdicts.
 struct FreeResponse {
-  int half_cycles = 0;        ///< zero crossings found, minus one
-  double period = 0.0;        ///< 2 x the mean spacing of the crossings, in units of s
-  std::vector<double> peaks;  ///< |theta - mean| at each half cycle's extremum, in order
+  int half_cycles = 0;          ///< zero crossings found, minus one
+  double period = 0.0;          ///< 2 x the mean spacing of the crossings, in units of s
+  std::vector<double> peaks;    ///< |theta - mean| at each half cycle's extremum, in order
+  std::vector<double> extrema;  ///< theta at each half cycle's extremum (signed), in order
+  double equilibrium = 0.0;     ///< the mean the response was analysed about
   /// Geometric-mean ratio of successive peaks per whole cycle (1: neutral, > 1: growing).
   double growth_per_cycle = 1.0;
   /// -ln(growth) / (2 pi): the damping ratio of the response (negative when it grows).
@@ -73,5 +75,16 @@ struct FreeResponse {
 /// two whole half cycles (three zero crossings) are present.
 FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,
                                    double mean = 0.0, double s_begin = 0.0);
+
+/// The same about the response's own equilibrium, estimated from its extrema: a decaying (or
+/// growing) oscillation about m has e_k - m = -rho (e_(k-1) - m) for successive extrema, so a
+/// least-squares line e_k = c - rho e_(k-1) through three or more extrema gives m = c / (1 + rho).
+/// The crossings are then those of m (iterated, starting from 0). A free run whose flow carries a
+/// steady side force at theta = 0 (an asymmetric wake) settles about m != 0; analysed about 0 its
+/// peaks alternate in size and its damping ratio measures the offset, not the damping. With fewer
+/// than three extrema the equilibrium stays 0.
+FreeResponse analyse_free_response_about_equilibrium(const std::vector<double>& s,
+                                                     const std::vector<double>& theta,
+                                                     double s_begin = 0.0);
 
 }  // namespace dynamics

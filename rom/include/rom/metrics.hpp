@@ -40,6 +40,8 @@ struct ResponseComparison {
   double damping_ratio_reference = 0.0, damping_ratio_prediction = 0.0;
   double damping_ratio_error = 0.0;     ///< prediction minus reference
   double envelope_error_percent = 0.0;  ///< peaks' largest difference / reference's largest peak
+  /// The means each response was analysed about (estimated from its extrema, or the given one).
+  double equilibrium_reference = 0.0, equilibrium_prediction = 0.0;
   std::string verdict_reference, verdict_prediction;
   bool verdicts_agree = false;
   std::string message;  ///< why a part could not be measured (too few cycles), empty otherwise
@@ -48,9 +50,13 @@ struct ResponseComparison {
   bool reference_measured = false;
 };
 
+/// Period, damping and envelope of two free responses, each analysed about `mean`, or, without
+/// one, each about its own equilibrium (dynamics::analyse_free_response_about_equilibrium): a RANS
+/// run that settles about an offset and a model that settles about 0 are then compared on their
+/// oscillations, and the offset is reported apart.
 ResponseComparison compare_free_responses(const std::vector<double>& s,
                                           const std::vector<double>& reference,
-                                          const std::vector<double>& prediction, double mean,
-                                          double verdict_tolerance);
+                                          const std::vector<double>& prediction,
+                                          std::optional<double> mean, double verdict_tolerance);
 
 }  // namespace rom
