@@ -172,20 +172,25 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
   struct Flight {
     dynamics::AeroInput input;
     double v = 1.0;
+    double q = 1.0;  ///< the dynamic pressure over q0: (rho / rho0) v^2
+    double density = 1.0;
   };
   const auto flight = [&](double sv, const std::vector<double>& yv) {
     Flight f;
     const double ux = 1.0 - yv[3], uy = -yv[5];  // the air's velocity at the body, over U0
     f.v = std::hypot(ux, uy);
+    const AirRatios air = tr.air ? tr.air(sv - yv[2]) : AirRatios{};
+    f.density = air.density;
+    f.q = air.density * f.v * f.v;
     f.input.time_s = sv;
     f.input.theta_rad = yv[0];
     f.input.angle_of_attack_rad = yv[0] - std::atan2(uy, ux);
     f.input.theta_rate_rad_s = yv[1];
     // theta_accel_rad_s2 stays 0: the apparent-mass load is moved to the equation's left side.
-    f.input.mach = mach0 * f.v;
+    f.input.mach = mach0 * f.v / air.sound_speed;
     f.input.speed_m_s = f.v;  // time unit D / U0, length unit D
     f.input.diameter_m = 1.0;
-    f.input.dynamic_pressure_pa = f.v * f.v;
+    f.input.dynamic_pressure_pa = f.q;
     return f;
   };
   {
@@ -195,31 +200,32 @@ SimulatedLoads free_response(const dynamics::AeroModel& model, const StructuralE
   }
   // The loads of a state: the model's at theta'' = 0, and its apparent-mass load C theta'' / v^2
   // (C per nondimensional acceleration on the current speed) moved to the pitch equation's left
-  // side: theta'' (1 - gain C) = -c theta' - k theta + offset + gain v^2 c_n,rest.
+  // side: theta'' (1 - gain sigma C) = -c theta' - k theta + offset + gain sigma v^2 c_n,rest,
+  // sigma = rho / rho0.
   struct Loads {
     dynamics::AeroCoefficients c;
-    double theta_acceleration = 0.0, v = 1.0;
+    double theta_acceleration = 0.0, v = 1.0, q = 1.0;
   };
   const auto loads = [&](double sv, const std::vector<double>& yv, std::span<double> rates) {
     const Flight f = flight(sv, yv);
     const std::span<const double> states(yv.data() + kRigid, n);
     Loads l;
     l.v = f.v;
+    l.q = f.q;
     l.c = model.evaluate(f.input, states, rates);
     const double gain = eq.gain ? eq.gain(yv[0]) : 1.0;
     const double offset = eq.offset ? eq.offset(yv[0]) : 0.0;
     const double apparent = model.c_n_per_acceleration(f.input.mach);
-    const double v2 = f.v * f.v;
     l.theta_acceleration =
-        (-eq.damping * yv[1] - eq.stiffness * yv[0] + offset + gain * v2 * l.c.c_n) /
-        (1.0 - gain * apparent);
-    l.c.c_n += apparent * l.theta_acceleration / v2;
+        (-eq.damping * yv[1] - eq.stiffness * yv[0] + offset + gain * f.q * l.c.c_n) /
+        (1.0 - gain * f.density * apparent);
+    l.c.c_n += apparent * l.theta_acceleration / (f.v * f.v);
     return l;
   };
   const auto rhs = [&](double sv, const std::vector<double>& yv, std::vector<double>& dy) {
     const Loads l = loads(sv, yv, std::span<double>(dy.data() + kRigid, n));
-    const double v2 = l.v * l.v, c = std::cos(yv[0]), sn = std::sin(yv[0]);
-    const double c_x = v2 * (l.c.c_a * c - l.c.c_n * sn), c_y = v2 * (l.c.c_a * sn + l.c.c_n * c);
+    const double c = std::cos(yv[0]), sn = std::sin(yv[0]);
+    const double c_x = l.q * (l.c.c_a * c - l.c.c_n * sn), c_y = l.q * (l.c.c_a * sn + l.c.c_n * c);
     dy[0] = yv[1];
     dy[1] = l.theta_acceleration;
     dy[2] = yv[3];

@@ -2,11 +2,56 @@
 
 #include "dynamics/pendulum_equation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <stdexcept>
 
 namespace rom {
 namespace {
+
+// The air a run through an atmosphere flew in: its far field's density and sound speed follow
+// the altitude, and its series give them as rho = 2 q / V^2 and a = V / M (q, V and M relative
+// to the far field's air), over the release's, against the distance descended in D. The ROM's
+// own descent differs from the run's by its falling back X, a few D: it reads the same table.
+std::optional<std::function<AirRatios(double)>> air_along_descent(const datasets::RunRecord& run,
+                                                                  double diameter_m) {
+  const auto* altitude = run.find("altitude");
+  const auto* q = run.find("q");
+  const auto* speed = run.find("speed");
+  const auto* mach = run.find("mach");
+  if (altitude == nullptr || q == nullptr || speed == nullptr || mach == nullptr) return {};
+  const std::size_t n = altitude->values.size();
+  if (n < 2 || q->values.size() != n || speed->values.size() != n || mach->values.size() != n ||
+      !(diameter_m > 0.0)) {
+    return {};
+  }
+  std::vector<double> descent, density, sound;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double v = speed->values[k], m = mach->values[k];
+    if (!(v > 0.0) || !(m > 0.0) || !(q->values[k] > 0.0)) return {};
+    const double d = (altitude->values.front() - altitude->values[k]) / diameter_m;
+    if (!descent.empty() && !(d > descent.back())) continue;  // strictly increasing abscissae
+    descent.push_back(d);
+    density.push_back(2.0 * q->values[k] / (v * v));
+    sound.push_back(v / m);
+  }
+  if (descent.size() < 2) return {};
+  const double rho0 = density.front(), a0 = sound.front();
+  for (auto& v : density) v /= rho0;
+  for (auto& v : sound) v /= a0;
+  return [descent, density, sound](double d) {
+    // Linear between the samples, held outside them.
+    if (d <= descent.front()) return AirRatios{density.front(), sound.front()};
+    if (d >= descent.back()) return AirRatios{density.back(), sound.back()};
+    const auto it = std::upper_bound(descent.begin(), descent.end(), d);
+    const auto i = static_cast<std::size_t>(it - descent.begin()) - 1;
+    const double w = (d - descent[i]) / (descent[i + 1] - descent[i]);
+    return AirRatios{density[i] + w * (density[i + 1] - density[i]),
+                     sound[i] + w * (sound[i + 1] - sound[i])};
+  };
+}
 
 double number_or(const std::map<std::string, double>& m, const std::string& key, double fallback) {
   const auto it = m.find(key);
@@ -105,10 +150,6 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
       r.a2 = number_or(run.numbers, "a2", 0.0);
       r.a3 = number_or(run.numbers, "a3", 1.0);
       r.structure = StructuralEquation::from({r.a1, r.a2, r.a3, r.theta0_rad, r.rate0});
-    } else if (eq.rfind("pendulum", 0) == 0 && run.find("altitude") != nullptr) {
-      r.why_not =
-          "a free run with translation through an atmosphere (the far field following the "
-          "altitude): not flown by the ROMs yet";
     } else if (eq.rfind("pendulum", 0) == 0) {
       // Eq. (1) in s as `pararom generate` integrates it: theta'' = tau^2 (-k theta +
       // F_N / (L (m_a + m_c)) [+ k (theta - sin theta)]), F_N = c_n q pi D^2 / 4, tau = D / U.
@@ -154,6 +195,17 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
           r.translation.force_per_coefficient = scales.force_per_coefficient;
           r.translation.gravity = scales.gravity;
           for (double v : speed_series->values) r.speed_ratio.push_back(v / speed);
+          if (run.find("altitude") != nullptr) {
+            if (auto air = air_along_descent(run, diameter)) {
+              r.translation.air = std::move(*air);
+            } else {
+              r.translating = false;
+              r.equation.clear();
+              r.why_not =
+                  "a free run through an atmosphere whose far field's density and sound speed "
+                  "cannot be read from its q, speed and mach series";
+            }
+          }
         }
       } else {
         r.why_not = "a pendulum run whose case lacks the masses, riser length or flight condition";

@@ -236,9 +236,23 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   in_atmosphere.id = "free-in-an-atmosphere";
   in_atmosphere.series.push_back({"altitude", "m", zeros});
   dataset.runs.push_back(in_atmosphere);
+  // Through an atmosphere with the far field's q, speed and Mach: falling 4.4 m (1 D) per
+  // sample, at 100 m/s, the density growing by 0.02 % and the sound speed falling by 0.01 % per D.
+  auto descending = translated;
+  descending.id = "free-descending";
+  std::vector<double> altitude, q, mach;
+  for (size_t k = 0; k < s.size(); ++k) {
+    altitude.push_back(6000.0 - 4.4 * static_cast<double>(k));
+    q.push_back(0.5 * 0.01 * (1.0 + 2e-4 * static_cast<double>(k)) * 1e4);
+    mach.push_back(100.0 / (232.0 * (1.0 - 1e-4 * static_cast<double>(k))));
+  }
+  descending.series.push_back({"altitude", "m", altitude});
+  descending.series.push_back({"q", "Pa", q});
+  descending.series.push_back({"mach", "1", mach});
+  dataset.runs.push_back(descending);
   c.numbers["reference_length"] = 1.0;
   const auto split = rom::split_dataset(dataset);
-  REQUIRE(split.heldout.size() == 3);
+  REQUIRE(split.heldout.size() == 4);
   const auto& r = split.heldout[0];
   REQUIRE(r.equation == "pendulum");
   CHECK_FALSE(r.translating);
@@ -255,6 +269,15 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   CHECK(moving.speed_ratio.front() == 1.0);
   CHECK(split.heldout[2].equation.empty());
   CHECK_THAT(split.heldout[2].why_not, Catch::Contains("atmosphere"));
+  // The air along the descent read back from the series, linear between the samples.
+  const auto& descent = split.heldout[3];
+  INFO(descent.id << ": " << descent.why_not);
+  REQUIRE(descent.translating);
+  REQUIRE(descent.translation.air);
+  const auto air = descent.translation.air(2.5);  // half-way between samples 2 and 3
+  CHECK(air.density == Approx(1.0005).epsilon(1e-12));
+  CHECK(air.sound_speed == Approx(1.0 - 2.5e-4).epsilon(1e-12));
+  CHECK(descent.translation.air(-1.0).density == 1.0);
   // Eq. (1): k = g m_a / (L (m_a + m_c)), the gain tau^2 q S / (L (m_a + m_c)) (the consistent
   // formulation's gravity is k sin theta: its offset k (theta - sin theta) vanishes to first
   // order).
@@ -307,6 +330,57 @@ TEST_CASE("A ROM flown with translation decelerates as the closed form of Eqs. (
     CHECK(flown.theta[i] == 0.0);
   }
   CHECK(flown.speed_ratio.back() < 0.7);  // it has slowed towards 0.577
+}
+
+TEST_CASE("A ROM flown through an atmosphere sees the air's density and sound speed") {
+  // In air of half the release's density and twice its sound speed everywhere, every load is on
+  // q0 v^2 / 2 and the model sees half the Mach number: the same flight as in the release's air
+  // with the translation's and the pitch equation's load coefficients halved, Mach halved, and
+  // the apparent mass with them (exact: the same arithmetic). The model's loads depend on Mach
+  // and incidence, and it has lag states.
+  rom::IndicialParameters p;
+  p.mach = 0.2;
+  p.normal = {{0.3}, {0.2}};
+  p.axial = {{0.2}, {0.3}};
+  p.acceleration_derivative = -0.3;
+  rom::IndicialParameters q = p;
+  q.mach = 0.4;
+  q.normal.b = {0.4};
+  const rom::QuasiSteadyTable table({{"a", 0.2, 0.0, 1.0, 0.0, 0.0},
+                                     {"b", 0.2, 0.2, 1.1, -0.3, 0.0},
+                                     {"c", 0.4, 0.0, 0.8, 0.0, 0.0},
+                                     {"d", 0.4, 0.2, 0.9, -0.5, 0.0}},
+                                    {});
+  const rom::IndicialModel model(table, {p, q});
+  rom::StructuralEquation pitch;
+  pitch.stiffness = 0.05;
+  pitch.damping = 0.01;
+  pitch.gain = [](double theta) { return 0.4 * std::cos(theta); };
+  pitch.theta0_rad = 0.1;
+  rom::TranslationEquation thin;
+  thin.force_per_coefficient = 0.02;
+  thin.gravity = -0.004;
+  thin.air = [](double) { return rom::AirRatios{0.5, 2.0}; };
+  rom::TranslationEquation scaled = thin;
+  scaled.air = nullptr;
+  scaled.force_per_coefficient *= 0.5;
+  rom::StructuralEquation halved = pitch;
+  halved.gain = [](double theta) { return 0.2 * std::cos(theta); };
+  std::vector<double> s;
+  for (int k = 0; k <= 200; ++k) s.push_back(0.5 * k);
+  // The one input that differs, dynamic_pressure_pa, the indicial model does not read. Mach 0.6
+  // at the release is 0.3 in the thin air.
+  const auto a = rom::free_response(model, pitch, thin, s, 0.6);
+  const auto b = rom::free_response(model, halved, scaled, s, 0.3);
+  REQUIRE(a.theta.size() == s.size());
+  REQUIRE(b.theta.size() == s.size());
+  for (size_t i = 0; i < s.size(); i += 20) {
+    CHECK(a.theta[i] == Approx(b.theta[i]).epsilon(1e-12).margin(1e-15));
+    CHECK(a.speed_ratio[i] == Approx(b.speed_ratio[i]).epsilon(1e-12));
+    CHECK(a.c_n[i] == Approx(b.c_n[i]).epsilon(1e-12).margin(1e-15));
+  }
+  CHECK(std::abs(a.theta.back() - a.theta.front()) > 1e-3);  // it moved
+  CHECK(a.speed_ratio.back() < 0.99);
 }
 
 TEST_CASE(

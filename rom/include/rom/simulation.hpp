@@ -51,9 +51,19 @@ struct StructuralEquation {
 /// body with U0 (1 - X', -Y'): speed ratio v = |(1 - X', -Y')|, incidence alpha = theta -
 /// atan2(-Y', 1 - X'), Mach M0 v (the temperature held), q = q0 v^2; the pitch equation's c_n term
 /// is on q0 too (gain v^2 c_n with the model's c_n on q).
+struct AirRatios {
+  double density = 1.0, sound_speed = 1.0;  ///< over the release's
+};
+
+/// With an atmosphere (runs whose far field followed the altitude), the air's density and sound
+/// speed change along the descent: the model then sees Mach M0 v / (a / a0) and all loads are on
+/// q0 (rho / rho0) v^2.
 struct TranslationEquation {
   double force_per_coefficient = 0.0;
   double gravity = 0.0;
+  /// The air at a distance descended since the release, in D (s - X in the moving frame); empty:
+  /// the release's air throughout.
+  std::function<AirRatios(double)> air;
 };
 
 /// A free response with translation (the structural equation's gain on q0), sampled at s; the
