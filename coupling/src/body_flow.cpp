@@ -1,6 +1,7 @@
 #include "coupling/body_flow.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace coupling {
 
@@ -15,6 +16,16 @@ BodyFlow::BodyFlow(rans::Mesh& mesh, rans::Discretisation& discretisation,
 }
 
 void BodyFlow::move_to(const BodyPose& pose, bool reshaped) {
+  if (!std::isfinite(pose.theta_rad) || !std::isfinite(pose.shift_x) ||
+      !std::isfinite(pose.shift_y) || !std::isfinite(pose.scale)) {
+    // A structure update that is no longer finite (the coupled iteration diverged): say so,
+    // rather than report the mesh cell that the non-finite positions would invert.
+    throw rans::MeshError("the body's pose is not finite (theta " + std::to_string(pose.theta_rad) +
+                          " rad, shift " + std::to_string(pose.shift_x) + ", " +
+                          std::to_string(pose.shift_y) + ", scale " +
+                          std::to_string(pose.scale) +
+                          "): the structure's update diverged");
+  }
   rans::BodyPose p;
   p.angle_rad = pose.theta_rad;
   p.pivot_x = frame_.pivot_x;
