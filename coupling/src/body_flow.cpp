@@ -22,8 +22,7 @@ void BodyFlow::move_to(const BodyPose& pose, bool reshaped) {
     // rather than report the mesh cell that the non-finite positions would invert.
     throw rans::MeshError("the body's pose is not finite (theta " + std::to_string(pose.theta_rad) +
                           " rad, shift " + std::to_string(pose.shift_x) + ", " +
-                          std::to_string(pose.shift_y) + ", scale " +
-                          std::to_string(pose.scale) +
+                          std::to_string(pose.shift_y) + ", scale " + std::to_string(pose.scale) +
                           "): the structure's update diverged");
   }
   rans::BodyPose p;
