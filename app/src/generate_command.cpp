@@ -10,7 +10,6 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <numbers>
 #include <numeric>
 #include <optional>
 #include <ostream>
@@ -91,7 +90,7 @@ class Snapshots {
     const auto no_picture =
         write_mach_picture(folder_ / fmt::format("mach-{:06d}.png", step), disc, state,
                            fmt::format("{}: t = {:.4f} s (s = {:.2f}), theta = {:+.2f} deg",
-                                       run_id_, s * tau_s_, s, theta_rad * 180.0 / M_PI));
+                                       run_id_, s * tau_s_, s, theta_rad / kDeg));
     if (no_picture && !warned_) {
       fmt::print(out, "  run {}: snapshots without Mach pictures: {}\n", run_id_, *no_picture);
       warned_ = true;
@@ -779,8 +778,8 @@ class Campaign {
         fmt::print(out_,
                    "  run {}: free response over {} half cycles about {:+.3f} deg: period {:.4g} "
                    "(t U / D; {:.4g} s), peaks x {:.4f} per cycle (damping ratio {:+.4f}): {}\n",
-                   run.id, r.half_cycles, r.equilibrium * 180.0 / std::numbers::pi, r.period,
-                   r.period * tau, r.growth_per_cycle, r.damping_ratio, verdict);
+                   run.id, r.half_cycles, r.equilibrium / kDeg, r.period, r.period * tau,
+                   r.growth_per_cycle, r.damping_ratio, verdict);
       } catch (const std::invalid_argument& e) {
         fmt::print(out_, "  run {}: no free-response analysis ({})\n", run.id, e.what());
       }
