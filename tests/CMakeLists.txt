@@ -19,6 +19,7 @@ add_executable(pararom_tests
   rans/test_canopy_mesh.cpp
   rans/test_euler.cpp
   rans/test_flux.cpp
+  rans/test_jacobian.cpp
   rans/test_linear_solver.cpp
   rans/test_manufactured.cpp
   rans/test_mesh.cpp

@@ -137,6 +137,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
       (peak_kb - rss_mesh_kb) * 1024.0 / mesh.cell_count(),
       static_cast<double>(mesh.memory_bytes()) / mesh.cell_count());
 
+  if (o.skip_convergence) return 0;
   // Convergence: iterations and time to a 3-order drop from the uniform start.
   rans::Discretisation disc(mesh, conditions, spatial);
   rans::FlowState state = disc.uniform_state();

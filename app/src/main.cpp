@@ -161,6 +161,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ramp", "canopy"}));
   bench_rans->add_flag("--rusanov", bench_rans_options.rusanov,
                        "Rusanov-type implicit operator instead of Roe's dissipation matrix");
+  bench_rans->add_flag("--no-convergence", bench_rans_options.skip_convergence,
+                       "skip the run to a 3-order residual drop (for profilers)");
 
   int coupled_steps = 10, coupled_repeats = 3, coupled_threads = 0;
   auto* bench_coupled = bench->add_subcommand(

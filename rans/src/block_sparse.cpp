@@ -45,12 +45,6 @@ SparsePattern::SparsePattern(const std::vector<std::vector<int>>& neighbours) {
   }
 }
 
-int SparsePattern::find(int i, int j) const {
-  const auto begin = columns.begin() + row_start[i], end = columns.begin() + row_start[i + 1];
-  const auto it = std::lower_bound(begin, end, j);
-  return it != end && *it == j ? static_cast<int>(it - columns.begin()) : -1;
-}
-
 BlockMatrix::BlockMatrix(const std::vector<std::vector<int>>& neighbours)
     : pattern_(neighbours), blocks_(pattern_.columns.size(), StoredBlock::Zero()) {}
 
@@ -200,6 +194,18 @@ void triangular_solves(const IluOrdering& o, Forward&& forward, Backward&& backw
   }
 }
 
+// The inverse of a pivot block by Eigen's closed form for 4x4 matrices (cofactors; a full
+// pivoting LU and its inverse were 9 % of a nonlinear iteration). Singular when the inverse is
+// not finite or the condition number (infinity norm) exceeds 1e15, about where the full pivoting
+// LU's own test, a pivot below 4 machine epsilons of the largest, declared it singular.
+bool invert_pivot(const Block& pivot, Block& inverse) {
+  inverse = pivot.inverse();
+  if (!inverse.allFinite()) return false;
+  const double norm = pivot.cwiseAbs().rowwise().sum().maxCoeff();
+  const double inverse_norm = inverse.cwiseAbs().rowwise().sum().maxCoeff();
+  return norm * inverse_norm <= 1e15;
+}
+
 }  // namespace
 
 bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
@@ -210,6 +216,7 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
   const auto& cols = o.columns;
   lu_.resize(cols.size());
   inverse_diagonal_.resize(a.rows());
+  singular_row_ = -1;
   // IKJ variant restricted to the pattern of A, one row at a time in double precision, stored in
   // single: each lower entry (in elimination order) eliminated with its row's upper entries.
   return eliminate_rows(o, [&](int i) {
@@ -229,9 +236,13 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
       }
     }
     for (int e = first; e < start[i + 1]; ++e) lu_[e] = row[e - first].cast<float>();
-    const Eigen::FullPivLU<Block> pivot(row[diagonal - first]);
-    if (!pivot.isInvertible()) return false;
-    inverse_diagonal_[i] = pivot.inverse().cast<float>();
+    Block inverse;
+    if (!invert_pivot(row[diagonal - first], inverse)) {
+#pragma omp critical(rans_ilu_singular_row)
+      singular_row_ = i;
+      return false;
+    }
+    inverse_diagonal_[i] = inverse.cast<float>();
     return true;
   });
 }
@@ -366,6 +377,76 @@ void parallel_scale(double alpha, const double* x, Y* y, Eigen::Index n) {
   for (Eigen::Index i = 0; i < n; ++i) y[i] = static_cast<Y>(alpha * x[i]);
 }
 
+// Classical Gram-Schmidt of w against the basis columns v_0..v_{count-1} (column i at
+// v + i n): h_i = v_i . w for all i in one pass over the basis, then w -= sum_i h_i v_i with
+// |w|^2 in a second. Each thread sums its own rows; the partial sums are added in thread order
+// afterwards, so the result does not depend on which thread finishes first.
+template <typename Scalar>
+double classical_gram_schmidt(const Scalar* v, Eigen::Index n, int count, double* w, double* h) {
+  constexpr Eigen::Index chunk = 1024;  // rows of w kept in the L1 cache while the basis streams
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  thread_local std::vector<double> partial;
+  partial.assign(static_cast<size_t>(threads) * (count + 1), 0.0);
+  double* const all = partial.data();  // the calling thread's buffer, shared with the team
+#pragma omp parallel num_threads(threads)
+  {
+#ifdef _OPENMP
+    const int thread = omp_get_thread_num(), team = omp_get_num_threads();
+#else
+    const int thread = 0, team = 1;
+#endif
+    double* sums = all + static_cast<size_t>(thread) * (count + 1);
+    const Eigen::Index lo = n * thread / team, hi = n * (thread + 1) / team;
+    for (Eigen::Index c = lo; c < hi; c += chunk) {
+      const Eigen::Index end = std::min(hi, c + chunk);
+      for (int i = 0; i < count; ++i) {
+        const Scalar* vi = v + static_cast<Eigen::Index>(i) * n;
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+        Eigen::Index r = c;
+        for (; r + 4 <= end; r += 4) {
+          s0 += static_cast<double>(vi[r]) * w[r];
+          s1 += static_cast<double>(vi[r + 1]) * w[r + 1];
+          s2 += static_cast<double>(vi[r + 2]) * w[r + 2];
+          s3 += static_cast<double>(vi[r + 3]) * w[r + 3];
+        }
+        for (; r < end; ++r) s0 += static_cast<double>(vi[r]) * w[r];
+        sums[i] += (s0 + s1) + (s2 + s3);
+      }
+    }
+#pragma omp barrier
+#pragma omp single
+    for (int i = 0; i < count; ++i) {
+      double s = 0.0;
+      for (int t = 0; t < team; ++t) s += all[static_cast<size_t>(t) * (count + 1) + i];
+      h[i] = s;
+    }  // implicit barrier: every thread sees h
+    double norm2 = 0.0;
+    for (Eigen::Index c = lo; c < hi; c += chunk) {
+      const Eigen::Index end = std::min(hi, c + chunk);
+      for (int i = 0; i < count; ++i) {
+        const Scalar* vi = v + static_cast<Eigen::Index>(i) * n;
+        const double hi_coefficient = h[i];
+        for (Eigen::Index r = c; r < end; ++r) w[r] -= hi_coefficient * static_cast<double>(vi[r]);
+      }
+      double s0 = 0.0, s1 = 0.0;
+      Eigen::Index r = c;
+      for (; r + 2 <= end; r += 2) {
+        s0 += w[r] * w[r];
+        s1 += w[r + 1] * w[r + 1];
+      }
+      for (; r < end; ++r) s0 += w[r] * w[r];
+      norm2 += s0 + s1;
+    }
+    sums[count] = norm2;
+  }
+  double norm2 = 0.0;
+  for (int t = 0; t < threads; ++t) norm2 += all[static_cast<size_t>(t) * (count + 1) + count];
+  return norm2;
+}
+
 }  // namespace
 
 GmresSummary Gmres::solve(const Operator& apply_a, const Operator& apply_m_inverse,
@@ -425,11 +506,16 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
         apply_m_inverse(column, tmp);
       }
       apply_a(tmp, w);
-      for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
-        h(i, j) = parallel_dot(w.data(), v.col(i).data(), n);
-        parallel_axpy(-h(i, j), v.col(i).data(), w.data(), n);
+      if (options.classical_gram_schmidt) {
+        h(j + 1, j) =
+            std::sqrt(classical_gram_schmidt(v.data(), n, j + 1, w.data(), h.col(j).data()));
+      } else {
+        for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
+          h(i, j) = parallel_dot(w.data(), v.col(i).data(), n);
+          parallel_axpy(-h(i, j), v.col(i).data(), w.data(), n);
+        }
+        h(j + 1, j) = std::sqrt(parallel_dot(w.data(), w.data(), n));
       }
-      h(j + 1, j) = std::sqrt(parallel_dot(w.data(), w.data(), n));
       if (h(j + 1, j) > 0.0) parallel_scale(1.0 / h(j + 1, j), w.data(), v.col(j + 1).data(), n);
       for (int i = 0; i < j; ++i) {  // apply the previous Givens rotations
         const double t = cs(i) * h(i, j) + sn(i) * h(i + 1, j);

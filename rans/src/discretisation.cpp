@@ -11,6 +11,8 @@
 namespace rans {
 namespace {
 
+double square(double x) { return x * x; }
+
 double component(const Primitive& w, int k) {
   switch (k) {
     case 0:
@@ -112,6 +114,12 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
     limiter_[k].assign(n, 1.0);
   }
   compute_least_squares_geometry();
+  std::vector<std::pair<int, int>> pairs(mesh.interior_face_count());
+  for (int f = 0; f < mesh.interior_face_count(); ++f) {
+    pairs[f] = std::minmax(mesh.face_left()[f], mesh.face_right()[f]);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  faces_share_cells_ = std::adjacent_find(pairs.begin(), pairs.end()) != pairs.end();
 }
 
 void Discretisation::compute_least_squares_geometry() {
@@ -380,7 +388,7 @@ Conserved Discretisation::viscous_face_flux(int f) const {
     dx = d[0];
     dy = d[1];
   }
-  const double dist = std::hypot(dx, dy), tx = dx / dist, ty = dy / dist;
+  const double dist = std::sqrt(dx * dx + dy * dy), tx = dx / dist, ty = dy / dist;
   // Face gradient: the mean of the cell gradients with its component along the centre line
   // replaced by the difference quotient (Weiss et al., AIAA J. 37 (1999); keeps the stencil
   // compact and damps odd-even modes). On the boundary the cell's own gradient is used.
@@ -498,10 +506,11 @@ double Discretisation::viscous_spectral_radius(int f, const Primitive& wl, const
   const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
   double dist;
   if (r >= 0) {
-    dist = std::hypot(mesh_.cell_x()[r] - mesh_.cell_x()[l], mesh_.cell_y()[r] - mesh_.cell_y()[l]);
+    dist = std::sqrt(square(mesh_.cell_x()[r] - mesh_.cell_x()[l]) +
+                     square(mesh_.cell_y()[r] - mesh_.cell_y()[l]));
   } else {
     const auto d = ghost_offset(mesh_, f);
-    dist = std::hypot(d[0], d[1]);
+    dist = std::sqrt(d[0] * d[0] + d[1] * d[1]);
   }
   const double gamma = freestream_.gas.gamma;
   const double t = 0.5 * gamma * (wl.p / wl.rho + wr.p / wr.rho);
@@ -554,73 +563,83 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
   const int n = mesh_.cell_count();
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
-  // Row by row (each thread owns its rows), assembled in double and stored in single precision;
-  // a face's blocks are computed once from each side.
-#pragma omp parallel
-  {
-    std::vector<Block> row;
-#pragma omp for schedule(static)
-    for (int c = 0; c < n; ++c) {
-      const int first = matrix.row_start()[c];
-      row.assign(matrix.row_start()[c + 1] - first, Block::Zero());
-      Block& diagonal = row[matrix.diagonal(c) - first];
-      for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
-        const int f = faces[k];
-        const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-        const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
-        const Primitive wl = gas.primitive(state.at(l));
-        const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
-        // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
-        // dF/dQ_R = (A_R - lambda)/2; viscous terms as a scalar diffusion with the viscous
-        // spectral radius (thin-layer style).
-        const double lambda_v =
-            viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
-        const double gs = grid_speed(f);
-        Block dl = 0.5 * flux_jacobian(gas, wl, nx, ny, gs);
-        Block dr = 0.5 * flux_jacobian(gas, wr, nx, ny, gs);
-        if (options_.roe_jacobian) {
-          const Matrix4 dissipation =
-              roe_dissipation_matrix(gas, wl, wr, nx, ny, gs, options_.entropy_fix);
-          dl.noalias() += 0.5 * dissipation;
-          dr.noalias() -= 0.5 * dissipation;
+  // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
+  // dF/dQ_R = (A_R - lambda)/2; viscous terms as a scalar diffusion with the viscous spectral
+  // radius (thin-layer style).
+  const auto face_blocks = [&](int f, const Primitive& wl, const Primitive& wr, Block& dl,
+                               Block& dr) {
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f];
+    const double lambda_v =
+        viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
+    const double gs = grid_speed(f);
+    dl = 0.5 * flux_jacobian(gas, wl, nx, ny, gs);
+    dr = 0.5 * flux_jacobian(gas, wr, nx, ny, gs);
+    if (options_.roe_jacobian) {
+      const Matrix4 dissipation =
+          roe_dissipation_matrix(gas, wl, wr, nx, ny, gs, options_.entropy_fix);
+      dl.noalias() += 0.5 * dissipation;
+      dr.noalias() -= 0.5 * dissipation;
+    } else {
+      const double lambda =
+          std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs));
+      dl.diagonal().array() += 0.5 * lambda;
+      dr.diagonal().array() -= 0.5 * lambda;
+    }
+    dl.diagonal().array() += lambda_v;
+    dr.diagonal().array() -= lambda_v;
+  };
+  // Each interior face's blocks once: dR_l/dQ_r = len dF/dQ_R in row l and dR_r/dQ_l =
+  // -len dF/dQ_L in row r, blocks that belong to this face alone (unless two faces join the
+  // same cells: they then add into one block, on one thread). Assembled in double, stored in
+  // single precision.
+  matrix.set_zero();
+#pragma omp parallel for schedule(static) if (!faces_share_cells_)
+  for (int f = 0; f < mesh_.interior_face_count(); ++f) {
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    const Primitive wl = gas.primitive(state.at(l)), wr = gas.primitive(state.at(r));
+    Block dl, dr;
+    face_blocks(f, wl, wr, dl, dr);
+    const double len = mesh_.face_length()[f];
+    matrix.block(matrix.find(l, r)) += (len * dr).cast<float>();
+    matrix.block(matrix.find(r, l)) -= (len * dl).cast<float>();
+  }
+  // The diagonal: by conservation each interior face adds to dR_c/dQ_c minus the block it put in
+  // the neighbour's row at column c; the boundary faces add their own.
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
+    Block diagonal = Block::Zero();
+    for (int p = matrix.row_start()[c]; p < matrix.row_start()[c + 1]; ++p) {
+      const int j = matrix.columns()[p];
+      if (j != c) diagonal -= matrix.block(matrix.find(j, c)).cast<double>();
+    }
+    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+      const int f = faces[k];
+      if (mesh_.face_right()[f] >= 0) continue;
+      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
+      const Primitive wl = gas.primitive(state.at(c));
+      const Primitive wr = ghost(f, wl);
+      Block dl, dr;
+      face_blocks(f, wl, wr, dl, dr);
+      if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
+        diagonal += len * dl;  // the ghost is fixed
+      } else {
+        // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
+        // (no-slip, about the wall velocity; its dependence on Q_L is the same).
+        Block mirror = Block::Identity();
+        if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
+          mirror(1, 1) = -1.0;
+          mirror(2, 2) = -1.0;
         } else {
-          const double lambda =
-              std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs));
-          dl.diagonal().array() += 0.5 * lambda;
-          dr.diagonal().array() -= 0.5 * lambda;
+          mirror(1, 1) = 1.0 - 2.0 * nx * nx;
+          mirror(1, 2) = -2.0 * nx * ny;
+          mirror(2, 1) = -2.0 * nx * ny;
+          mirror(2, 2) = 1.0 - 2.0 * ny * ny;
         }
-        dl.diagonal().array() += lambda_v;
-        dr.diagonal().array() -= lambda_v;
-        if (r >= 0) {
-          if (c == l) {
-            diagonal += len * dl;
-            row[matrix.find(c, r) - first] += len * dr;
-          } else {
-            diagonal -= len * dr;
-            row[matrix.find(c, l) - first] -= len * dl;
-          }
-        } else if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
-          diagonal += len * dl;  // the ghost is fixed
-        } else {
-          // Mirror ghost: Q_g = M Q_L with M reflecting the momentum (slip) or reversing it
-          // (no-slip, about the wall velocity; its dependence on Q_L is the same).
-          Block mirror = Block::Identity();
-          if (viscous() && mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::wall) {
-            mirror(1, 1) = -1.0;
-            mirror(2, 2) = -1.0;
-          } else {
-            mirror(1, 1) = 1.0 - 2.0 * nx * nx;
-            mirror(1, 2) = -2.0 * nx * ny;
-            mirror(2, 1) = -2.0 * nx * ny;
-            mirror(2, 2) = 1.0 - 2.0 * ny * ny;
-          }
-          diagonal += len * (dl + dr * mirror);
-        }
-      }
-      for (int p = first; p < matrix.row_start()[c + 1]; ++p) {
-        matrix.block(p) = row[p - first].cast<float>();
+        diagonal += len * (dl + dr * mirror);
       }
     }
+    matrix.block(matrix.diagonal(c)) = diagonal.cast<float>();
   }
 }
 
@@ -710,7 +729,7 @@ void Discretisation::turbulence_residual_evaluate() {
     const Primitive wr = r >= 0 ? primitive_[r] : ghost(f, wl);
     const double nu_l = nu_tilde_[l], nu_r = r >= 0 ? nu_tilde_[r] : ghost_nu_tilde(f, nu_l);
     const auto d = face_offset(f);
-    const double dist = std::hypot(d[0], d[1]), tx = d[0] / dist, ty = d[1] / dist;
+    const double dist = std::sqrt(d[0] * d[0] + d[1] * d[1]), tx = d[0] / dist, ty = d[1] / dist;
     double gx = nu_grad_x_[l], gy = nu_grad_y_[l];
     if (r >= 0) {
       gx = 0.5 * (gx + nu_grad_x_[r]);

@@ -164,7 +164,9 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       lap(clock, timing.factorise_s);
       if (!factorised) {
         summary.status = SolveStatus::diverged;
-        summary.message = "singular implicit operator at iteration " + std::to_string(it);
+        summary.message = "diverged at iteration " + std::to_string(it) + ": " +
+                          cell_position(mesh, ilu.singular_row()) +
+                          " has a singular implicit operator (pivot block of the ILU)";
         return summary;
       }
       linear = krylov.solve([&](ConstVectorRef x, VectorRef y) { lhs.multiply(x, y); },

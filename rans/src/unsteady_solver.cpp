@@ -225,7 +225,9 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
     }
     if (!ilu_.factorise(matrix_)) {
       report.admissible = false;
-      report.message = "singular implicit operator in step " + std::to_string(report.step);
+      report.message = "singular implicit operator in step " + std::to_string(report.step) + ": " +
+                       cell_position(disc_.mesh(), ilu_.singular_row()) +
+                       " (pivot block of the ILU)";
       return report;
     }
     // The turbulence update first: it uses the model's Jacobian of this sub-iteration's residual

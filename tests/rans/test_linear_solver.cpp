@@ -70,6 +70,7 @@ TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tol
   rans::GmresOptions options;
   options.relative_tolerance = 1e-10;
   options.single_precision_basis = false;  // orthogonality to 1e-7 could not reach 1e-10
+  options.classical_gram_schmidt = GENERATE(false, true);
   options.max_iterations = 200;
   options.restart = 20;  // forces restarts
   const auto summary = rans::gmres(
@@ -94,6 +95,7 @@ TEST_CASE("GMRES with a single-precision Krylov basis solves to the solvers' tol
   Eigen::VectorXd x;
   rans::GmresOptions options;
   REQUIRE(options.single_precision_basis);
+  REQUIRE(options.classical_gram_schmidt);
   options.relative_tolerance = 1e-5;
   options.max_iterations = 200;
   options.restart = 10;

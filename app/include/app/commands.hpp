@@ -134,7 +134,8 @@ struct BenchRansOptions {
   /// "ramp" (M 2 ramp of nx x ny quadrilaterals, Euler or laminar) or "canopy" (the generated
   /// medium canopy mesh, RANS SA at M 0.3, Re_D 2e6).
   std::string flow = "ramp";
-  bool rusanov = false;  ///< the Rusanov-type implicit operator instead of Roe's matrix
+  bool rusanov = false;           ///< the Rusanov-type implicit operator instead of Roe's matrix
+  bool skip_convergence = false;  ///< skip the run to a 3-order residual drop
 };
 
 /// `pararom bench rans`: microseconds per cell per nonlinear iteration of the implicit solver,

@@ -14,8 +14,10 @@ using Block = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
 /// How the implicit operator and its factors are stored: single precision. They are approximate
 /// operators (the first-order Jacobian and its ILU) of a defect-correction or Newton iteration
 /// whose converged state the double-precision residual alone decides; single precision halves
-/// their memory and memory traffic. Assembly and factorisation compute in double.
-using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::RowMajor>;
+/// their memory and memory traffic. Assembly and factorisation compute in double. Column-major:
+/// a block times a vector is then four columns scaled by the vector's entries, which vectorises
+/// without horizontal sums (the row-major product was 15 % slower in the Krylov solver).
+using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::ColMajor>;
 using BlockVector = Eigen::VectorXd;  ///< 4 entries per row, row-major
 /// Vector arguments of the matrix, preconditioner and Krylov operators: any contiguous vector
 /// (a BlockVector, or a column of the Krylov basis) without a copy. Outputs must have their size.
@@ -27,8 +29,15 @@ using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 struct SparsePattern {
   SparsePattern() = default;
   explicit SparsePattern(const std::vector<std::vector<int>>& neighbours);
-  /// Position of (i, j), or -1 when it is not in the pattern.
-  int find(int i, int j) const;
+  /// Position of (i, j), or -1 when it is not in the pattern. A linear scan, inline: the rows
+  /// of a 2D face graph hold at most a handful of columns, and the assembly loops call it for
+  /// every face.
+  int find(int i, int j) const {
+    for (int k = row_start[i], end = row_start[i + 1]; k < end; ++k) {
+      if (columns[k] == j) return k;
+    }
+    return -1;
+  }
   std::vector<int> row_start, columns, diagonal;
 };
 
@@ -100,10 +109,14 @@ class BlockIlu0 {
   /// x = (L U)^-1 b (x of the size of b).
   void solve(ConstVectorRef b, VectorRef x) const;
   const IluOrdering& ordering() const { return ordering_; }
+  /// The row whose pivot block was singular in the last factorise() that failed (one of them,
+  /// when several threads met one), -1 after a successful one.
+  int singular_row() const { return singular_row_; }
 
  private:
   IluOrdering ordering_;
   std::vector<StoredBlock> lu_, inverse_diagonal_;
+  int singular_row_ = -1;
 };
 
 /// Scalar CSR matrix with the same kind of pattern (the turbulence model's implicit operator).
@@ -150,6 +163,13 @@ struct GmresOptions {
   /// Orthogonality then holds to about 1e-7, ample for the tolerances of the nonlinear solvers;
   /// switch it off to solve below about 1e-6.
   bool single_precision_basis = true;
+  /// Orthogonalise each new Krylov vector by classical Gram-Schmidt: all its projections on the
+  /// basis in one pass over the basis, the update (and the new vector's norm) in a second, where
+  /// modified Gram-Schmidt makes two passes per basis vector. Classical loses orthogonality faster
+  /// (in proportion to the square of the basis' condition number, Giraud et al., Numer. Math.
+  /// 101, 2005), which the loose tolerances of the nonlinear solvers do not notice; false:
+  /// modified, for solves to tight tolerances.
+  bool classical_gram_schmidt = true;
 };
 
 struct GmresSummary {

@@ -207,6 +207,9 @@ class Discretisation {
   std::vector<Primitive> primitive_;
   std::vector<double> boundary_pressure_, boundary_viscous_;
   std::vector<double> face_flux_;  ///< flux times length, 4 per face
+  /// Whether two interior faces join the same two cells (their Jacobian blocks then add into
+  /// one block, and the face loop that writes them runs on one thread).
+  bool faces_share_cells_ = false;
 };
 
 }  // namespace rans

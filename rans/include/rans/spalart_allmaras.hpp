@@ -29,7 +29,7 @@ struct SpalartAllmaras {
   /// nu + nu~ fn: the diffusion coefficient of the model's equation (fn = 1 for nu~ >= 0).
   static double diffusivity(double nu_tilde, double nu) {
     if (nu_tilde >= 0.0) return nu + nu_tilde;
-    const double c3 = std::pow(nu_tilde / nu, 3);
+    const double x = nu_tilde / nu, c3 = x * x * x;
     return nu + nu_tilde * (cn1 + c3) / (cn1 - c3);
   }
 
@@ -61,9 +61,10 @@ struct SpalartAllmaras {
     const double ft2 = ct3 * std::exp(-ct4 * chi * chi);
     double r = r_max;
     if (s_tilde > 0.0) r = std::min(nu_tilde / (s_tilde * k2d2), r_max);
-    const double g = r + cw2 * (std::pow(r, 6) - r);
-    const double c6 = std::pow(cw3, 6);
-    const double fw = g * std::pow((1.0 + c6) / (std::pow(g, 6) + c6), 1.0 / 6.0);
+    // Integer powers by multiplication (std::pow's general algorithm was 3 % of an iteration).
+    const double r3 = r * r * r, g = r + cw2 * (r3 * r3 - r), g3 = g * g * g;
+    const double c3 = cw3 * cw3 * cw3, c6 = c3 * c3;
+    const double fw = g * std::pow((1.0 + c6) / (g3 * g3 + c6), 1.0 / 6.0);
     const double p_coef = cb1 * (1.0 - ft2) * s_tilde;
     const double d_coef = (cw1 * fw - cb1 / (kappa * kappa) * ft2) / d2;
     return {rho * (p_coef * nu_tilde - d_coef * nu_tilde * nu_tilde),

@@ -1,0 +1,84 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "rans/discretisation.hpp"
+#include "support/box_mesh.hpp"
+
+namespace {
+
+// |a - b| / |b| over the rows of the cells with no boundary face.
+double interior_difference(const rans::Mesh& mesh, const Eigen::VectorXd& a,
+                           const Eigen::VectorXd& b) {
+  std::vector<char> boundary(mesh.cell_count(), 0);
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    boundary[mesh.face_left()[f]] = 1;
+  }
+  double difference = 0.0, norm = 0.0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    if (boundary[c]) continue;
+    difference += (a.segment<4>(4 * c) - b.segment<4>(4 * c)).squaredNorm();
+    norm += b.segment<4>(4 * c).squaredNorm();
+  }
+  return std::sqrt(difference / norm);
+}
+
+}  // namespace
+
+// The implicit operator of the steady and dual-time solvers is the Jacobian of the first-order
+// Roe residual with Roe's dissipation matrix frozen. For the Roe flux
+// F = (F_L + F_R)/2 - |A~|(Q_R - Q_L)/2 the dropped term, d|A~|/dQ (Q_R - Q_L)/2, is of the size
+// of the jumps between cells: on the uniform state J v must equal the central difference of R(Q)
+// along v to the single precision of the stored blocks, and on a state that varies by 1e-3 to
+// about that, relative. A block on the wrong side of a face, a wrong sign or a lost diagonal
+// contribution is wrong by order one. Checked on the rows of the cells away from the boundary:
+// the boundary faces' blocks linearise the Roe flux against a mirror ghost, where the residual
+// takes the wall's pressure flux (an approximation of the operator, not of the solution).
+TEST_CASE("The implicit operator is the first-order Jacobian of the residual") {
+  const bool triangles = GENERATE(false, true);
+  const rans::Mesh mesh = support::box_mesh(8, 7, triangles, 0.25);
+  rans::FreestreamConditions conditions;
+  conditions.model = rans::FlowModel::euler;
+  conditions.mach = 0.5;
+  conditions.alpha_rad = 0.3;
+  rans::SpatialOptions spatial;
+  spatial.second_order = false;
+  rans::Discretisation disc(mesh, conditions, spatial);
+  const int n = mesh.cell_count();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd v(4 * n);
+  for (int i = 0; i < 4 * n; ++i) v(i) = u(rng);
+
+  // J v and the central difference of the residual along v, on `state`.
+  auto compare = [&](const rans::FlowState& state) {
+    rans::BlockMatrix matrix = disc.make_matrix();
+    disc.jacobian(state, matrix);
+    Eigen::VectorXd jv(4 * n);
+    matrix.multiply(v, jv);
+    const double eps = 1e-6;
+    auto residual_along = [&](double sign) {
+      rans::FlowState s = state;
+      for (int c = 0; c < n; ++c) {
+        for (int k = 0; k < 4; ++k) s.q[k][c] += sign * eps * v(4 * c + k);
+      }
+      Eigen::VectorXd r;
+      disc.residual(s, r);
+      return r;
+    };
+    const Eigen::VectorXd fd = (residual_along(1.0) - residual_along(-1.0)) / (2.0 * eps);
+    return interior_difference(mesh, jv, fd);
+  };
+  rans::FlowState state = disc.uniform_state();
+  const double uniform = compare(state);
+  INFO("uniform state: relative difference " << uniform);
+  CHECK(uniform < 1e-6);
+  for (int c = 0; c < n; ++c) {
+    const double x = mesh.cell_x()[c], y = mesh.cell_y()[c];
+    for (int k = 0; k < 4; ++k) state.q[k][c] *= 1.0 + 1e-3 * std::sin(3.0 * x + 2.0 * y + k);
+  }
+  const double varying = compare(state);
+  INFO("state varying by 1e-3: relative difference " << varying);
+  CHECK(varying < 1e-3);
+}
