@@ -49,7 +49,9 @@ BlockMatrix::BlockMatrix(const std::vector<std::vector<int>>& neighbours)
     : pattern_(neighbours), blocks_(pattern_.columns.size(), StoredBlock::Zero()) {}
 
 void BlockMatrix::set_zero() {
-  for (auto& b : blocks_) b.setZero();
+  const int n = static_cast<int>(blocks_.size());
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < n; ++k) blocks_[k].setZero();
 }
 
 void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
@@ -70,10 +72,12 @@ bool IluOrdering::built_for(const SparsePattern& p, int parts) const {
       row_start != p.row_start) {
     return false;
   }
-  // The same row lengths; the same columns in each row (in another order here).
+  // The same row lengths; each entry's source in the pattern is in its row and has its column
+  // (the columns of a row being distinct, the same columns in each row).
   for (int i = 0; i < n; ++i) {
-    for (int q = p.row_start[i]; q < p.row_start[i + 1]; ++q) {
-      if (find(i, p.columns[q]) < 0) return false;
+    for (int e = row_start[i]; e < row_start[i + 1]; ++e) {
+      const int q = source[e];
+      if (q < row_start[i] || q >= row_start[i + 1] || p.columns[q] != columns[e]) return false;
     }
   }
   return true;
@@ -144,6 +148,7 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
   for (int k = 0; k < n; ++k) rank[rows[k]] = k;
   row_start = p.row_start;
   columns.resize(p.columns.size());
+  source.resize(p.columns.size());
   lower_count.assign(n, 0);
   for (int i = 0; i < n; ++i) {
     std::vector<int> lower, upper;
@@ -154,9 +159,16 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
     std::sort(lower.begin(), lower.end(),
               [&](int a, int b) { return rank[p.columns[a]] < rank[p.columns[b]]; });
     int out = p.row_start[i];
-    for (int q : lower) columns[out++] = p.columns[q];
+    for (int q : lower) {
+      source[out] = q;
+      columns[out++] = p.columns[q];
+    }
+    source[out] = p.diagonal[i];
     columns[out++] = i;
-    for (int q : upper) columns[out++] = p.columns[q];
+    for (int q : upper) {
+      source[out] = q;
+      columns[out++] = p.columns[q];
+    }
     lower_count[i] = static_cast<int>(lower.size());
   }
 }
@@ -224,7 +236,7 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
     thread_local std::vector<Block> row;
     row.resize(start[i + 1] - first);
     for (int e = first; e < start[i + 1]; ++e) {
-      row[e - first] = a.block(pattern.find(i, cols[e])).cast<double>();
+      row[e - first] = a.block(o.source[e]).cast<double>();
     }
     for (int e = first; e < diagonal; ++e) {
       const int k = cols[e];
@@ -297,7 +309,7 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
   inverse_diagonal_.resize(a.rows());
   return eliminate_rows(o, [&](int i) {
     const int diagonal = start[i] + o.lower_count[i];
-    for (int e = start[i]; e < start[i + 1]; ++e) lu_[e] = a.value(pattern.find(i, cols[e]));
+    for (int e = start[i]; e < start[i + 1]; ++e) lu_[e] = a.value(o.source[e]);
     for (int e = start[i]; e < diagonal; ++e) {
       const int k = cols[e];
       lu_[e] *= inverse_diagonal_[k];
@@ -473,7 +485,7 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
   const size_t rows = static_cast<size_t>(n);
   std::vector<Scalar>& storage = basis<Scalar>();
   if (storage.size() < rows * (m + 1)) storage.resize(rows * (m + 1));
-  if (work_.size() < 4 * rows) work_.resize(4 * rows);
+  if (work_.size() < 3 * rows) work_.resize(3 * rows);
   h_.resize(m + 1, m);
   cs_.resize(m);
   sn_.resize(m);
@@ -482,7 +494,7 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
   using Basis = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   Eigen::Map<Basis> v(storage.data(), n, m + 1);
   Eigen::Map<Eigen::VectorXd> r(work_.data(), n), w(work_.data() + rows, n),
-      tmp(work_.data() + 2 * rows, n), column(work_.data() + 3 * rows, n);
+      tmp(work_.data() + 2 * rows, n);
   auto& h = h_;
   auto& cs = cs_;
   auto& sn = sn_;
@@ -502,8 +514,8 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
       if constexpr (std::is_same_v<Scalar, double>) {
         apply_m_inverse(v.col(j), tmp);
       } else {
-        column = v.col(j).template cast<double>();
-        apply_m_inverse(column, tmp);
+        tmp = v.col(j).template cast<double>();
+        apply_m_inverse(tmp, tmp);  // in place: one n-vector less
       }
       apply_a(tmp, w);
       if (options.classical_gram_schmidt) {

@@ -93,6 +93,8 @@ struct IluOrdering {
   /// upper entries; `columns` holds their columns in that order (the solves read it
   /// sequentially).
   std::vector<int> row_start, columns;
+  /// The position in the pattern of each entry of the factors' layout.
+  std::vector<int> source;
   std::vector<int> lower_count;
 };
 
@@ -184,7 +186,8 @@ struct GmresSummary {
 class Gmres {
  public:
   using Operator = std::function<void(ConstVectorRef, VectorRef)>;
-  /// Solves A x = b from x = 0 with right preconditioning M^-1.
+  /// Solves A x = b from x = 0 with right preconditioning M^-1. M^-1 is applied in place too
+  /// (input and output the same vector; the ILU solves allow it).
   GmresSummary solve(const Operator& apply_a, const Operator& apply_m_inverse, const BlockVector& b,
                      BlockVector& x, const GmresOptions& options);
 
@@ -200,7 +203,7 @@ class Gmres {
       return basis_;
     }
   }
-  std::vector<double> basis_, work_;  ///< Krylov basis (n x (restart + 1)), four n-vectors
+  std::vector<double> basis_, work_;  ///< Krylov basis (n x (restart + 1)), three n-vectors
   std::vector<float> basis_single_;
   Eigen::MatrixXd h_;
   Eigen::VectorXd cs_, sn_, g_;
