@@ -52,6 +52,45 @@ rans::Mesh canopy_mesh() {
   return mesh;
 }
 
+// What this machine gives a perfectly parallel loop on `threads` threads against one: a
+// compute-bound one (a division per element, no memory traffic) and a memory stream (a triad over
+// three 64 MB arrays). The solver's speed-up is bounded by these, not by 2.0, on a shared VM.
+struct MachineScaling {
+  double compute = 0.0, stream = 0.0;
+};
+
+MachineScaling machine_scaling(int threads) {
+  const auto seconds = [](auto&& work) {
+    double best = 1e30;
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      const auto start = std::chrono::steady_clock::now();
+      work();
+      best = std::min(
+          best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    return best;
+  };
+  const long n = 8'000'000;
+  std::vector<double> a(n, 1.0), b(n, 2.0), c(n, 3.0);
+  volatile double sink = 0.0;
+  const auto compute = [&](int t) {
+    double s = 0.0;
+#pragma omp parallel for num_threads(t) reduction(+ : s)
+    for (long i = 0; i < 50'000'000; ++i) s += 1.0 / (1.0 + static_cast<double>(i % 1000));
+    sink = sink + s;
+  };
+  const auto stream = [&](int t) {
+    for (int sweep = 0; sweep < 10; ++sweep) {
+#pragma omp parallel for num_threads(t)
+      for (long i = 0; i < n; ++i) a[i] = b[i] + 1.0001 * c[i];
+    }
+  };
+  MachineScaling s;
+  s.compute = seconds([&] { compute(1); }) / seconds([&] { compute(threads); });
+  s.stream = seconds([&] { stream(1); }) / seconds([&] { stream(threads); });
+  return s;
+}
+
 }  // namespace
 
 int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
@@ -137,6 +176,13 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
       (peak_kb - rss_mesh_kb) * 1024.0 / mesh.cell_count(),
       static_cast<double>(mesh.memory_bytes()) / mesh.cell_count());
 
+  if (threads > 1) {
+    const MachineScaling m = machine_scaling(threads);
+    fmt::print(out,
+               "  this machine on {} threads: a compute-bound loop {:.2f}x, a memory stream "
+               "{:.2f}x as fast as on one\n",
+               threads, m.compute, m.stream);
+  }
   if (o.skip_convergence) return 0;
   // Convergence: iterations and time to a 3-order drop from the uniform start.
   rans::Discretisation disc(mesh, conditions, spatial);

@@ -13,10 +13,12 @@ namespace {
 // a steady case); the Reynolds number that sizes the first cell is the caller's.
 rans::CanopyMeshOptions read_canopy_options(TableReader& mesh) {
   rans::CanopyMeshOptions o;
-  const auto level = mesh.choice("level", {"coarse", "medium", "fine"}).value_or("medium");
-  o.level = level == "coarse" ? rans::RefinementLevel::coarse
-            : level == "fine" ? rans::RefinementLevel::fine
-                              : rans::RefinementLevel::medium;
+  const auto level =
+      mesh.choice("level", {"coarse", "medium", "fine", "extra-fine"}).value_or("medium");
+  o.level = level == "coarse"       ? rans::RefinementLevel::coarse
+            : level == "fine"       ? rans::RefinementLevel::fine
+            : level == "extra-fine" ? rans::RefinementLevel::extra_fine
+                                    : rans::RefinementLevel::medium;
   o.spill_hole_ratio =
       mesh.number_or("spill_hole_ratio", o.spill_hole_ratio, {0.0, 0.5, true, true}, "of D");
   o.fabric_thickness_ratio = mesh.number_or("fabric_thickness_ratio", o.fabric_thickness_ratio,

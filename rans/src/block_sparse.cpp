@@ -299,10 +299,16 @@ void ScalarMatrix::multiply(ConstVectorRef x, VectorRef y) const {
   }
 }
 
-bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
+bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions, const IluOrdering* shared) {
   const SparsePattern& pattern = a.pattern();
-  if (!ordering_.built_for(pattern, partitions)) ordering_.build(pattern, partitions);
-  const auto& o = ordering_;
+  if (shared != nullptr && shared->built_for(pattern, partitions)) {
+    shared_ = shared;
+    own_ = IluOrdering{};
+  } else {
+    shared_ = nullptr;
+    if (!own_.built_for(pattern, partitions)) own_.build(pattern, partitions);
+  }
+  const auto& o = ordering();
   const auto& start = o.row_start;
   const auto& cols = o.columns;
   lu_.resize(cols.size());
@@ -326,7 +332,7 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions) {
 }
 
 void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
-  const auto& o = ordering_;
+  const auto& o = ordering();
   const auto& start = o.row_start;
   const auto& cols = o.columns;
   x = b;

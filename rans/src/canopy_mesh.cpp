@@ -57,6 +57,8 @@ double CanopyMeshOptions::surface_spacing() const {
       return medium;
     case RefinementLevel::fine:
       return medium / std::sqrt(2.0);
+    case RefinementLevel::extra_fine:
+      return medium / 2.0;
   }
   return medium;
 }

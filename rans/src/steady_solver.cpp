@@ -179,7 +179,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       if (turbulent) {
         const bool solved = turbulence->solve(
             disc, [&](int c) { return wave_sums[c] / cfl; }, disc.turbulence_residual(), dt, krylov,
-            options.linear);
+            options.linear, ilu);
         if (!solved) {
           summary.status = SolveStatus::diverged;
           summary.message = "singular turbulence operator at iteration " + std::to_string(it);

@@ -17,13 +17,14 @@ class TurbulenceUpdate {
   /// The update of rho nu~ for residual `residual` (R_t, or R_t* in dual time) with
   /// `diagonal(c)` (area / dtau, plus the physical-time term) added to the Jacobian of the last
   /// residual evaluation. False when the operator is singular.
-  /// `krylov` is the mean-flow solve's: its workspace serves both, one after the other.
+  /// `krylov` is the mean-flow solve's: its workspace serves both, one after the other; so does
+  /// the elimination order of its ILU, `mean_flow`.
   bool solve(const Discretisation& disc, const std::function<double(int)>& diagonal,
              const BlockVector& residual, BlockVector& delta, Gmres& krylov,
-             const GmresOptions& options) {
+             const GmresOptions& options, const BlockIlu0& mean_flow) {
     disc.turbulence_jacobian(matrix_);
     for (int c = 0; c < matrix_.rows(); ++c) matrix_.value(matrix_.diagonal(c)) += diagonal(c);
-    if (!ilu_.factorise(matrix_)) return false;
+    if (!ilu_.factorise(matrix_, 0, &mean_flow.ordering())) return false;
     rhs_ = -residual;
     last_ = krylov.solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
                          [&](ConstVectorRef x, VectorRef y) { ilu_.solve(x, y); }, rhs_, delta,

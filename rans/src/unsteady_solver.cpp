@@ -236,7 +236,7 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       const bool solved = turbulence_->solve(
           disc_,
           [&](int c) { return wave_sums_[c] / options_.cfl + a0 * mesh.cell_area()[c] / dt; },
-          turbulence_residual_, d_turbulence_, krylov_, options_.linear);
+          turbulence_residual_, d_turbulence_, krylov_, options_.linear, ilu_);
       if (!solved) {
         report.admissible = false;
         report.message = "singular turbulence operator in step " + std::to_string(report.step);

@@ -69,11 +69,13 @@ TEST_CASE("The canopy generator makes a valid boundary-layer mesh that preserves
 }
 
 TEST_CASE("Canopy refinement levels are spaced by a factor sqrt(2)") {
-  rans::CanopyMeshOptions coarse, medium, fine;
+  rans::CanopyMeshOptions coarse, medium, fine, extra_fine;
   coarse.level = rans::RefinementLevel::coarse;
   fine.level = rans::RefinementLevel::fine;
+  extra_fine.level = rans::RefinementLevel::extra_fine;
   CHECK(coarse.surface_spacing() / medium.surface_spacing() == Approx(std::sqrt(2.0)));
   CHECK(medium.surface_spacing() / fine.surface_spacing() == Approx(std::sqrt(2.0)));
+  CHECK(fine.surface_spacing() / extra_fine.surface_spacing() == Approx(std::sqrt(2.0)));
   // y+ = 1 at Re_D = 2e6 with Cf = 0.026 Re^(-1/7): h1 ~ 1.2e-5 D (the paper's grids: 2.5e-5 D).
   CHECK(medium.first_cell_height() == Approx(1.236e-5).epsilon(0.01));
   medium.farfield_radius = 10.0;

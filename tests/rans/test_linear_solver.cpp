@@ -171,3 +171,39 @@ TEST_CASE("The partitioned ILU(0) is the ILU(0) of the matrix in its elimination
   plain.solve(b, x1);
   CHECK((x1 - expected).norm() / expected.norm() > 1e-4);
 }
+
+TEST_CASE("The turbulence model's scalar ILU(0) may share the mean flow's elimination order") {
+  const auto mesh = support::box_mesh(9, 7, true, 0.2);
+  const auto blocks = random_matrix(mesh, 8.0);
+  rans::BlockIlu0 block_ilu;
+  REQUIRE(block_ilu.factorise(blocks, 2));
+  std::vector<std::vector<int>> neighbours(mesh.cell_count());
+  for (int f = 0; f < mesh.interior_face_count(); ++f) {
+    neighbours[mesh.face_left()[f]].push_back(mesh.face_right()[f]);
+    neighbours[mesh.face_right()[f]].push_back(mesh.face_left()[f]);
+  }
+  rans::ScalarMatrix a(neighbours);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < a.rows(); ++i) {
+    for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) a.value(p) = u(rng);
+    a.value(a.diagonal(i)) += 8.0;
+  }
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(a.rows());
+  rans::ScalarIlu0 own, shared;
+  REQUIRE(own.factorise(a, 2));
+  REQUIRE(shared.factorise(a, 2, &block_ilu.ordering()));
+  Eigen::VectorXd x_own(b.size()), x_shared(b.size());
+  own.solve(b, x_own);
+  shared.solve(b, x_shared);
+  // The same order, so the same factors and the same solve to the last bit.
+  CHECK((x_own - x_shared).cwiseAbs().maxCoeff() == 0.0);
+  // An order built for another partition count is not used (the factors build their own).
+  rans::ScalarIlu0 other;
+  REQUIRE(other.factorise(a, 3, &block_ilu.ordering()));
+  Eigen::VectorXd x_other(b.size());
+  other.solve(b, x_other);
+  Eigen::VectorXd ax(b.size());
+  a.multiply(x_other, ax);
+  CHECK((ax - b).norm() / b.norm() < 0.5);  // an ILU(0) of a diagonally dominant matrix
+}

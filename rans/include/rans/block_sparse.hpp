@@ -147,11 +147,17 @@ class ScalarMatrix {
 /// Scalar ILU(0) in the same elimination order as BlockIlu0.
 class ScalarIlu0 {
  public:
-  bool factorise(const ScalarMatrix& a, int partitions = 0);
+  /// `shared`: an elimination order to use when it was built for this pattern and partition
+  /// count (the mean flow's BlockIlu0 has the turbulence model's pattern: 48 bytes per cell
+  /// less than a second order); it must outlive the solves. Otherwise the factors build their
+  /// own.
+  bool factorise(const ScalarMatrix& a, int partitions = 0, const IluOrdering* shared = nullptr);
   void solve(ConstVectorRef b, VectorRef x) const;
 
  private:
-  IluOrdering ordering_;
+  const IluOrdering& ordering() const { return shared_ != nullptr ? *shared_ : own_; }
+  IluOrdering own_;
+  const IluOrdering* shared_ = nullptr;
   std::vector<double> lu_, inverse_diagonal_;
 };
 

@@ -13,7 +13,9 @@
 
 namespace rans {
 
-enum class RefinementLevel { coarse, medium, fine };
+/// Spacing ratio sqrt 2 from one level to the next; extra_fine is a fourth level for
+/// grid-convergence studies whose three usual levels are not in the asymptotic range.
+enum class RefinementLevel { coarse, medium, fine, extra_fine };
 
 struct CanopyMeshOptions {
   double spill_hole_ratio = 0.05;        ///< gap width / D
