@@ -7,14 +7,19 @@
 
 namespace {
 
-// A block matrix with the face graph of a mesh, diagonally dominant, random entries.
-rans::BlockMatrix random_matrix(const rans::Mesh& mesh, double dominance) {
+// The off-diagonal columns of each row of a matrix on the mesh's face graph.
+std::vector<std::vector<int>> face_graph(const rans::Mesh& mesh) {
   std::vector<std::vector<int>> neighbours(mesh.cell_count());
   for (int f = 0; f < mesh.interior_face_count(); ++f) {
     neighbours[mesh.face_left()[f]].push_back(mesh.face_right()[f]);
     neighbours[mesh.face_right()[f]].push_back(mesh.face_left()[f]);
   }
-  rans::BlockMatrix a(neighbours);
+  return neighbours;
+}
+
+// A block matrix with the face graph of a mesh, diagonally dominant, random entries.
+rans::BlockMatrix random_matrix(const rans::Mesh& mesh, double dominance) {
+  rans::BlockMatrix a(face_graph(mesh));
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < a.rows(); ++i) {
@@ -177,12 +182,7 @@ TEST_CASE("The turbulence model's scalar ILU(0) may share the mean flow's elimin
   const auto blocks = random_matrix(mesh, 8.0);
   rans::BlockIlu0 block_ilu;
   REQUIRE(block_ilu.factorise(blocks, 2));
-  std::vector<std::vector<int>> neighbours(mesh.cell_count());
-  for (int f = 0; f < mesh.interior_face_count(); ++f) {
-    neighbours[mesh.face_left()[f]].push_back(mesh.face_right()[f]);
-    neighbours[mesh.face_right()[f]].push_back(mesh.face_left()[f]);
-  }
-  rans::ScalarMatrix a(neighbours);
+  rans::ScalarMatrix a(face_graph(mesh));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < a.rows(); ++i) {
