@@ -6,7 +6,7 @@
 # the fine level at 10 deg.
 # unsteady-nk: the 0 deg time-accurate run with Newton-Krylov sub-iterations (unsteady-nk.toml) on
 # the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
-# a subset).
+# a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
