@@ -356,11 +356,26 @@ namespace {
 
 // Vector kernels of GMRES, parallel over entries; the basis may be stored in single precision,
 // the arithmetic is double.
+// sum_i a[i] b[i] over [lo, hi) with four partial sums: a single running sum is one long chain of
+// dependent additions that the compiler may not reorder (no -ffast-math), and Gram-Schmidt is
+// mostly dot products.
+template <typename A, typename B>
+double range_dot(const A* a, const B* b, Eigen::Index lo, Eigen::Index hi) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index i = lo;
+  for (; i + 4 <= hi; i += 4) {
+    s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
+    s1 += static_cast<double>(a[i + 1]) * static_cast<double>(b[i + 1]);
+    s2 += static_cast<double>(a[i + 2]) * static_cast<double>(b[i + 2]);
+    s3 += static_cast<double>(a[i + 3]) * static_cast<double>(b[i + 3]);
+  }
+  for (; i < hi; ++i) s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
+  return (s0 + s1) + (s2 + s3);
+}
+
 template <typename A, typename B>
 double parallel_dot(const A* a, const B* b, Eigen::Index n) {
   double sum = 0.0;
-  // Four partial sums per thread: a single running sum is one long chain of dependent additions
-  // that the compiler may not reorder (no -ffast-math), and Gram-Schmidt is mostly dot products.
 #pragma omp parallel reduction(+ : sum)
   {
 #ifdef _OPENMP
@@ -368,17 +383,7 @@ double parallel_dot(const A* a, const B* b, Eigen::Index n) {
 #else
     const Eigen::Index threads = 1, thread = 0;
 #endif
-    const Eigen::Index lo = n * thread / threads, hi = n * (thread + 1) / threads;
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-    Eigen::Index i = lo;
-    for (; i + 4 <= hi; i += 4) {
-      s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
-      s1 += static_cast<double>(a[i + 1]) * static_cast<double>(b[i + 1]);
-      s2 += static_cast<double>(a[i + 2]) * static_cast<double>(b[i + 2]);
-      s3 += static_cast<double>(a[i + 3]) * static_cast<double>(b[i + 3]);
-    }
-    for (; i < hi; ++i) s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
-    sum += (s0 + s1) + (s2 + s3);
+    sum += range_dot(a, b, n * thread / threads, n * (thread + 1) / threads);
   }
   return sum;
 }
@@ -421,17 +426,7 @@ double classical_gram_schmidt(const Scalar* v, Eigen::Index n, int count, double
     for (Eigen::Index c = lo; c < hi; c += chunk) {
       const Eigen::Index end = std::min(hi, c + chunk);
       for (int i = 0; i < count; ++i) {
-        const Scalar* vi = v + static_cast<Eigen::Index>(i) * n;
-        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-        Eigen::Index r = c;
-        for (; r + 4 <= end; r += 4) {
-          s0 += static_cast<double>(vi[r]) * w[r];
-          s1 += static_cast<double>(vi[r + 1]) * w[r + 1];
-          s2 += static_cast<double>(vi[r + 2]) * w[r + 2];
-          s3 += static_cast<double>(vi[r + 3]) * w[r + 3];
-        }
-        for (; r < end; ++r) s0 += static_cast<double>(vi[r]) * w[r];
-        sums[i] += (s0 + s1) + (s2 + s3);
+        sums[i] += range_dot(v + static_cast<Eigen::Index>(i) * n, w, c, end);
       }
     }
 #pragma omp barrier
@@ -449,14 +444,7 @@ double classical_gram_schmidt(const Scalar* v, Eigen::Index n, int count, double
         const double hi_coefficient = h[i];
         for (Eigen::Index r = c; r < end; ++r) w[r] -= hi_coefficient * static_cast<double>(vi[r]);
       }
-      double s0 = 0.0, s1 = 0.0;
-      Eigen::Index r = c;
-      for (; r + 2 <= end; r += 2) {
-        s0 += w[r] * w[r];
-        s1 += w[r + 1] * w[r + 1];
-      }
-      for (; r < end; ++r) s0 += w[r] * w[r];
-      norm2 += s0 + s1;
+      norm2 += range_dot(w, w, c, end);
     }
     sums[count] = norm2;
   }
