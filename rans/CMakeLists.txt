@@ -1,5 +1,6 @@
 add_library(rans
   src/block_sparse.cpp
+  src/coarse_correction.cpp
   src/canopy_mesh.cpp
   src/discretisation.cpp
   src/flux.cpp

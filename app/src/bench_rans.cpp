@@ -125,13 +125,19 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   const rans::MeshStatistics stats = mesh.statistics();
   fmt::print(out,
              "pararom bench rans: {}, {} cells ({} triangles, {} quadrilaterals), {} thread(s); "
-             "second order, {} implicit operator, block-ILU(0) GMRES to {:g} (at most {} per "
-             "iteration)\n",
+             "second order, {} implicit operator, {} GMRES to {:g} (at most {} per iteration, "
+             "restart {})\n",
              canopy
                  ? "RANS SA, M 0.3, Re_D 2e6, medium canopy mesh"
                  : fmt::format("{} flow, M 2 over a 10 deg ramp", o.laminar ? "laminar" : "Euler"),
              mesh.cell_count(), stats.triangles, stats.quadrilaterals, threads,
-             o.rusanov ? "Rusanov-type" : "Roe-matrix", o.linear_tolerance, o.linear_iterations);
+             o.rusanov ? "Rusanov-type" : "Roe-matrix",
+             o.coarse_levels > 0
+                 ? fmt::format("multilevel-preconditioned (block ILU(0) and {} coarse levels, {} "
+                               "cycle{} per level)",
+                               o.coarse_levels, o.coarse_cycles, o.coarse_cycles > 1 ? "s" : "")
+                 : std::string("block-ILU(0)-preconditioned"),
+             o.linear_tolerance, o.linear_iterations, o.restart);
 
   std::vector<double> per_cell_us;
   rans::SteadySummary summary;
@@ -147,6 +153,9 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
     options.linear.max_iterations = o.linear_iterations;
     options.linear.restart = o.restart;
     options.cfl_max = o.cfl_max;
+    options.coarse_correction = o.coarse_levels > 0;
+    options.coarse.levels = o.coarse_levels;
+    options.coarse.coarse_cycles = o.coarse_cycles;
     const auto start = std::chrono::steady_clock::now();
     summary = rans::solve_steady(disc, state, options);
     const double seconds =
@@ -176,6 +185,11 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
       (peak_kb - rss_mesh_kb) * 1024.0 / mesh.cell_count(),
       static_cast<double>(mesh.memory_bytes()) / mesh.cell_count());
 
+  if (!summary.coarse_rows.empty()) {
+    std::string rows;
+    for (int r : summary.coarse_rows) rows += (rows.empty() ? "" : " / ") + std::to_string(r);
+    fmt::print(out, "  coarse levels of the preconditioner: {} rows\n", rows);
+  }
   if (threads > 1) {
     const MachineScaling m = machine_scaling(threads);
     fmt::print(out,
@@ -195,8 +209,20 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   options.linear.max_iterations = o.linear_iterations;
   options.linear.restart = o.restart;
   options.cfl_max = o.cfl_max;
+  options.coarse_correction = o.coarse_levels > 0;
+  options.coarse.levels = o.coarse_levels;
+  options.coarse.coarse_cycles = o.coarse_cycles;
   const auto start = std::chrono::steady_clock::now();
-  const auto drop = rans::solve_steady(disc, state, options);
+  const auto history = [&](const rans::IterationReport& r) {
+    if (o.history_every > 0 && r.iteration % o.history_every == 0) {
+      fmt::print(out,
+                 "    iteration {:5d}  density residual {:.3e}  turbulence residual {:.3e}  CFL "
+                 "{:8.1f}  GMRES {:2d} to {:.2e}\n",
+                 r.iteration, r.residual_rms, r.turbulence_residual_rms, r.cfl, r.linear_iterations,
+                 r.linear_residual);
+    }
+  };
+  const auto drop = rans::solve_steady(disc, state, options, history);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   fmt::print(out, "  3-order residual drop: {} after {} iterations, {:.2f} s\n",

@@ -163,6 +163,20 @@ int main(int argc, char** argv) {
                        "Rusanov-type implicit operator instead of Roe's dissipation matrix");
   bench_rans->add_flag("--no-convergence", bench_rans_options.skip_convergence,
                        "skip the run to a 3-order residual drop (for profilers)");
+  bench_rans
+      ->add_option("--coarse-levels", bench_rans_options.coarse_levels,
+                   "multilevel preconditioner with this many coarse levels (0: block ILU alone)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 6));
+  bench_rans
+      ->add_option("--coarse-cycles", bench_rans_options.coarse_cycles,
+                   "multilevel preconditioner's cycles per coarse level (1: V, 2: W)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4));
+  bench_rans
+      ->add_option("--history", bench_rans_options.history_every,
+                   "print the convergence run's residuals every this many iterations (0: none)")
+      ->check(CLI::NonNegativeNumber);
 
   int coupled_steps = 10, coupled_repeats = 3, coupled_threads = 0;
   auto* bench_coupled = bench->add_subcommand(

@@ -154,7 +154,7 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
             {"second_order", "limiter_k", "cfl_start", "cfl_max", "cfl_growth", "max_iterations",
              "residual_drop_orders", "freeze_limiter_after_orders", "freeze_limiter_on_stall",
              "max_cfl_reductions", "linear_tolerance", "linear_max_iterations", "start_ramp_length",
-             "first_order_iterations", "max_relative_change"});
+             "first_order_iterations", "max_relative_change", "preconditioner", "coarse_levels"});
   auto& s = c.solver;
   c.spatial.second_order = solver.boolean("second_order").value_or(true);
   c.spatial.limiter_k = solver.number_or("limiter_k", c.spatial.limiter_k, kPositive, "");
@@ -180,6 +180,14 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
       "first_order_iterations", s.first_order_iterations, {0.0, 1e7}, "iterations"));
   s.max_relative_change =
       solver.number_or("max_relative_change", s.max_relative_change, kPositive, "");
+  if (const auto preconditioner = solver.choice("preconditioner", {"ilu", "multilevel"})) {
+    s.coarse_correction = *preconditioner == "multilevel";
+  }
+  s.coarse.levels = static_cast<int>(
+      solver.number_or("coarse_levels", s.coarse.levels, {1.0, 8.0}, "(multilevel only)"));
+  if (solver.has("coarse_levels") && !s.coarse_correction) {
+    solver.problem("coarse_levels", "only with preconditioner = \"multilevel\"");
+  }
   c.start_ramp_length =
       solver.number_or("start_ramp_length", 0.0, {0.0, 1e6}, "reference lengths (0: uniform)");
   if (auto p = c.solver.validate()) throw CaseError(source_name + ": [solver] " + *p);

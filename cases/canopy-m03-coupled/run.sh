@@ -4,7 +4,8 @@
 # (free-template.toml.in with those numbers) runs three strongly coupled free responses: A1 as
 # measured, A1 - 10 % and A1 + 10 % of |A1|, and A1 loosely coupled. Prints the table of README.md. About 15 minutes on
 # 2 cores. `run.sh timestep` runs the time-step study (timestep.toml). PARAROM, OUT and
-# OMP_NUM_THREADS may be set.
+# OMP_NUM_THREADS may be set; LEVEL=medium (or fine) runs the check on that mesh level instead of
+# the coarse one (its case files are written into OUT).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -62,7 +63,18 @@ if [ "${1:-}" = "timestep" ]; then
   exit 0
 fi
 
-"$PARAROM" generate "$here/forced.toml" -o "$out/forced"
+level=${LEVEL:-coarse}
+forced_case="$here/forced.toml"
+free_template="$here/free-template.toml.in"
+if [ "$level" != coarse ]; then
+  for f in forced.toml free-template.toml.in; do
+    sed -e "s/^level = \"coarse\"/level = \"$level\"/" "$here/$f" > "$out/$level-$f"
+    grep -q "^level = \"$level\"" "$out/$level-$f" || { echo "run.sh: no mesh level in $f" >&2; exit 1; }
+  done
+  forced_case="$out/$level-forced.toml"
+  free_template="$out/$level-free-template.toml.in"
+fi
+"$PARAROM" generate "$forced_case" -o "$out/forced"
 
 forced="$out/forced/dataset.h5"
 a1=$(attr "$forced" sine-k0.4 harmonic.a1_convective)
@@ -71,7 +83,7 @@ lead=$(attr "$forced" sine-k0.4 harmonic.c_n_phase_lead_deg)
 less=$(awk -v a="$a1" 'BEGIN {printf "%.17g", a - 0.1 * (a < 0 ? -a : a)}')
 more=$(awk -v a="$a1" 'BEGIN {printf "%.17g", a + 0.1 * (a < 0 ? -a : a)}')
 sed -e "s/@A1@/$a1/; s/@A2@/$a2/; s/@A1_LESS@/$less/; s/@A1_MORE@/$more/" \
-  "$here/free-template.toml.in" > "$out/free.toml"
+  "$free_template" > "$out/free.toml"
 # The free runs start from the same steady state as the forced one (same mesh and solver).
 mkdir -p "$out/free/checkpoints"
 cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/free/checkpoints/" 2>/dev/null || true

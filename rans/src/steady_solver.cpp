@@ -35,6 +35,9 @@ std::optional<std::string> SteadyOptions::validate() const {
   if (max_cfl_reductions < 0) return "max_cfl_reductions must be >= 0";
   if (freeze_limiter_on_stall < 0) return "freeze_limiter_on_stall must be >= 0";
   if (first_order_iterations < 0) return "first_order_iterations must be >= 0";
+  if (coarse_correction && (coarse.levels < 1 || coarse.coarse_cycles < 1)) {
+    return "the multilevel preconditioner needs coarse levels >= 1 and cycles >= 1";
+  }
   return std::nullopt;
 }
 
@@ -58,6 +61,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   const int n = mesh.cell_count();
   BlockMatrix matrix = disc.make_matrix();
   BlockIlu0 ilu;
+  CoarseCorrection two_level(options.coarse);
   Gmres krylov;
   const bool turbulent = disc.turbulent();
   std::optional<TurbulenceUpdate> turbulence;
@@ -160,7 +164,8 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         lhs.block(lhs.diagonal(c)).diagonal().array() += static_cast<float>(add);
       }
       cfl_in_matrix = cfl;
-      const bool factorised = ilu.factorise(lhs);
+      const bool factorised =
+          ilu.factorise(lhs) && (!options.coarse_correction || two_level.factorise(lhs));
       lap(clock, timing.factorise_s);
       if (!factorised) {
         summary.status = SolveStatus::diverged;
@@ -170,8 +175,14 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         return summary;
       }
       linear = krylov.solve([&](ConstVectorRef x, VectorRef y) { lhs.multiply(x, y); },
-                            [&](ConstVectorRef x, VectorRef y) { ilu.solve(x, y); }, r, dq,
-                            options.linear);
+                            [&](ConstVectorRef x, VectorRef y) {
+                              if (options.coarse_correction) {
+                                two_level.apply(lhs, ilu, x, y);
+                              } else {
+                                ilu.solve(x, y);
+                              }
+                            },
+                            r, dq, options.linear);
       lap(clock, timing.krylov_s);
       timing.linear_iterations += linear.iterations;
       trial = state;
@@ -202,6 +213,9 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
                                                           : std::string());
         return summary;
       }
+    }
+    if (options.coarse_correction && summary.coarse_rows.empty()) {
+      summary.coarse_rows = two_level.level_rows();
     }
     std::swap(state, trial);
     summary.history.push_back(

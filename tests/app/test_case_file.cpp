@@ -228,6 +228,8 @@ reynolds = 1e6
 first_order_iterations = 50
 start_ramp_length = 0.5
 max_relative_change = 0.3
+preconditioner = "multilevel"
+coarse_levels = 2
 )";
   const app::SteadyCase c = app::parse_steady_case(text, "wake.toml", ".");
   REQUIRE(c.canopy);
@@ -236,6 +238,8 @@ max_relative_change = 0.3
   CHECK(c.solver.first_order_iterations == 50);
   CHECK(c.start_ramp_length == 0.5);
   CHECK(c.solver.max_relative_change == 0.3);
+  CHECK(c.solver.coarse_correction);
+  CHECK(c.solver.coarse.levels == 2);
   auto message = [&](const std::string& old_text, const std::string& new_text) {
     return message_after(text, old_text, new_text, [](const std::string& t) {
       (void)app::parse_steady_case(t, "wake.toml", ".");
@@ -245,6 +249,9 @@ max_relative_change = 0.3
   CHECK_THAT(message("wake_length = 4.0", "wake_length = 30.0"), Contains("wake_length"));
   CHECK_THAT(message("max_relative_change = 0.3", "max_relative_change = 0.0"),
              Contains("max_relative_change"));
+  CHECK_THAT(message("\"multilevel\"", "\"amg\""), Contains("\"ilu\", \"multilevel\""));
+  CHECK_THAT(message("\"multilevel\"", "\"ilu\""), Contains("only with preconditioner"));
+  CHECK_THAT(message("coarse_levels = 2", "coarse_levels = 0"), Contains("coarse_levels"));
 }
 
 TEST_CASE("Campaign cases give one-line errors for bad runs") {

@@ -62,10 +62,14 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   // The limiter chatters around the shock and stalls the Roe-operator iteration near 2 orders:
   // freeze it once the residual stops falling.
   options.freeze_limiter_on_stall = 10;
+  // The converged state does not depend on the preconditioner (block ILU(0), or multilevel).
+  options.coarse_correction = GENERATE(false, true);
   const auto summary = rans::solve_steady(disc, state, options);
   rans::BlockVector r_unused;
-  INFO("status " << rans::to_string(summary.status) << " after " << summary.iterations
-                 << " iterations, " << summary.orders_dropped << " orders");
+  INFO("preconditioner " << (options.coarse_correction ? "multilevel" : "ILU") << ", status "
+                         << rans::to_string(summary.status) << " after " << summary.iterations
+                         << " iterations, " << summary.orders_dropped << " orders, "
+                         << summary.timing.linear_iterations << " Krylov iterations");
   CHECK(summary.orders_dropped >= 4.0);
 
   const double p1 = 1.0 / 1.4;

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "rans/block_sparse.hpp"
+#include "rans/coarse_correction.hpp"
 #include "support/box_mesh.hpp"
 
 namespace {
@@ -41,6 +42,43 @@ Eigen::MatrixXd dense(const rans::BlockMatrix& a) {
     }
   }
   return d;
+}
+
+// An upwind convection-diffusion operator on the mesh (velocity (1, 0.4), diffusivity nu, the
+// boundary faces as Dirichlet and outflow faces), plus shift * area on the diagonal (the
+// pseudo-time term: small for large time steps), each coefficient times one fixed 4x4 coupling
+// I + 0.2 C: a system with the mesh-wide coupling that makes ILU(0) alone slow.
+rans::BlockMatrix convection_diffusion(const rans::Mesh& mesh, double nu, double shift) {
+  rans::BlockMatrix a(face_graph(mesh));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix4d coupling = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) coupling(r, c) += 0.2 * u(rng);
+  }
+  auto add = [&](int i, int j, double value) {
+    a.block(a.find(i, j)) += (value * coupling).cast<float>();
+  };
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const int l = mesh.face_left()[f];
+    const double flux = (1.0 * mesh.face_nx()[f] + 0.4 * mesh.face_ny()[f]) * mesh.face_length()[f];
+    if (f < mesh.interior_face_count()) {
+      const int r = mesh.face_right()[f];
+      const double d =
+          std::hypot(mesh.cell_x()[r] - mesh.cell_x()[l], mesh.cell_y()[r] - mesh.cell_y()[l]);
+      const double diffusion = nu * mesh.face_length()[f] / d;
+      add(l, l, diffusion + std::max(flux, 0.0));
+      add(l, r, -diffusion + std::min(flux, 0.0));
+      add(r, r, diffusion + std::max(-flux, 0.0));
+      add(r, l, -diffusion + std::min(-flux, 0.0));
+    } else {
+      const double d =
+          std::hypot(mesh.face_x()[f] - mesh.cell_x()[l], mesh.face_y()[f] - mesh.cell_y()[l]);
+      add(l, l, nu * mesh.face_length()[f] / d + std::max(flux, 0.0));
+    }
+  }
+  for (int i = 0; i < a.rows(); ++i) add(i, i, shift * mesh.cell_area()[i]);
+  return a;
 }
 
 }  // namespace
@@ -206,4 +244,100 @@ TEST_CASE("The turbulence model's scalar ILU(0) may share the mean flow's elimin
   Eigen::VectorXd ax(b.size());
   a.multiply(x_other, ax);
   CHECK((ax - b).norm() / b.norm() < 0.5);  // an ILU(0) of a diagonally dominant matrix
+}
+
+TEST_CASE("The multilevel preconditioner's coarse operators are the Galerkin sums R A P") {
+  // Piecewise-constant prolongation P (each row takes its aggregate's value) and R = P^T: the
+  // coarse operator applied to v must equal the fine operator applied to P v, summed over each
+  // aggregate. Stored in single precision: agreement to about 1e-6 relative.
+  const auto mesh = support::box_mesh(30, 24, true, 0.2);
+  const auto a = random_matrix(mesh, 8.0);
+  rans::BlockIlu0 ilu;
+  REQUIRE(ilu.factorise(a));
+  rans::CoarseCorrectionOptions options;
+  options.levels = 3;
+  rans::CoarseCorrection two_level(options);
+  REQUIRE(two_level.factorise(a));
+  const std::vector<int> rows = two_level.level_rows();
+  REQUIRE(rows.size() == 3);
+  const rans::BlockMatrix* above = &a;
+  for (int l = 0; l < 3; ++l) {
+    INFO("level " << l << ": " << rows[l] << " rows from " << above->rows());
+    const rans::BlockMatrix& coarse = two_level.level_matrix(l);
+    const std::vector<int>& owner = two_level.aggregate(l);
+    REQUIRE(static_cast<int>(owner.size()) == above->rows());
+    // Every aggregate holds a row; greedy aggregation of a 2D face graph coarsens by > 3.
+    std::vector<int> members(rows[l], 0);
+    bool in_range = true;
+    for (int o : owner) {
+      in_range = in_range && o >= 0 && o < rows[l];
+      if (in_range) ++members[o];
+    }
+    REQUIRE(in_range);
+    CHECK(*std::min_element(members.begin(), members.end()) >= 1);
+    CHECK(above->rows() > 3 * rows[l]);
+    const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(4 * rows[l], -1.0, 3.0).array().sin();
+    Eigen::VectorXd pv(4 * above->rows()), apv(4 * above->rows()), expected, actual(v.size());
+    for (int i = 0; i < above->rows(); ++i) pv.segment<4>(4 * i) = v.segment<4>(4 * owner[i]);
+    above->multiply(pv, apv);
+    expected.setZero(v.size());
+    for (int i = 0; i < above->rows(); ++i) {
+      expected.segment<4>(4 * owner[i]) += apv.segment<4>(4 * i);
+    }
+    coarse.multiply(v, actual);
+    CHECK((actual - expected).norm() / expected.norm() < 1e-5);
+    above = &coarse;
+  }
+}
+
+TEST_CASE("The multilevel preconditioner is linear and cuts GMRES's iterations") {
+  // On a convection-diffusion system (a small pseudo-time shift: large time steps) the ILU(0)
+  // alone leaves the mesh-wide error to the Krylov solver; the coarse levels carry it. GMRES needs
+  // the preconditioner to be a fixed linear operator: M^-1 (2 x + y) = 2 M^-1 x + M^-1 y to
+  // round-off (double arithmetic on single-precision factors).
+  const auto mesh = support::box_mesh(60, 48, false, 0.2);
+  // Measured 2026-12-16: nu 0.1, 69 ILU against 27 multilevel iterations on one thread (75
+  // and 28 on two, whose ILU is partitioned); nu 1: 75 and 24 (97 and 26).
+  const double nu = GENERATE(0.1, 1.0);
+  const auto a = convection_diffusion(mesh, nu, 1e-3);
+  rans::BlockIlu0 ilu;
+  REQUIRE(ilu.factorise(a));
+  rans::CoarseCorrection two_level;
+  REQUIRE(two_level.factorise(a));
+  const Eigen::Index n = 4 * a.rows();
+  const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, 0.0, 40.0).array().sin();
+  const Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(n, 1.0, 7.0).array().cos();
+  Eigen::VectorXd mx(n), my(n), mxy(n);
+  two_level.apply(a, ilu, x, mx);
+  two_level.apply(a, ilu, y, my);
+  two_level.apply(a, ilu, 2.0 * x + y, mxy);
+  CHECK((mxy - 2.0 * mx - my).norm() / mxy.norm() < 1e-12);
+  // In place (GMRES applies it so) gives the same.
+  Eigen::VectorXd in_place = x;
+  two_level.apply(a, ilu, in_place, in_place);
+  CHECK((in_place - mx).norm() == 0.0);
+
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 5.0).array().sin() + 0.5;
+  rans::GmresOptions options;
+  options.relative_tolerance = 1e-8;
+  options.single_precision_basis = false;
+  options.max_iterations = 1000;
+  auto solve = [&](const rans::Gmres::Operator& m, Eigen::VectorXd& solution) {
+    return rans::gmres([&](rans::ConstVectorRef v, rans::VectorRef w) { a.multiply(v, w); }, m, b,
+                       solution, options);
+  };
+  Eigen::VectorXd x_ilu, x_multilevel;
+  const auto with_ilu =
+      solve([&](rans::ConstVectorRef v, rans::VectorRef w) { ilu.solve(v, w); }, x_ilu);
+  const auto with_multilevel =
+      solve([&](rans::ConstVectorRef v, rans::VectorRef w) { two_level.apply(a, ilu, v, w); },
+            x_multilevel);
+  INFO("GMRES iterations: ILU " << with_ilu.iterations << ", multilevel "
+                                << with_multilevel.iterations);
+  CHECK(with_ilu.converged);
+  CHECK(with_multilevel.converged);
+  Eigen::VectorXd ax(n);
+  a.multiply(x_multilevel, ax);
+  CHECK((b - ax).norm() / b.norm() < 1e-8);
+  CHECK(with_multilevel.iterations * 2 < with_ilu.iterations);
 }

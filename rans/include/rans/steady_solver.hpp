@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rans/block_sparse.hpp"
+#include "rans/coarse_correction.hpp"
 #include "rans/discretisation.hpp"
 
 namespace rans {
@@ -38,6 +39,9 @@ struct SteadyOptions {
   /// fraction per iteration (positivity and robustness in strong transients).
   double max_relative_change = 0.5;
   GmresOptions linear;
+  /// Precondition the mean flow's Krylov solver with the two-level ILU + coarse correction.
+  bool coarse_correction = false;
+  CoarseCorrectionOptions coarse;
   std::optional<std::string> validate() const;
 };
 
@@ -68,6 +72,8 @@ struct SteadySummary {
   std::string message;        ///< why it diverged (cell, iteration), empty otherwise
   int limiter_frozen_at = 0;  ///< iteration at which the limiter was frozen (0: never)
   SolverTiming timing;
+  /// Rows of the multilevel preconditioner's coarse levels, finest first (empty without it).
+  std::vector<int> coarse_rows;
 };
 
 /// Marches `state` to steady state; on divergence `state` is the last admissible one.

@@ -1,0 +1,60 @@
+#pragma once
+// A two-level preconditioner for the implicit operator: block ILU(0) on the mesh, then a
+// correction on a coarse space of cell aggregates (Galerkin: the coarse operator is the sum of
+// the fine blocks between aggregates, R A P with piecewise-constant P = R^T), solved exactly by a
+// sparse LU. ILU(0) removes the short-range error; the long-range part (at the large pseudo-time
+// steps of a steady march, the acoustic and wake modes that cross the domain) is what makes the
+// Krylov iterations grow with the CFL number, and the coarse space carries it.
+
+#include <memory>
+#include <vector>
+
+#include "rans/block_sparse.hpp"
+
+namespace rans {
+
+struct CoarseCorrectionOptions {
+  /// Coarse levels. Each is made by one pass of greedy aggregation of the level above (a node
+  /// with its unaggregated neighbours: about five rows per aggregate on a 2D face graph); all but
+  /// the coarsest are smoothed by their own block ILU(0), the coarsest is solved by a sparse LU.
+  int levels = 3;
+  /// Cycles on each coarse level per visit: 1 a V-cycle, 2 a W-cycle. On the medium canopy mesh
+  /// (SA, M 0.3, CFL 300) the W-cycle took 12.3 Krylov iterations per nonlinear iteration where
+  /// the V-cycle took 16.9 and the block ILU alone 27; a third cycle did worse (14.7): the ILU
+  /// iteration on a coarse level is not a contraction for every mode. The same holds for
+  /// smoothing again after the correction, which is why the cycle smooths only before it.
+  int coarse_cycles = 2;
+};
+
+class CoarseCorrection {
+ public:
+  explicit CoarseCorrection(CoarseCorrectionOptions options = {});
+  ~CoarseCorrection();
+  /// A copy has the options and builds its levels at its first factorise().
+  CoarseCorrection(const CoarseCorrection& other);
+  CoarseCorrection& operator=(const CoarseCorrection& other);
+  CoarseCorrection(CoarseCorrection&&) noexcept;
+  CoarseCorrection& operator=(CoarseCorrection&&) noexcept;
+
+  /// Aggregates the pattern of `a` (once per pattern), assembles the coarse operator and
+  /// factorises it; false when the coarse operator is singular.
+  bool factorise(const BlockMatrix& a);
+  /// x = M^-1 b: the ILU's x0 = (LU)^-1 b, then x = x0 + P M1^-1 R (b - A x0), with M1^-1 the
+  /// same on the next level repeated `coarse_cycles` times as x1 += M1^-1 (b1 - A1 x1), and
+  /// the exact inverse on the coarsest. A fixed linear operator (what GMRES needs). `a` and `ilu`
+  /// must be those of the last factorise(); b and x may be the same vector.
+  void apply(const BlockMatrix& a, const BlockIlu0& ilu, ConstVectorRef b, VectorRef x);
+  /// Rows (blocks) of each coarse level, finest first (empty before the first factorise()).
+  std::vector<int> level_rows() const;
+  /// Coarse level l's operator (0: the first below the fine matrix) and the row of level l of
+  /// each row of the level above it (of the fine matrix for l = 0).
+  const BlockMatrix& level_matrix(int l) const;
+  const std::vector<int>& aggregate(int l) const;
+
+ private:
+  struct Impl;
+  CoarseCorrectionOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rans
