@@ -134,7 +134,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
              o.rusanov ? "Rusanov-type" : "Roe-matrix",
              o.coarse_levels > 0
                  ? fmt::format("multilevel-preconditioned (block ILU(0) and {} coarse levels, {} "
-                               "cycle{} per level)",
+                               "cycle{} on the first)",
                                o.coarse_levels, o.coarse_cycles, o.coarse_cycles > 1 ? "s" : "")
                  : std::string("block-ILU(0)-preconditioned"),
              o.linear_tolerance, o.linear_iterations, o.restart);

@@ -170,7 +170,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 6));
   bench_rans
       ->add_option("--coarse-cycles", bench_rans_options.coarse_cycles,
-                   "multilevel preconditioner's cycles per coarse level (1: V, 2: W)")
+                   "multilevel preconditioner's cycles on its first coarse level")
       ->capture_default_str()
       ->check(CLI::Range(1, 4));
   bench_rans

@@ -166,7 +166,9 @@ struct CoarseCorrection::Impl {
       return;
     }
     smooth_and_correct(level.a, level.ilu, level.rhs, level.solution, level.residual, l + 1);
-    for (int repeat = 1; repeat < coarse_cycles; ++repeat) {
+    // The first coarse level's solve is what decides the Krylov count; the deeper levels once.
+    const int cycles = l == 0 ? coarse_cycles : 1;
+    for (int repeat = 1; repeat < cycles; ++repeat) {
       // Another cycle on the residual: x += M^-1 (b - A x).
       level.a.multiply(level.solution, level.residual);
       level.correction_rhs = level.rhs - level.residual;

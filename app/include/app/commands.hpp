@@ -137,7 +137,7 @@ struct BenchRansOptions {
   bool rusanov = false;           ///< the Rusanov-type implicit operator instead of Roe's matrix
   bool skip_convergence = false;  ///< skip the run to a 3-order residual drop
   int coarse_levels = 0;          ///< coarse levels of the multilevel preconditioner (0: ILU only)
-  int coarse_cycles = 2;  ///< cycles per coarse level of the multilevel preconditioner (1: V, 2: W)
+  int coarse_cycles = 2;  ///< cycles of the multilevel preconditioner on its first coarse level
   int history_every = 0;  ///< print the convergence run's residuals every this many iterations
 };
 

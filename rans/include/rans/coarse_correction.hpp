@@ -18,11 +18,12 @@ struct CoarseCorrectionOptions {
   /// with its unaggregated neighbours: about five rows per aggregate on a 2D face graph); all but
   /// the coarsest are smoothed by their own block ILU(0), the coarsest is solved by a sparse LU.
   int levels = 3;
-  /// Cycles on each coarse level per visit: 1 a V-cycle, 2 a W-cycle. On the medium canopy mesh
-  /// (SA, M 0.3, CFL 300) the W-cycle took 12.3 Krylov iterations per nonlinear iteration where
-  /// the V-cycle took 16.9 and the block ILU alone 27; a third cycle did worse (14.7): the ILU
-  /// iteration on a coarse level is not a contraction for every mode. The same holds for
-  /// smoothing again after the correction, which is why the cycle smooths only before it.
+  /// Cycles on the first coarse level per visit (the deeper levels get one): 1 a V-cycle, 2 a
+  /// W-cycle there. On the medium canopy mesh (SA, M 0.3, CFL 300) two took 12.3 Krylov
+  /// iterations per nonlinear iteration where one took 16.9 and the block ILU alone 27 (two on
+  /// every level: 12.3 too); three did worse (14.7): the ILU iteration on a coarse level is not
+  /// a contraction for every mode. The same holds for smoothing again after the correction,
+  /// which is why the cycle smooths only before it.
   int coarse_cycles = 2;
 };
 
