@@ -189,9 +189,15 @@ struct CoarseCorrection::Impl {
     a.multiply(x, r);
     r = b - r;
     Level& coarse = levels[next];
-    coarse.rhs.setZero(4 * coarse.a.rows());
-    for (int i = 0; i < rows; ++i) {
-      coarse.rhs.segment<4>(4 * coarse.aggregate[i]) += r.segment<4>(4 * i);
+    const int coarse_rows = coarse.a.rows();
+    coarse.rhs.resize(4 * coarse_rows);
+#pragma omp parallel for schedule(static)
+    for (int c = 0; c < coarse_rows; ++c) {  // R r: each aggregate's sum, in a fixed order
+      Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+      for (int e = coarse.member_start[c]; e < coarse.member_start[c + 1]; ++e) {
+        sum += r.segment<4>(4 * coarse.members[e]);
+      }
+      coarse.rhs.segment<4>(4 * c) = sum;
     }
     cycle(next);
 #pragma omp parallel for schedule(static)

@@ -164,14 +164,22 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
         lhs.block(lhs.diagonal(c)).diagonal().array() += static_cast<float>(add);
       }
       cfl_in_matrix = cfl;
-      const bool factorised =
-          ilu.factorise(lhs) && (!options.coarse_correction || two_level.factorise(lhs));
+      const bool factorised = ilu.factorise(lhs);
+      const bool coarse_factorised =
+          factorised && (!options.coarse_correction || two_level.factorise(lhs));
       lap(clock, timing.factorise_s);
       if (!factorised) {
         summary.status = SolveStatus::diverged;
         summary.message = "diverged at iteration " + std::to_string(it) + ": " +
                           cell_position(mesh, ilu.singular_row()) +
                           " has a singular implicit operator (pivot block of the ILU)";
+        return summary;
+      }
+      if (!coarse_factorised) {
+        summary.status = SolveStatus::diverged;
+        summary.message = "diverged at iteration " + std::to_string(it) +
+                          ": a coarse operator of the multilevel preconditioner is singular (the "
+                          "block ILU alone, preconditioner = \"ilu\", may still run)";
         return summary;
       }
       linear = krylov.solve([&](ConstVectorRef x, VectorRef y) { lhs.multiply(x, y); },
