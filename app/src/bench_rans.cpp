@@ -91,6 +91,17 @@ MachineScaling machine_scaling(int threads) {
   return s;
 }
 
+// The linear solver, preconditioner and CFL ceiling of the command line.
+void set_solver_options(const BenchRansOptions& o, rans::SteadyOptions& options) {
+  options.linear.relative_tolerance = o.linear_tolerance;
+  options.linear.max_iterations = o.linear_iterations;
+  options.linear.restart = o.restart;
+  options.cfl_max = o.cfl_max;
+  options.coarse_correction = o.coarse_levels > 0;
+  options.coarse.levels = o.coarse_levels;
+  options.coarse.coarse_cycles = o.coarse_cycles;
+}
+
 }  // namespace
 
 int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
@@ -149,13 +160,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
     // Shock flows: freeze the limiter once the residual stalls (as the wedge test does).
     options.freeze_limiter_on_stall = canopy ? 0 : 10;
     options.residual_drop_orders = 15.0;
-    options.linear.relative_tolerance = o.linear_tolerance;
-    options.linear.max_iterations = o.linear_iterations;
-    options.linear.restart = o.restart;
-    options.cfl_max = o.cfl_max;
-    options.coarse_correction = o.coarse_levels > 0;
-    options.coarse.levels = o.coarse_levels;
-    options.coarse.coarse_cycles = o.coarse_cycles;
+    set_solver_options(o, options);
     const auto start = std::chrono::steady_clock::now();
     summary = rans::solve_steady(disc, state, options);
     const double seconds =
@@ -205,13 +210,7 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   options.max_iterations = canopy ? 1000 : 2000;
   options.freeze_limiter_on_stall = canopy ? 0 : 10;
   options.residual_drop_orders = 3.0;
-  options.linear.relative_tolerance = o.linear_tolerance;
-  options.linear.max_iterations = o.linear_iterations;
-  options.linear.restart = o.restart;
-  options.cfl_max = o.cfl_max;
-  options.coarse_correction = o.coarse_levels > 0;
-  options.coarse.levels = o.coarse_levels;
-  options.coarse.coarse_cycles = o.coarse_cycles;
+  set_solver_options(o, options);
   const auto start = std::chrono::steady_clock::now();
   const auto history = [&](const rans::IterationReport& r) {
     if (o.history_every > 0 && r.iteration % o.history_every == 0) {

@@ -65,7 +65,7 @@ struct SpalartAllmaras {
     const double r3 = r * r * r, g = r + cw2 * (r3 * r3 - r), g3 = g * g * g;
     const double c3 = cw3 * cw3 * cw3, c6 = c3 * c3;
     // x^(1/6) as the cube root of the square root: a few ulp from std::pow, whose general
-    // algorithm was 5 % of an iteration's instructions on the canopy.
+    // algorithm cost 1 % more of an iteration's instructions on the canopy.
     const double fw = g * std::cbrt(std::sqrt((1.0 + c6) / (g3 * g3 + c6)));
     const double p_coef = cb1 * (1.0 - ft2) * s_tilde;
     const double d_coef = (cw1 * fw - cb1 / (kappa * kappa) * ft2) / d2;

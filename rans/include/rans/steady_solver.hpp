@@ -39,7 +39,8 @@ struct SteadyOptions {
   /// fraction per iteration (positivity and robustness in strong transients).
   double max_relative_change = 0.5;
   GmresOptions linear;
-  /// Precondition the mean flow's Krylov solver with the two-level ILU + coarse correction.
+  /// Precondition the mean flow's Krylov solver with the multilevel preconditioner
+  /// (rans/coarse_correction.hpp) instead of the block ILU(0) alone.
   bool coarse_correction = false;
   CoarseCorrectionOptions coarse;
   std::optional<std::string> validate() const;
