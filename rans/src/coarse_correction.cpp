@@ -95,7 +95,8 @@ struct CoarseCorrection::Impl {
     return p.row_start == fine_row_start && p.columns == fine_columns;
   }
 
-  void build(const SparsePattern& fine, int level_count) {
+  void build(const SparsePattern& fine, int level_count, int cycles) {
+    coarse_cycles = cycles;
     fine_row_start = fine.row_start;
     fine_columns = fine.columns;
     levels.clear();
@@ -225,7 +226,6 @@ CoarseCorrection& CoarseCorrection::operator=(CoarseCorrection&&) noexcept = def
 std::vector<int> CoarseCorrection::level_rows() const {
   std::vector<int> rows;
   for (const auto& level : impl_->levels) rows.push_back(level.a.rows());
-
   return rows;
 }
 
@@ -240,8 +240,7 @@ bool CoarseCorrection::factorise(const BlockMatrix& a) {
   if (options_.levels < 1 || options_.coarse_cycles < 1) {
     throw std::invalid_argument("the coarse correction needs levels >= 1 and cycles >= 1");
   }
-  if (!m.built_for(a.pattern())) m.build(a.pattern(), options_.levels);
-  m.coarse_cycles = options_.coarse_cycles;
+  if (!m.built_for(a.pattern())) m.build(a.pattern(), options_.levels, options_.coarse_cycles);
   const BlockMatrix* above = &a;
   for (auto& level : m.levels) {
     // Each coarse row's blocks summed in double over its members' rows, then stored.

@@ -2,9 +2,10 @@
 // A multilevel preconditioner for the implicit operator: block ILU(0) on the mesh, then
 // corrections on coarse spaces of cell aggregates (Galerkin: each coarse operator is the sum of
 // the blocks between aggregates of the level above, R A P with piecewise-constant P = R^T), the
-// coarsest solved exactly by a sparse LU. ILU(0) removes the short-range error; the long-range part (at the large pseudo-time
-// steps of a steady march, the acoustic and wake modes that cross the domain) is what makes the
-// Krylov iterations grow with the CFL number, and the coarse space carries it.
+// coarsest solved exactly by a sparse LU. ILU(0) removes the short-range error; the long-range part
+// (at the large pseudo-time steps of a steady march, the acoustic and wake modes that cross the
+// domain) is what makes the Krylov iterations grow with the CFL number, and the coarse space
+// carries it.
 
 #include <memory>
 #include <vector>
