@@ -749,12 +749,16 @@ class Campaign {
         record.numbers["harmonic.a2_convective"] = r.a2;
         record.numbers["harmonic.a1_per_s"] = r.a1 / tau;
         record.numbers["harmonic.a2_per_s2"] = r.a2 / (tau * tau);
+        // How periodic the response is: A1 from each whole cycle alone.
+        record.numbers["harmonic.a1_cycle_min_convective"] = r.cycle_a1_min();
+        record.numbers["harmonic.a1_cycle_max_convective"] = r.cycle_a1_max();
         fmt::print(out_,
                    "  run {}: first harmonic over {} cycles: c_n {:+.4f} per rad in phase, "
                    "{:+.4f} out of phase; lead on theta {:+.2f} deg (on -theta {:+.2f} deg); "
-                   "Eq. (5) A1 {:.5g}, A2 {:.5g} per unit s (A3 = 1)\n",
+                   "Eq. (5) A1 {:.5g} (single cycles {:.5g} to {:.5g}), A2 {:.5g} per unit s "
+                   "(A3 = 1)\n",
                    run.id, r.cycles, r.in_phase_per_rad, r.out_of_phase_per_rad, r.phase_lead_deg,
-                   r.restoring_phase_lead_deg, r.a1, r.a2);
+                   r.restoring_phase_lead_deg, r.a1, r.cycle_a1_min(), r.cycle_a1_max(), r.a2);
       } catch (const std::invalid_argument& e) {
         fmt::print(out_, "  run {}: no harmonic analysis ({})\n", run.id, e.what());
       }

@@ -13,8 +13,8 @@ PARAROM=${PARAROM:-$root/build/release/app/pararom}
 out=${OUT:-$root/out/canopy-m03-coupled}
 mkdir -p "$out"
 
-attr() {  # attr FILE RUN NAME: a numeric attribute of a run, full precision
-  h5dump -m %.17g -a "/runs/$2/$3" "$1" | awk '/\(0\):/ {print $2}'
+attr() {  # attr FILE RUN NAME: a numeric attribute of a run, full precision (empty if none)
+  { h5dump -m %.17g -a "/runs/$2/$3" "$1" 2>/dev/null || true; } | awk '/\(0\):/ {print $2}'
 }
 series() {  # series FILE RUN SERIES: a run's series, one value per line
   h5dump -A 0 -y -m %.17g -d "/runs/$2/$3" "$1" | sed -n '/DATA {/,/}/p' | tr -s ' ,' '\n\n' |
@@ -87,14 +87,24 @@ sed -e "s/@A1@/$a1/; s/@A2@/$a2/; s/@A1_LESS@/$less/; s/@A1_MORE@/$more/" \
 # The free runs start from the same steady state as the forced one (same mesh and solver).
 mkdir -p "$out/free/checkpoints"
 cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/free/checkpoints/" 2>/dev/null || true
-"$PARAROM" generate "$out/free.toml" -o "$out/free"
+# A run that fails (a diverging response) is recorded as failed and generate exits non-zero after
+# the others: the table is printed all the same.
+"$PARAROM" generate "$out/free.toml" -o "$out/free" ||
+  echo "run.sh: a free run failed (its reason and last state are in $out/free); the table follows"
 
 free="$out/free/dataset.h5"
+a1_lo=$(attr "$forced" sine-k0.4 harmonic.a1_cycle_min_convective)
+a1_hi=$(attr "$forced" sine-k0.4 harmonic.a1_cycle_max_convective)
 echo
-echo "forced sine k 0.4, 5 deg: C_N leads theta by $lead deg; A1 $a1, A2 $a2 (per unit t U/D)"
+echo "forced sine k 0.4, 5 deg: C_N leads theta by $lead deg; A1 $a1 (single cycles $a1_lo to $a1_hi), A2 $a2 (per unit t U/D)"
 printf "| run | A1 | period (t U/D) | peaks x per cycle | damping ratio |\n| --- | --- | --- | --- | --- |\n"
 for run in free-a1 free-a1-less free-a1-more free-a1-loose; do
+  growth=$(attr "$free" $run response.growth_per_cycle)
+  if [ -z "$growth" ]; then
+    printf "| %s | %.5g | failed | failed | failed |\n" "$run" "$(attr "$free" $run a1)"
+    continue
+  fi
   printf "| %s | %.5g | %.4g | %.4f | %+.4f |\n" "$run" "$(attr "$free" $run a1)" \
-    "$(attr "$free" $run response.period_convective)" \
-    "$(attr "$free" $run response.growth_per_cycle)" "$(attr "$free" $run response.damping_ratio)"
+    "$(attr "$free" $run response.period_convective)" "$growth" \
+    "$(attr "$free" $run response.damping_ratio)"
 done

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 namespace dynamics {
 
@@ -79,12 +81,24 @@ ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
   if (!(r.theta_amplitude_rad > 0.0)) {
     throw std::invalid_argument("forced-response analysis: theta does not oscillate");
   }
-  // Rotate c_n's harmonic into theta's phase: components along sin and cos of theta's phase.
-  const double phi = r.theta.phase();
-  const double along = r.c_n.in_phase * std::cos(phi) + r.c_n.quadrature * std::sin(phi);
-  const double across = -r.c_n.in_phase * std::sin(phi) + r.c_n.quadrature * std::cos(phi);
-  r.in_phase_per_rad = along / r.theta_amplitude_rad;
-  r.out_of_phase_per_rad = across / r.theta_amplitude_rad;
+  // c_n's harmonic rotated into theta's phase: the parts along sin and cos of theta's phase,
+  // per radian of theta's amplitude.
+  auto parts = [](const Harmonic& th, const Harmonic& cn) {
+    const double phi = th.phase(), amp = th.amplitude();
+    const double along = cn.in_phase * std::cos(phi) + cn.quadrature * std::sin(phi);
+    const double across = -cn.in_phase * std::sin(phi) + cn.quadrature * std::cos(phi);
+    return std::pair{along / amp, across / amp};
+  };
+  std::tie(r.in_phase_per_rad, r.out_of_phase_per_rad) = parts(r.theta, r.c_n);
+  const double along = r.in_phase_per_rad, across = r.out_of_phase_per_rad;
+  for (int c = 0; c < cycles; ++c) {
+    const double b = r.s_begin - s0 + c * period;
+    const Harmonic th = first_harmonic(local, theta, k, b, b + period);
+    if (!(th.amplitude() > 0.0)) {
+      throw std::invalid_argument("forced-response analysis: theta does not oscillate");
+    }
+    r.cycle_a1.push_back(parts(th, first_harmonic(local, c_n, k, b, b + period)).second / k);
+  }
   auto wrap = [](double deg) {
     while (deg > 180.0) deg -= 360.0;
     while (deg <= -180.0) deg += 360.0;
@@ -98,6 +112,14 @@ ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
   r.a2 = k * k + r.in_phase_per_rad;
   r.a1 = r.out_of_phase_per_rad / k;
   return r;
+}
+
+double ForcedResponse::cycle_a1_min() const {
+  return cycle_a1.empty() ? a1 : *std::min_element(cycle_a1.begin(), cycle_a1.end());
+}
+
+double ForcedResponse::cycle_a1_max() const {
+  return cycle_a1.empty() ? a1 : *std::max_element(cycle_a1.begin(), cycle_a1.end());
 }
 
 FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,

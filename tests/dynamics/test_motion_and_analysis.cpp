@@ -96,6 +96,18 @@ TEST_CASE("The first harmonic of a forced response gives its phase lead and Eq. 
   CHECK_THAT(r.restoring_phase_lead_deg, WithinAbs(std::atan2(-b, -a) * 180.0 / M_PI, 1.0));
   CHECK_THAT(r.a2, WithinAbs(k * k + a, 0.05));
   CHECK_THAT(r.a1, WithinAbs(b / k, 0.2));
+  // Each of the 5 cycles on its own: the same A1 to within the tone's and noise's share, and the
+  // window's A1 near their mean (exactly the mean for a whole number of steps per period; here
+  // 251.3 steps per period).
+  REQUIRE(r.cycle_a1.size() == 5);
+  double mean = 0.0;
+  for (const double v : r.cycle_a1) {
+    CHECK_THAT(v, WithinAbs(b / k, 0.4));
+    mean += v / 5.0;
+  }
+  CHECK_THAT(r.a1, WithinAbs(mean, 0.02));
+  CHECK(r.cycle_a1_min() <= r.a1);
+  CHECK(r.cycle_a1_max() >= r.a1);
   CHECK_THROWS_AS(dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 3.0, 7.5),
                   std::invalid_argument);
 }
@@ -116,6 +128,8 @@ TEST_CASE("Eq. (5) with A1, A2 from a forced sine is neutral; A1 - 10 % diverges
   const auto r = dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 1.0);
   CHECK_THAT(r.a1, WithinAbs(b_rate, 1e-6));
   CHECK_THAT(r.a2, WithinAbs(k * k + a, 1e-6));
+  // A periodic response: every cycle gives the same A1.
+  CHECK_THAT(r.cycle_a1_max() - r.cycle_a1_min(), WithinAbs(0.0, 1e-6));
   auto amplitude_ratio = [&](double a1) {
     // theta'' + (a1 - b') theta' + (A2 - a) theta = 0 by Newmark, 10 periods, small step.
     Eigen::MatrixXd m(1, 1), c(1, 1), kk(1, 1);

@@ -47,6 +47,12 @@ struct ForcedResponse {
   /// theta'' + A1 theta' + A2 theta = c_n when A2 = k^2 + in_phase_per_rad and
   /// A1 = out_of_phase_per_rad / k.
   double a1 = 0.0, a2 = 0.0;
+  /// A1 of each whole cycle of the window on its own, in order: their spread says how far the
+  /// response is from periodic, i.e. how well the window's A1 is known. (With the motion's
+  /// period a whole number of uniform steps, the window's A1 is their mean.)
+  std::vector<double> cycle_a1;
+  double cycle_a1_min() const;
+  double cycle_a1_max() const;
 };
 
 /// Analyses a forced sinusoid: whole cycles of 2 pi / k ending at the last sample and starting
