@@ -195,7 +195,8 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
   TableReader unsteady =
       table(root, "unsteady", source_name, false,
             {"time_step_convective", "steps", "sub_iterations", "sub_iteration_drop_orders", "cfl",
-             "average_from_step", "inner_solver", "newton_krylov_iterations", "limiter_updates"});
+             "average_from_step", "inner_solver", "newton_krylov_iterations", "limiter_updates",
+             "start_alpha_deg"});
   if (unsteady.present()) {
     SteadyCase::Unsteady u;
     u.time_step_convective =
@@ -228,6 +229,11 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     u.average_from_step =
         static_cast<int>(unsteady.number_or("average_from_step", 1.0, {1.0, 1e7}, "step number"));
     if (u.average_from_step > u.steps) unsteady.problem("average_from_step", "must be <= steps");
+    if (unsteady.has("start_alpha_deg")) {
+      if (campaign) unsteady.problem("start_alpha_deg", "not for campaigns");
+      u.start_alpha_rad =
+          unsteady.number_or("start_alpha_deg", 0.0, {-180.0, 180.0}, "deg") * kDegree;
+    }
     c.unsteady = u;
   }
   return c;

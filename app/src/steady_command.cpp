@@ -89,7 +89,19 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
              mesh_name, stats.cells, stats.triangles, stats.quadrilaterals, stats.boundary_faces);
 
   rans::Discretisation disc(mesh, c.freestream, c.spatial);
-  rans::FlowState state = disc.ramped_state(c.start_ramp_length * c.reference.length);
+  // The steady iterations at [unsteady] start_alpha_deg when given: their own discretisation
+  // with that free stream (the time-accurate steps then run at the case's angle).
+  std::optional<rans::Discretisation> start_disc;
+  if (c.unsteady && c.unsteady->start_alpha_rad) {
+    rans::FreestreamConditions start_freestream = c.freestream;
+    start_freestream.alpha_rad = *c.unsteady->start_alpha_rad;
+    start_disc.emplace(mesh, start_freestream, c.spatial);
+    fmt::print(out,
+               "  steady start at alpha {:.2f} deg, then the time-accurate steps at {:.2f} deg\n",
+               start_freestream.alpha_rad * 180.0 / M_PI, c.freestream.alpha_rad * 180.0 / M_PI);
+  }
+  rans::Discretisation& steady_disc = start_disc ? *start_disc : disc;
+  rans::FlowState state = steady_disc.ramped_state(c.start_ramp_length * c.reference.length);
   const auto start = Clock::now();
   auto last_print = start;
   std::vector<rans::IterationReport> history;
@@ -112,7 +124,8 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
       out.flush();
     }
   };
-  rans::SteadySummary summary = rans::solve_steady(disc, state, c.solver, report);
+  rans::SteadySummary summary = rans::solve_steady(steady_disc, state, c.solver, report);
+  start_disc.reset();
 
   // Time-accurate continuation by dual time stepping: the loads of every step, then their mean
   // and fluctuation over the averaging window.

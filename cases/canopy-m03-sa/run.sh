@@ -15,28 +15,41 @@ out="${OUT_DIR:-out}/canopy-m03-sa"
 what="${1:-all}"
 mkdir -p "$out"
 value() { sed -E "s/.*\"$2\": ([-0-9.e+]+).*/\1/" "$1"; }
+# grid LABEL F_COARSEST ... F_FINEST: the values on successive levels of spacing ratio sqrt 2; for
+# each three in a row, the observed order and the Richardson estimate where the differences
+# shrink monotonically, and the fine-grid convergence index (Roache's GCI, safety factor 1.25).
+grid() {
+  local label=$1; shift
+  awk -v label="$label" -v values="$*" 'BEGIN {
+    n = split(values, f, " "); r = sqrt(2)
+    printf "%s:", label; for (i = 1; i <= n; i++) printf " %+.5f", f[i]; printf "\n"
+    for (i = 1; i + 2 <= n; i++) {
+      e32 = f[i + 1] - f[i]; e21 = f[i + 2] - f[i + 1]
+      printf "    levels %d-%d:", i, i + 2
+      if (e21 != 0 && e32 * e21 > 0 && e32 / e21 > 1) {
+        p = log(e32 / e21) / log(r); ext = f[i + 2] + e21 / (r ^ p - 1)
+        gci = 1.25 * (e21 < 0 ? -e21 : e21) / (f[i + 2] < 0 ? -f[i + 2] : f[i + 2]) / (r ^ p - 1)
+        printf " order %.2f  Richardson %+.5f  GCI %.2f %%\n", p, ext, 100 * gci
+      } else {
+        printf " differences %+.5f, %+.5f do not shrink monotonically: no order\n", e32, e21
+      }
+    }
+  }'
+}
 if [ "$what" = steady ] || [ "$what" = all ]; then
+  levels="${LEVELS:-coarse medium fine extra-fine}"
   for alpha in 0 10; do
-    for level in coarse medium fine; do
+    for level in $levels; do
       case_file="$out/steady-$alpha-$level.toml"
       sed -e "s/^level = .*/level = \"$level\"/" -e "s/^alpha_deg = .*/alpha_deg = $alpha.0/" \
           -e "s/^name = .*/name = \"canopy-m03-sa-$alpha-$level\"/" "$here/steady.toml" > "$case_file"
       "$pararom" steady "$case_file" -o "$out/steady-$alpha-$level" > "$out/steady-$alpha-$level.log" ||
         echo "  ($alpha deg, $level: not converged to 8 orders; loads below are the last iterate's)"
     done
-    for key in c_d c_l c_a c_n c_m; do
-      f3=$(value "$out/steady-$alpha-coarse/summary.json" $key)
-      f2=$(value "$out/steady-$alpha-medium/summary.json" $key)
-      f1=$(value "$out/steady-$alpha-fine/summary.json" $key)
-      awk -v a="$alpha" -v k="$key" -v f1="$f1" -v f2="$f2" -v f3="$f3" 'BEGIN {
-        r = sqrt(2); e21 = f2 - f1; e32 = f3 - f2
-        if (e21 * e32 > 0 && e21 != 0 && (e32 / e21) > 1) {
-          p = log(e32 / e21) / log(r); ext = f1 + (f1 - f2) / (r ^ p - 1)
-          printf "alpha %2s  %-4s coarse %+.5f  medium %+.5f  fine %+.5f  order %.2f  Richardson %+.5f\n", a, k, f3, f2, f1, p, ext
-        } else {
-          printf "alpha %2s  %-4s coarse %+.5f  medium %+.5f  fine %+.5f  (differences do not shrink: no order)\n", a, k, f3, f2, f1
-        }
-      }'
+    for key in c_d c_l c_a c_n c_m c_d_friction; do
+      values=""
+      for level in $levels; do values="$values $(value "$out/steady-$alpha-$level/summary.json" $key)"; done
+      grid "alpha $alpha $key" $values
     done
   done
 fi

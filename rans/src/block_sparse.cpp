@@ -508,8 +508,10 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
       if constexpr (std::is_same_v<Scalar, double>) {
         apply_m_inverse(v.col(j), tmp);
       } else {
-        tmp = v.col(j).template cast<double>();
-        apply_m_inverse(tmp, tmp);  // in place: one n-vector less
+        // w holds the double copy of v_j until A M^-1 v_j overwrites it: one n-vector less, and
+        // the preconditioner is not applied in place (which would cost it a copy of b).
+        w = v.col(j).template cast<double>();
+        apply_m_inverse(w, tmp);
       }
       apply_a(tmp, w);
       if (options.classical_gram_schmidt) {

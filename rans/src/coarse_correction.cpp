@@ -3,7 +3,13 @@
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 #include <algorithm>
+#include <cassert>
+#include <cstdint>
 #include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace rans {
 namespace {
@@ -72,19 +78,33 @@ struct CoarseCorrection::Impl {
   /// One coarse level: its rows are the aggregates of the level above.
   struct Level {
     std::vector<int> aggregate;  ///< row of the level above -> row of this one
-    std::vector<int> target;     ///< block of the level above -> block of this one
     BlockMatrix a;
     BlockIlu0 ilu;  ///< all levels but the coarsest
-    /// The rows of the level above in each aggregate (CSR), for the Galerkin sums row by row.
+    /// The rows of the level above in each aggregate (CSR), for the Galerkin sums and the
+    /// restriction row by row.
     std::vector<int> member_start, members;
-    Eigen::VectorXd rhs, solution;  ///< this level's b and x in the cycle
-    Eigen::VectorXd residual;       ///< b - A x on this level (all levels but the coarsest)
+    Eigen::VectorXd rhs, solution;               ///< this level's b and x in the cycle
     Eigen::VectorXd correction_rhs, correction;  ///< the repeated cycles' b - A x and update
   };
-  std::vector<int> fine_row_start, fine_columns;  ///< the fine pattern the levels are built for
+  /// The fine pattern the levels were built for: its size and a hash of its columns (a copy
+  /// would cost 24 bytes per cell).
+  size_t fine_rows = 0, fine_entries = 0;
+  std::uint64_t fine_hash = 0;
   std::vector<Level> levels;
   int coarse_cycles = 1;
-  Eigen::VectorXd fine_residual, fine_solution;
+  Eigen::VectorXd fine_rhs;     ///< a copy of b, only for apply() in place
+  std::vector<double> partial;  ///< each thread's R (b - A x) on the next level
+
+  static std::uint64_t hash(const SparsePattern& p) {
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the row starts and columns
+    auto add = [&h](int v) {
+      h ^= static_cast<std::uint32_t>(v);
+      h *= 1099511628211ull;
+    };
+    for (const int v : p.row_start) add(v);
+    for (const int v : p.columns) add(v);
+    return h;
+  }
   /// The coarsest level's operator as a sparse matrix, and where each of its blocks' entries
   /// (row-major) lies in the matrix's values.
   Eigen::SparseMatrix<double> coarsest;
@@ -92,13 +112,15 @@ struct CoarseCorrection::Impl {
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
 
   bool built_for(const SparsePattern& p) const {
-    return p.row_start == fine_row_start && p.columns == fine_columns;
+    return !levels.empty() && p.row_start.size() == fine_rows && p.columns.size() == fine_entries &&
+           hash(p) == fine_hash;
   }
 
   void build(const SparsePattern& fine, int level_count, int cycles) {
     coarse_cycles = cycles;
-    fine_row_start = fine.row_start;
-    fine_columns = fine.columns;
+    fine_rows = fine.row_start.size();
+    fine_entries = fine.columns.size();
+    fine_hash = hash(fine);
     levels.clear();
     levels.reserve(level_count);
     Graph graph = off_diagonal_graph(fine);
@@ -109,14 +131,7 @@ struct CoarseCorrection::Impl {
       Graph coarse_graph = aggregate_graph(graph, owner, count);
       Level level;
       level.a = BlockMatrix(coarse_graph);
-      const SparsePattern& p = *above;
-      const int rows = static_cast<int>(p.row_start.size()) - 1;
-      level.target.resize(p.columns.size());
-      for (int i = 0; i < rows; ++i) {
-        for (int k = p.row_start[i]; k < p.row_start[i + 1]; ++k) {
-          level.target[k] = level.a.find(owner[i], owner[p.columns[k]]);
-        }
-      }
+      const int rows = static_cast<int>(above->row_start.size()) - 1;
       level.member_start.assign(count + 1, 0);
       for (int i = 0; i < rows; ++i) ++level.member_start[owner[i] + 1];
       for (int a = 0; a < count; ++a) level.member_start[a + 1] += level.member_start[a];
@@ -166,39 +181,77 @@ struct CoarseCorrection::Impl {
       level.solution = lu.solve(level.rhs);
       return;
     }
-    smooth_and_correct(level.a, level.ilu, level.rhs, level.solution, level.residual, l + 1);
+    level.solution.resize(level.rhs.size());
+    smooth_and_correct(level.a, level.ilu, level.rhs, level.solution, l + 1);
     // The first coarse level's solve is what decides the Krylov count; the deeper levels once.
     const int cycles = l == 0 ? coarse_cycles : 1;
     for (int repeat = 1; repeat < cycles; ++repeat) {
       // Another cycle on the residual: x += M^-1 (b - A x).
-      level.a.multiply(level.solution, level.residual);
-      level.correction_rhs = level.rhs - level.residual;
-      smooth_and_correct(level.a, level.ilu, level.correction_rhs, level.correction, level.residual,
-                         l + 1);
+      const int rows = level.a.rows();
+      level.correction_rhs.resize(4 * rows);
+      level.correction.resize(4 * rows);
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < rows; ++i) {
+        level.correction_rhs.segment<4>(4 * i) =
+            level.rhs.segment<4>(4 * i) - row_product(level.a, i, level.solution);
+      }
+      smooth_and_correct(level.a, level.ilu, level.correction_rhs, level.correction, l + 1);
       level.solution += level.correction;
     }
   }
 
-  // The two-grid step of level `a` (the fine one or a coarse one) whose next level is `next`.
-  // b is read until the end: it may be the caller's output, which is written after this.
-  void smooth_and_correct(const BlockMatrix& a, const BlockIlu0& ilu, ConstVectorRef b,
-                          Eigen::VectorXd& x, Eigen::VectorXd& r, size_t next) {
+  // (A x)_i, the block row i of A times x.
+  static Eigen::Vector4d row_product(const BlockMatrix& a, int i, ConstVectorRef x) {
+    Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+    for (int k = a.row_start()[i]; k < a.row_start()[i + 1]; ++k) {
+      sum.noalias() += a.block(k).cast<double>() * x.segment<4>(4 * a.columns()[k]);
+    }
+    return sum;
+  }
+
+  // The two-grid step of level `a` (the fine one or a coarse one) whose next level is `next`:
+  // x = (LU)^-1 b, then x += P M_next^-1 R (b - A x). x must not be b. The residual is not
+  // stored: each row's is added to its aggregate's sum as it is computed.
+  void smooth_and_correct(const BlockMatrix& a, const BlockIlu0& ilu, ConstVectorRef b, VectorRef x,
+                          size_t next) {
     const int rows = a.rows();
-    x.resize(4 * rows);
-    r.resize(4 * rows);
     ilu.solve(b, x);
-    a.multiply(x, r);
-    r = b - r;
     Level& coarse = levels[next];
     const int coarse_rows = coarse.a.rows();
     coarse.rhs.resize(4 * coarse_rows);
-#pragma omp parallel for schedule(static)
-    for (int c = 0; c < coarse_rows; ++c) {  // R r: each aggregate's sum, in a fixed order
-      Eigen::Vector4d sum = Eigen::Vector4d::Zero();
-      for (int e = coarse.member_start[c]; e < coarse.member_start[c + 1]; ++e) {
-        sum += r.segment<4>(4 * coarse.members[e]);
+    int threads = 1;
+#ifdef _OPENMP
+    threads = omp_get_max_threads();
+#endif
+    partial.resize(static_cast<size_t>(threads) * 4 * coarse_rows);
+#pragma omp parallel num_threads(threads)
+    {
+#ifdef _OPENMP
+      const int thread = omp_get_thread_num(), team = omp_get_num_threads();
+#else
+      const int thread = 0, team = 1;
+#endif
+      // Each thread's rows in order (the matrix streams), their residuals summed into the
+      // thread's own copy of R r ...
+      Eigen::Map<Eigen::VectorXd> own(
+          partial.data() + static_cast<size_t>(thread) * 4 * coarse_rows, 4 * coarse_rows);
+      own.setZero();
+      const int lo = static_cast<int>(static_cast<long>(rows) * thread / team);
+      const int hi = static_cast<int>(static_cast<long>(rows) * (thread + 1) / team);
+      for (int i = lo; i < hi; ++i) {
+        own.segment<4>(4 * coarse.aggregate[i]) += b.segment<4>(4 * i) - row_product(a, i, x);
       }
-      coarse.rhs.segment<4>(4 * c) = sum;
+#pragma omp barrier
+      // ... and the copies added in thread order: the same sums whichever thread finishes first.
+#pragma omp for schedule(static)
+      for (int c = 0; c < coarse_rows; ++c) {
+        Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+        for (int t = 0; t < team; ++t) {
+          sum += Eigen::Map<const Eigen::Vector4d>(partial.data() +
+                                                   (static_cast<size_t>(t) * coarse_rows + c) * 4);
+        }
+        coarse.rhs.segment<4>(4 * c) = sum;
+      }
     }
     cycle(next);
 #pragma omp parallel for schedule(static)
@@ -252,10 +305,18 @@ bool CoarseCorrection::factorise(const BlockMatrix& a) {
       for (int row = 0; row < coarse_rows; ++row) {
         const int first = level.a.row_start()[row];
         sums.assign(level.a.row_start()[row + 1] - first, Block::Zero());
+        const int* columns = level.a.columns().data() + first;
+        [[maybe_unused]] const int length = static_cast<int>(sums.size());
         for (int e = level.member_start[row]; e < level.member_start[row + 1]; ++e) {
           const int i = level.members[e];
           for (int k = above->row_start()[i]; k < above->row_start()[i + 1]; ++k) {
-            sums[level.target[k] - first] += above->block(k).cast<double>();
+            // The block of aggregate (row, owner of the column) in this coarse row: a short
+            // search, where a stored map would cost 20 bytes per cell.
+            const int target = level.aggregate[above->columns()[k]];
+            int t = 0;
+            while (columns[t] != target) ++t;
+            assert(t < length);
+            sums[t] += above->block(k).cast<double>();
           }
         }
         for (int k = 0; k < static_cast<int>(sums.size()); ++k) {
@@ -282,8 +343,12 @@ bool CoarseCorrection::factorise(const BlockMatrix& a) {
 void CoarseCorrection::apply(const BlockMatrix& a, const BlockIlu0& ilu, ConstVectorRef b,
                              VectorRef x) {
   Impl& m = *impl_;
-  m.smooth_and_correct(a, ilu, b, m.fine_solution, m.fine_residual, 0);
-  x = m.fine_solution;  // b (possibly x) is no longer needed
+  if (b.data() == x.data()) {  // in place: b is read after x is first written
+    m.fine_rhs = b;
+    m.smooth_and_correct(a, ilu, m.fine_rhs, x, 0);
+  } else {
+    m.smooth_and_correct(a, ilu, b, x, 0);
+  }
 }
 
 }  // namespace rans

@@ -333,9 +333,12 @@ cfl = 1e4
 inner_solver = "newton-krylov"
 newton_krylov_iterations = 25
 limiter_updates = 2
+start_alpha_deg = 2.5
 )";
   const app::SteadyCase c = app::parse_steady_case(text, "inner.toml", ".");
   REQUIRE(c.unsteady);
+  REQUIRE(c.unsteady->start_alpha_rad);
+  CHECK_THAT(*c.unsteady->start_alpha_rad, Catch::Matchers::WithinRel(2.5 * M_PI / 180.0, 1e-12));
   CHECK(c.unsteady->dual_time.inner == rans::InnerSolver::newton_krylov);
   CHECK(c.unsteady->dual_time.newton_linear.max_iterations == 25);
   CHECK(c.unsteady->dual_time.newton_linear.restart == 25);
@@ -348,6 +351,8 @@ limiter_updates = 2
   CHECK_THAT(message("\"newton-krylov\"", "\"newton\""),
              Contains("inner_solver") && Contains("\"defect-correction\", \"newton-krylov\""));
   CHECK_THAT(message("limiter_updates = 2", "limiter_updates = -1"), Contains("limiter_updates"));
+  CHECK_THAT(message("start_alpha_deg = 2.5", "start_alpha_deg = 400"),
+             Contains("start_alpha_deg"));
   CHECK_THAT(message("newton_krylov_iterations = 25", "newton_krylov_iterations = 0"),
              Contains("newton_krylov_iterations"));
   // Without the keys: defect correction with the limiter recomputed every sub-iteration.
@@ -357,6 +362,7 @@ limiter_updates = 2
   REQUIRE(plain.unsteady);
   CHECK(plain.unsteady->dual_time.inner == rans::InnerSolver::defect_correction);
   CHECK(plain.unsteady->dual_time.limiter_updates == 0);
+  CHECK_FALSE(plain.unsteady->start_alpha_rad);
 }
 
 TEST_CASE("Monte-Carlo cases parse their dispersions, and bad ones are one-line errors") {

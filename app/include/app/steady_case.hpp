@@ -39,6 +39,10 @@ struct SteadyCase {
     double time_step_convective = 0.0131;  ///< dt U / L_ref as given in the case
     int steps = 100;
     int average_from_step = 1;
+    /// [unsteady] start_alpha_deg: the steady iterations run at this angle of attack and the
+    /// time-accurate steps at the case's (a sudden change of the free stream's direction, a
+    /// finite perturbation of the steady wake: does it come back or start to shed?).
+    std::optional<double> start_alpha_rad;
   };
   std::optional<Unsteady> unsteady;
   std::string source_name;

@@ -44,7 +44,7 @@ class CoarseCorrection {
   /// x = M^-1 b: the ILU's x0 = (LU)^-1 b, then x = x0 + P M1^-1 R (b - A x0), with M1^-1 the
   /// same on the next level repeated `coarse_cycles` times as x1 += M1^-1 (b1 - A1 x1), and
   /// the exact inverse on the coarsest. A fixed linear operator (what GMRES needs). `a` and `ilu`
-  /// must be those of the last factorise(); b and x may be the same vector.
+  /// must be those of the last factorise(); b and x may be the same vector (b is then copied).
   void apply(const BlockMatrix& a, const BlockIlu0& ilu, ConstVectorRef b, VectorRef x);
   /// Rows (blocks) of each coarse level, finest first (empty before the first factorise()).
   std::vector<int> level_rows() const;
