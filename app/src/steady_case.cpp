@@ -180,6 +180,10 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
       "first_order_iterations", s.first_order_iterations, {0.0, 1e7}, "iterations"));
   s.max_relative_change =
       solver.number_or("max_relative_change", s.max_relative_change, kPositive, "");
+  // The multilevel preconditioner unless the case asks for the block ILU alone: on the canopy
+  // meshes it reaches 8 orders on every level, where the ILU's iterations stall on the fine one
+  // (cases/canopy-m03-sa), for about 13 % more memory.
+  s.coarse_correction = true;
   if (const auto preconditioner = solver.choice("preconditioner", {"ilu", "multilevel"})) {
     s.coarse_correction = *preconditioner == "multilevel";
   }

@@ -252,6 +252,15 @@ coarse_levels = 2
   CHECK_THAT(message("\"multilevel\"", "\"amg\""), Contains("\"ilu\", \"multilevel\""));
   CHECK_THAT(message("\"multilevel\"", "\"ilu\""), Contains("only with preconditioner"));
   CHECK_THAT(message("coarse_levels = 2", "coarse_levels = 0"), Contains("coarse_levels"));
+  // Without the key the multilevel preconditioner is the default; "ilu" is the ILU alone.
+  std::string without = text;
+  without.erase(without.find("preconditioner"),
+                std::string("preconditioner = \"multilevel\"\n").size());
+  CHECK(app::parse_steady_case(without, "wake.toml", ".").solver.coarse_correction);
+  std::string ilu = text;
+  ilu.replace(ilu.find("\"multilevel\""), 12, "\"ilu\"");
+  ilu.erase(ilu.find("coarse_levels"));
+  CHECK_FALSE(app::parse_steady_case(ilu, "wake.toml", ".").solver.coarse_correction);
 }
 
 TEST_CASE("Campaign cases give one-line errors for bad runs") {
