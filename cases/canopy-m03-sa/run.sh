@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Canopy alone at M 0.3, Re_D 2e6 (RANS SA-neg): steady loads at 0 and 10 deg on the coarse,
-# medium and fine canopy meshes, with the observed order and a Richardson estimate from the three
-# levels of the wake-refined family (spacing ratio sqrt 2), then the same time-accurate run at
+# medium, fine and extra-fine canopy meshes (LEVELS= for a subset), with the observed order, a
+# Richardson estimate and the GCI from each three successive levels of the wake-refined family
+# (spacing ratio sqrt 2; about 25 min on 2 cores), then the same time-accurate run at
 # 0 deg on the coarse, medium (unsteady-0deg.toml) and fine (unsteady-fine.toml) levels, and on
 # the fine level at 10 deg.
 # unsteady-nk: the 0 deg time-accurate run with Newton-Krylov sub-iterations (unsteady-nk.toml) on
 # the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
 # a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
-# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|all]   (default: all)
+# perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 15 min).
+# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 pararom="${PARAROM:-$here/../../build/release/app/pararom}"
@@ -52,6 +54,15 @@ if [ "$what" = steady ] || [ "$what" = all ]; then
       grid "alpha $alpha $key" $values
     done
   done
+fi
+if [ "$what" = perturbed ]; then
+  # The steady wake turned by 2 deg at t = 0 (perturbed.toml): the side force's history.
+  for level in ${LEVELS:-fine}; do
+    sed -e "s/^level = .*/level = \"$level\"/" -e "s/^name = .*/name = \"canopy-m03-sa-perturbed-$level\"/" \
+        "$here/perturbed.toml" > "$out/perturbed-$level.toml"
+    "$pararom" steady "$out/perturbed-$level.toml" -o "$out/perturbed-$level" | tail -n 4
+  done
+  exit 0
 fi
 if [ "$what" = unsteady-nk ]; then
   for level in ${LEVELS:-fine medium coarse}; do
