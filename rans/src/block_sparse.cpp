@@ -8,6 +8,8 @@
 #include <omp.h>
 #endif
 
+#include "openmp_team.hpp"
+
 namespace rans {
 
 namespace {
@@ -378,11 +380,7 @@ double parallel_dot(const A* a, const B* b, Eigen::Index n) {
   double sum = 0.0;
 #pragma omp parallel reduction(+ : sum)
   {
-#ifdef _OPENMP
-    const Eigen::Index threads = omp_get_num_threads(), thread = omp_get_thread_num();
-#else
-    const Eigen::Index threads = 1, thread = 0;
-#endif
+    const Eigen::Index threads = team::size(), thread = team::thread();
     sum += range_dot(a, b, n * thread / threads, n * (thread + 1) / threads);
   }
   return sum;
@@ -407,22 +405,15 @@ void parallel_scale(double alpha, const double* x, Y* y, Eigen::Index n) {
 template <typename Scalar>
 double classical_gram_schmidt(const Scalar* v, Eigen::Index n, int count, double* w, double* h) {
   constexpr Eigen::Index chunk = 1024;  // rows of w kept in the L1 cache while the basis streams
-  int threads = 1;
-#ifdef _OPENMP
-  threads = omp_get_max_threads();
-#endif
+  const int threads = team::max_threads();
   thread_local std::vector<double> partial;
   partial.assign(static_cast<size_t>(threads) * (count + 1), 0.0);
   double* const all = partial.data();  // the calling thread's buffer, shared with the team
 #pragma omp parallel num_threads(threads)
   {
-#ifdef _OPENMP
-    const int thread = omp_get_thread_num(), team = omp_get_num_threads();
-#else
-    const int thread = 0, team = 1;
-#endif
+    const int thread = team::thread(), team_size = team::size();
     double* sums = all + static_cast<size_t>(thread) * (count + 1);
-    const Eigen::Index lo = n * thread / team, hi = n * (thread + 1) / team;
+    const Eigen::Index lo = n * thread / team_size, hi = n * (thread + 1) / team_size;
     for (Eigen::Index c = lo; c < hi; c += chunk) {
       const Eigen::Index end = std::min(hi, c + chunk);
       for (int i = 0; i < count; ++i) {
@@ -433,7 +424,7 @@ double classical_gram_schmidt(const Scalar* v, Eigen::Index n, int count, double
 #pragma omp single
     for (int i = 0; i < count; ++i) {
       double s = 0.0;
-      for (int t = 0; t < team; ++t) s += all[static_cast<size_t>(t) * (count + 1) + i];
+      for (int t = 0; t < team_size; ++t) s += all[static_cast<size_t>(t) * (count + 1) + i];
       h[i] = s;
     }  // implicit barrier: every thread sees h
     double norm2 = 0.0;

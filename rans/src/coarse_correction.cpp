@@ -7,9 +7,7 @@
 #include <cstdint>
 #include <stdexcept>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "openmp_team.hpp"
 
 namespace rans {
 namespace {
@@ -219,25 +217,18 @@ struct CoarseCorrection::Impl {
     Level& coarse = levels[next];
     const int coarse_rows = coarse.a.rows();
     coarse.rhs.resize(4 * coarse_rows);
-    int threads = 1;
-#ifdef _OPENMP
-    threads = omp_get_max_threads();
-#endif
+    const int threads = team::max_threads();
     partial.resize(static_cast<size_t>(threads) * 4 * coarse_rows);
 #pragma omp parallel num_threads(threads)
     {
-#ifdef _OPENMP
-      const int thread = omp_get_thread_num(), team = omp_get_num_threads();
-#else
-      const int thread = 0, team = 1;
-#endif
+      const int thread = team::thread(), team_size = team::size();
       // Each thread's rows in order (the matrix streams), their residuals summed into the
       // thread's own copy of R r ...
       Eigen::Map<Eigen::VectorXd> own(
           partial.data() + static_cast<size_t>(thread) * 4 * coarse_rows, 4 * coarse_rows);
       own.setZero();
-      const int lo = static_cast<int>(static_cast<long>(rows) * thread / team);
-      const int hi = static_cast<int>(static_cast<long>(rows) * (thread + 1) / team);
+      const int lo = static_cast<int>(static_cast<long>(rows) * thread / team_size);
+      const int hi = static_cast<int>(static_cast<long>(rows) * (thread + 1) / team_size);
       for (int i = lo; i < hi; ++i) {
         own.segment<4>(4 * coarse.aggregate[i]) += b.segment<4>(4 * i) - row_product(a, i, x);
       }
@@ -246,7 +237,7 @@ struct CoarseCorrection::Impl {
 #pragma omp for schedule(static)
       for (int c = 0; c < coarse_rows; ++c) {
         Eigen::Vector4d sum = Eigen::Vector4d::Zero();
-        for (int t = 0; t < team; ++t) {
+        for (int t = 0; t < team_size; ++t) {
           sum += Eigen::Map<const Eigen::Vector4d>(partial.data() +
                                                    (static_cast<size_t>(t) * coarse_rows + c) * 4);
         }
