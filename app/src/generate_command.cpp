@@ -674,7 +674,13 @@ class Campaign {
         coupling::BodyPose pose{v.theta};
         // A flexible canopy breathes with the loads of the step before (the motion is given).
         if (breathe) pose.scale = breathe(last_loads);
-        const auto step = flow.step_to(pose);
+        rans::StepReport step;
+        try {
+          step = flow.step_to(pose);
+        } catch (const rans::MeshError& e) {  // a pose or a moved mesh that cannot be used
+          failure = fmt::format("step {}: {}", i, e.what());
+          break;
+        }
         if (!step.admissible) {
           failure = step.message;
           break;
@@ -683,7 +689,15 @@ class Campaign {
         record_sample(s, v.theta, v.rate, v.acceleration, last_loads, &step, 0.0);
       } else {
         if (run.translation && atmosphere_) follow_atmosphere(disc, *pitch, s - ds, tau);
-        const auto step = pitch->step();
+        // A coupling iteration that drives the pose to NaN (or inverts the moved mesh) ends the
+        // run as failed with its history so far, like a flow that fails.
+        coupling::FreeStep step;
+        try {
+          step = pitch->step();
+        } catch (const rans::MeshError& e) {
+          failure = fmt::format("step {}: {}", i, e.what());
+          break;
+        }
         if (!step.flow.admissible) {
           failure = step.flow.message;
           break;
