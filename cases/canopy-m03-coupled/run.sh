@@ -5,7 +5,8 @@
 # measured, A1 - 10 % and A1 + 10 % of |A1|, and A1 loosely coupled. Prints the table of README.md. About 15 minutes on
 # 2 cores. `run.sh timestep` runs the time-step study (timestep.toml). PARAROM, OUT and
 # OMP_NUM_THREADS may be set; LEVEL=medium (or fine) runs the check on that mesh level instead of
-# the coarse one (its case files are written into OUT).
+# the coarse one, CYCLES=7.5 forces the sine for that many cycles instead of 3.5 (the harmonic is
+# taken over all whole cycles after the first); their case files are written into OUT.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -64,13 +65,16 @@ if [ "${1:-}" = "timestep" ]; then
 fi
 
 level=${LEVEL:-coarse}
+cycles=${CYCLES:-3.5}
 forced_case="$here/forced.toml"
 free_template="$here/free-template.toml.in"
-if [ "$level" != coarse ]; then
+if [ "$level" != coarse ] || [ "$cycles" != 3.5 ]; then
   for f in forced.toml free-template.toml.in; do
-    sed -e "s/^level = \"coarse\"/level = \"$level\"/" "$here/$f" > "$out/$level-$f"
+    sed -e "s/^level = \"coarse\"/level = \"$level\"/" -e "s/^cycles = 3.5/cycles = $cycles/" \
+      "$here/$f" > "$out/$level-$f"
     grep -q "^level = \"$level\"" "$out/$level-$f" || { echo "run.sh: no mesh level in $f" >&2; exit 1; }
   done
+  grep -q "^cycles = $cycles" "$out/$level-forced.toml" || { echo "run.sh: no cycles in forced.toml" >&2; exit 1; }
   forced_case="$out/$level-forced.toml"
   free_template="$out/$level-free-template.toml.in"
 fi
