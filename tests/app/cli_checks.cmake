@@ -221,6 +221,38 @@ elseif(CHECK STREQUAL "generate")
   if(NOT code EQUAL 2 OR NOT err MATCHES "is in both")
     message(FATAL_ERROR "a run present twice must be refused: ${code} ${err}")
   endif()
+elseif(CHECK STREQUAL "generate_failure")
+  # A free run whose coupling iteration drives the pose to infinity (stiffness and forcing of
+  # 1e300 in Eq. 5) fails at its first step: recorded as failed with its reason, its history so
+  # far and its last state, and the campaign's other runs complete.
+  set(dir "${WORK_DIR}/generate-failure")
+  file(REMOVE_RECURSE "${dir}")
+  file(READ "${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" text)
+  string(REPLACE "../../../cases/cylinder-euler/cylinder.msh"
+                 "${SOURCE_DIR}/cases/cylinder-euler/cylinder.msh" text "${text}")
+  string(FIND "${text}" "[[runs]]\nid = \"sine\"" sine_at)
+  string(FIND "${text}" "[[runs]]\nid = \"free\"" free_at)
+  string(SUBSTRING "${text}" 0 ${sine_at} head)
+  string(SUBSTRING "${text}" ${free_at} -1 tail)
+  string(REPLACE "a2 = 0.5\na3 = 0.5" "a2 = 1e300\na3 = 1e300" tail "${tail}")
+  file(WRITE "${dir}/campaign.toml" "${head}${tail}")
+  run_pararom(generate "${dir}/campaign.toml" -o "${dir}/out")
+  if(NOT code EQUAL 1)
+    message(FATAL_ERROR "a campaign with a failed run must exit 1, got ${code}: ${out} ${err}")
+  endif()
+  if(NOT out MATCHES "run free FAILED: step 1: the body's pose is not finite" OR
+     NOT out MATCHES "1 runs complete, 0 skipped \\(complete before\\), 1 failed")
+    message(FATAL_ERROR "no one-line reason for the failed run: ${out}")
+  endif()
+  if(NOT EXISTS "${dir}/out/free-last.vtk")
+    message(FATAL_ERROR "the failed run's last state was not written")
+  endif()
+  expect_h5dump("${dir}/out/dataset.h5" "failed" "the run is not recorded as failed"
+                -a /runs/free/status)
+  expect_h5dump("${dir}/out/dataset.h5" "DATASPACE  SIMPLE { \\( 1 \\)" "the failed run lost its history"
+                -d /runs/free/s)
+  expect_h5dump("${dir}/out/dataset.h5" "complete" "the steady run did not complete"
+                -a /runs/steady-0/status)
 elseif(CHECK STREQUAL "generate_mpi")
   # Two MPI ranks share a campaign's runs; rank 0 merges their shards into dataset.h5.
   find_program(MPIRUN mpirun REQUIRED)
