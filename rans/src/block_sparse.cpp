@@ -59,13 +59,7 @@ void BlockMatrix::set_zero() {
 void BlockMatrix::multiply(ConstVectorRef x, VectorRef y) const {
   const int n = rows();
 #pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    Eigen::Vector4d sum = Eigen::Vector4d::Zero();
-    for (int k = pattern_.row_start[i]; k < pattern_.row_start[i + 1]; ++k) {
-      sum.noalias() += blocks_[k].cast<double>() * x.segment<4>(4 * pattern_.columns[k]);
-    }
-    y.segment<4>(4 * i) = sum;
-  }
+  for (int i = 0; i < n; ++i) y.segment<4>(4 * i) = row_product(i, x);
 }
 
 bool IluOrdering::built_for(const SparsePattern& p, int parts) const {

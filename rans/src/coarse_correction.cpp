@@ -191,20 +191,11 @@ struct CoarseCorrection::Impl {
 #pragma omp parallel for schedule(static)
       for (int i = 0; i < rows; ++i) {
         level.correction_rhs.segment<4>(4 * i) =
-            level.rhs.segment<4>(4 * i) - row_product(level.a, i, level.solution);
+            level.rhs.segment<4>(4 * i) - level.a.row_product(i, level.solution);
       }
       smooth_and_correct(level.a, level.ilu, level.correction_rhs, level.correction, l + 1);
       level.solution += level.correction;
     }
-  }
-
-  // (A x)_i, the block row i of A times x.
-  static Eigen::Vector4d row_product(const BlockMatrix& a, int i, ConstVectorRef x) {
-    Eigen::Vector4d sum = Eigen::Vector4d::Zero();
-    for (int k = a.row_start()[i]; k < a.row_start()[i + 1]; ++k) {
-      sum.noalias() += a.block(k).cast<double>() * x.segment<4>(4 * a.columns()[k]);
-    }
-    return sum;
   }
 
   // The two-grid step of level `a` (the fine one or a coarse one) whose next level is `next`:
@@ -230,7 +221,7 @@ struct CoarseCorrection::Impl {
       const int lo = static_cast<int>(static_cast<long>(rows) * thread / team_size);
       const int hi = static_cast<int>(static_cast<long>(rows) * (thread + 1) / team_size);
       for (int i = lo; i < hi; ++i) {
-        own.segment<4>(4 * coarse.aggregate[i]) += b.segment<4>(4 * i) - row_product(a, i, x);
+        own.segment<4>(4 * coarse.aggregate[i]) += b.segment<4>(4 * i) - a.row_product(i, x);
       }
 #pragma omp barrier
       // ... and the copies added in thread order: the same sums whichever thread finishes first.

@@ -57,6 +57,14 @@ class BlockMatrix {
   const StoredBlock& block(int position) const { return blocks_[position]; }
   /// y = A x (y of the size of x).
   void multiply(ConstVectorRef x, VectorRef y) const;
+  /// (A x)_i: block row i of A times x.
+  Eigen::Vector4d row_product(int i, ConstVectorRef x) const {
+    Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+    for (int k = pattern_.row_start[i]; k < pattern_.row_start[i + 1]; ++k) {
+      sum.noalias() += blocks_[k].cast<double>() * x.segment<4>(4 * pattern_.columns[k]);
+    }
+    return sum;
+  }
 
   const std::vector<int>& row_start() const { return pattern_.row_start; }
   const std::vector<int>& columns() const { return pattern_.columns; }
