@@ -8,7 +8,7 @@
 # unsteady-nk: the 0 deg time-accurate run with Newton-Krylov sub-iterations (unsteady-nk.toml) on
 # the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
 # a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
-# perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 15 min).
+# perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 35 min).
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
