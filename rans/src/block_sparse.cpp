@@ -167,6 +167,15 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
     }
     lower_count[i] = static_cast<int>(lower.size());
   }
+  triangle_fill = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int e = row_start[i]; e < row_start[i] + lower_count[i]; ++e) {
+      const int k = columns[e];
+      for (int f = row_start[k] + lower_count[k] + 1; f < row_start[k + 1]; ++f) {
+        if (columns[f] != i && find(i, columns[f]) >= 0) ++triangle_fill;
+      }
+    }
+  }
 }
 
 namespace {
@@ -216,15 +225,19 @@ bool invert_pivot(const Block& pivot, Block& inverse) {
 
 }  // namespace
 
-bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
+bool BlockIlu0::factorise(const BlockMatrix& a, int partitions, IluForm form) {
   const SparsePattern& pattern = a.pattern();
   if (!ordering_.built_for(pattern, partitions)) ordering_.build(pattern, partitions);
+  singular_row_ = -1;
+  if (form == IluForm::pivots || (form == IluForm::automatic && ordering_.triangle_fill == 0)) {
+    return factorise_pivots(a);
+  }
+  matrix_ = nullptr;
   const auto& o = ordering_;
   const auto& start = o.row_start;
   const auto& cols = o.columns;
   lu_.resize(cols.size());
   inverse_diagonal_.resize(a.rows());
-  singular_row_ = -1;
   // IKJ variant restricted to the pattern of A, one row at a time in double precision, stored in
   // single: each lower entry (in elimination order) eliminated with its row's upper entries.
   return eliminate_rows(o, [&](int i) {
@@ -255,11 +268,61 @@ bool BlockIlu0::factorise(const BlockMatrix& a, int partitions) {
   });
 }
 
+bool BlockIlu0::factorise_pivots(const BlockMatrix& a) {
+  const auto& o = ordering_;
+  const auto& start = o.row_start;
+  const auto& cols = o.columns;
+  matrix_ = &a;
+  lu_.clear();
+  lu_.shrink_to_fit();
+  inverse_diagonal_.resize(a.rows());
+  // D_i = A_ii - sum over the lower neighbours k of A_ik D_k^-1 A_ki, in double precision.
+  return eliminate_rows(o, [&](int i) {
+    const int first = start[i], diagonal = first + o.lower_count[i];
+    Block pivot = a.block(o.source[diagonal]).cast<double>();
+    for (int e = first; e < diagonal; ++e) {
+      const int k = cols[e];
+      const Block scaled =
+          inverse_diagonal_[k].cast<double>() * a.block(o.source[o.find(k, i)]).cast<double>();
+      pivot.noalias() -= a.block(o.source[e]).cast<double>() * scaled;
+    }
+    Block inverse;
+    if (!invert_pivot(pivot, inverse)) {
+#pragma omp critical(rans_ilu_singular_row)
+      singular_row_ = i;
+      return false;
+    }
+    inverse_diagonal_[i] = inverse.cast<float>();
+    return true;
+  });
+}
+
 void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& o = ordering_;
   const auto& start = o.row_start;
   const auto& cols = o.columns;
   x = b;
+  if (matrix_ != nullptr) {
+    // (D + L_A) z = b, then (D + U_A) x = D z: x_i = z_i - D_i^-1 (U_A x)_i.
+    const BlockMatrix& a = *matrix_;
+    triangular_solves(
+        o,
+        [&](int i) {
+          Eigen::Vector4d s = x.segment<4>(4 * i);
+          for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
+            s.noalias() -= a.block(o.source[e]).cast<double>() * x.segment<4>(4 * cols[e]);
+          }
+          x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
+        },
+        [&](int i) {
+          Eigen::Vector4d s = Eigen::Vector4d::Zero();
+          for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
+            s.noalias() += a.block(o.source[e]).cast<double>() * x.segment<4>(4 * cols[e]);
+          }
+          x.segment<4>(4 * i) -= inverse_diagonal_[i].cast<double>() * s;
+        });
+    return;
+  }
   triangular_solves(
       o,
       [&](int i) {  // unit lower triangle

@@ -102,6 +102,92 @@ TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
   CHECK((x - exact).norm() / exact.norm() < 1e-5);
 }
 
+// The preconditioner's own matrix M, from M^-1 applied to every unit vector.
+Eigen::MatrixXd preconditioner_matrix(const rans::BlockIlu0& ilu, int rows) {
+  Eigen::MatrixXd inverse(4 * rows, 4 * rows);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(4 * rows), column(4 * rows);
+  for (int k = 0; k < 4 * rows; ++k) {
+    e(k) = 1.0;
+    ilu.solve(e, column);
+    inverse.col(k) = column;
+    e(k) = 0.0;
+  }
+  return inverse.inverse();
+}
+
+// The largest difference between M's and A's blocks on A's pattern: the diagonal ones, and the
+// off-diagonal ones, relative to A's largest entry.
+std::pair<double, double> pattern_mismatch(const Eigen::MatrixXd& m, const rans::BlockMatrix& a) {
+  const Eigen::MatrixXd d = dense(a);
+  const double scale = d.cwiseAbs().maxCoeff();
+  double diagonal = 0.0, off_diagonal = 0.0;
+  for (int i = 0; i < a.rows(); ++i) {
+    for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
+      const int j = a.columns()[p];
+      const double diff =
+          (m.block<4, 4>(4 * i, 4 * j) - d.block<4, 4>(4 * i, 4 * j)).cwiseAbs().maxCoeff() / scale;
+      (i == j ? diagonal : off_diagonal) = std::max(i == j ? diagonal : off_diagonal, diff);
+    }
+  }
+  return {diagonal, off_diagonal};
+}
+
+TEST_CASE("Block ILU(0) keeps its pivots alone where the pattern has no triangles") {
+  // ILU(0) is defined by L U = A on A's pattern (Saad, Iterative Methods, section 10.3). On a
+  // graph without triangles the only entries it changes are the pivots, so the off-diagonal
+  // factors are A's own (the D-ILU form, section 10.3.1) and only the pivots need storing.
+  const int partitions = GENERATE(1, 2);
+  INFO("partitions " << partitions);
+  {  // a triangulated box: its face graph has no triangles (no vertex has three cells only)
+    const auto mesh = support::box_mesh(6, 5, true, 0.2);
+    const auto a = random_matrix(mesh, 8.0);
+    rans::BlockIlu0 automatic, factors;
+    REQUIRE(automatic.factorise(a, partitions));
+    REQUIRE(factors.factorise(a, partitions, rans::IluForm::factors));
+    CHECK(automatic.ordering().triangle_fill == 0);
+    CHECK(automatic.pivots_only());
+    CHECK_FALSE(factors.pivots_only());
+    for (const auto* ilu : {&automatic, &factors}) {
+      const auto [diagonal, off_diagonal] =
+          pattern_mismatch(preconditioner_matrix(*ilu, a.rows()), a);
+      // Single-precision factors: equal to about 1e-6 of A's entries.
+      CHECK(diagonal < 1e-5);
+      CHECK(off_diagonal < 1e-5);
+    }
+  }
+  {  // a wheel: a hub row coupled to a ring of six, every spoke in two triangles
+    std::vector<std::vector<int>> neighbours(7);
+    for (int r = 1; r <= 6; ++r) {
+      neighbours[0].push_back(r);
+      neighbours[r] = {0, r == 1 ? 6 : r - 1, r == 6 ? 1 : r + 1};
+    }
+    rans::BlockMatrix a(neighbours);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < a.rows(); ++i) {
+      for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
+        for (int r = 0; r < 4; ++r) {
+          for (int c = 0; c < 4; ++c) a.block(p)(r, c) = static_cast<float>(u(rng));
+        }
+      }
+      a.block(a.diagonal(i)).diagonal().array() += 6.0f;
+    }
+    rans::BlockIlu0 automatic, pivots;
+    REQUIRE(automatic.factorise(a, partitions));
+    REQUIRE(pivots.factorise(a, partitions, rans::IluForm::pivots));
+    CHECK(automatic.ordering().triangle_fill > 0);
+    CHECK_FALSE(automatic.pivots_only());  // the triangles' fill needs the factors
+    const auto exact = pattern_mismatch(preconditioner_matrix(automatic, a.rows()), a);
+    CHECK(exact.first < 1e-5);
+    CHECK(exact.second < 1e-5);
+    // The pivots alone still give A's diagonal (the D-ILU's D is chosen so) but drop the fill
+    // on the triangles' edges: off by order 0.1 there.
+    const auto dilu = pattern_mismatch(preconditioner_matrix(pivots, a.rows()), a);
+    CHECK(dilu.first < 1e-5);
+    CHECK(dilu.second > 1e-3);
+  }
+}
+
 TEST_CASE("ILU-preconditioned GMRES solves a mesh-shaped block system to its tolerance") {
   const auto mesh = support::box_mesh(10, 8, true, 0.2);
   const auto a = random_matrix(mesh, 8.0);

@@ -104,6 +104,23 @@ struct IluOrdering {
   /// The position in the pattern of each entry of the factors' layout.
   std::vector<int> source;
   std::vector<int> lower_count;
+  /// Entries of the pattern that ILU(0) changes beyond the pivots: (i, j) with a neighbour k of
+  /// both eliminated before them (a triangle of the graph). A face graph of quadrilaterals has
+  /// none; a triangulation has one per pair of cells around a vertex shared by three cells only.
+  long triangle_fill = 0;
+};
+
+/// How BlockIlu0 stores its factors.
+enum class IluForm {
+  /// The pivots alone when the pattern has no triangles, the factors otherwise.
+  automatic,
+  /// L and U in full (nonzero blocks of the pattern): the ILU(0) of any pattern.
+  factors,
+  /// The pivots alone, the solves taking the off-diagonal blocks from A itself (the "D-ILU",
+  /// Saad, Iterative Methods, section 10.3.1: M = (D + L_A) D^-1 (D + U_A) with D chosen so that
+  /// M's diagonal is A's). On a pattern without triangles that is ILU(0) exactly, for 64 bytes
+  /// per row instead of a block per entry; on one with triangles it drops their fill.
+  pivots,
 };
 
 /// Block ILU(0): L U with the pattern of A (Saad, Iterative Methods, section 10.3), in the
@@ -113,19 +130,29 @@ struct IluOrdering {
 /// it inverts is A itself).
 class BlockIlu0 {
  public:
-  /// Factorises a copy of A; returns false when a pivot block is singular. partitions <= 0: one
-  /// per OpenMP thread.
-  bool factorise(const BlockMatrix& a, int partitions = 0);
+  BlockIlu0() = default;
+  BlockIlu0(const BlockIlu0&) = delete;
+  BlockIlu0& operator=(const BlockIlu0&) = delete;
+  BlockIlu0(BlockIlu0&&) = default;
+  BlockIlu0& operator=(BlockIlu0&&) = default;
+  /// Factorises A; returns false when a pivot block is singular. partitions <= 0: one per OpenMP
+  /// thread. With the pivots form (IluForm) the solves read A's blocks: A must then outlive them
+  /// and stay unchanged until the next factorise().
+  bool factorise(const BlockMatrix& a, int partitions = 0, IluForm form = IluForm::automatic);
   /// x = (L U)^-1 b (x of the size of b).
   void solve(ConstVectorRef b, VectorRef x) const;
   const IluOrdering& ordering() const { return ordering_; }
+  /// Whether the last factorise() kept the pivots alone (IluForm::pivots).
+  bool pivots_only() const { return matrix_ != nullptr; }
   /// The row whose pivot block was singular in the last factorise() that failed (one of them,
   /// when several threads met one), -1 after a successful one.
   int singular_row() const { return singular_row_; }
 
  private:
+  bool factorise_pivots(const BlockMatrix& a);
   IluOrdering ordering_;
   std::vector<StoredBlock> lu_, inverse_diagonal_;
+  const BlockMatrix* matrix_ = nullptr;  ///< A, when the pivots alone are kept
   int singular_row_ = -1;
 };
 
