@@ -541,9 +541,15 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
   auto& cs = cs_;
   auto& sn = sn_;
   auto& g = g_;
+  bool x_zero = true;  // r = b - A x without the product while x is still 0
   while (summary.iterations < options.max_iterations) {
-    apply_a(x, tmp);
-    r = b - tmp;
+    if (x_zero) {
+      r = b;
+      x_zero = false;
+    } else {
+      apply_a(x, tmp);
+      r = b - tmp;
+    }
     double beta = r.norm();
     summary.relative_residual = beta / b_norm;
     if (summary.relative_residual <= options.relative_tolerance) break;

@@ -558,7 +558,8 @@ void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>
   }
 }
 
-void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const {
+void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix,
+                              std::vector<double>* wave_sums) const {
   const PerfectGas& gas = freestream_.gas;
   const int n = mesh_.cell_count();
   const auto& offsets = mesh_.cell_face_offsets();
@@ -566,6 +567,7 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
   // Flux ~ (F_L + F_R)/2 - lambda (Q_R - Q_L)/2: dF/dQ_L = (A_L + lambda)/2,
   // dF/dQ_R = (A_R - lambda)/2; viscous terms as a scalar diffusion with the viscous spectral
   // radius (thin-layer style).
+  // The face's blocks; returns its viscous spectral radius.
   const auto face_blocks = [&](int f, const Primitive& wl, const Primitive& wr, Block& dl,
                                Block& dr) {
     const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
@@ -588,7 +590,20 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
     }
     dl.diagonal().array() += lambda_v;
     dr.diagonal().array() -= lambda_v;
+    return lambda_v;
   };
+  // A face's term of wave_speed_sums(), as that computes it.
+  const auto wave_speed = [&](int f, const Primitive& wl, const Primitive& wr, double lambda_v) {
+    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], gs = grid_speed(f);
+    const double lambda =
+        std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs)) +
+        2.0 * lambda_v;
+    return lambda * mesh_.face_length()[f];
+  };
+  if (wave_sums != nullptr) {
+    face_wave_speed_.resize(mesh_.interior_face_count());
+    wave_sums->resize(n);
+  }
   // Each interior face's blocks once: dR_l/dQ_r = len dF/dQ_R in row l and dR_r/dQ_l =
   // -len dF/dQ_L in row r, blocks that belong to this face alone (unless two faces join the
   // same cells: they then add into one block, on one thread). Assembled in double, stored in
@@ -599,7 +614,8 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
     const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
     const Primitive wl = gas.primitive(state.at(l)), wr = gas.primitive(state.at(r));
     Block dl, dr;
-    face_blocks(f, wl, wr, dl, dr);
+    const double lambda_v = face_blocks(f, wl, wr, dl, dr);
+    if (wave_sums != nullptr) face_wave_speed_[f] = wave_speed(f, wl, wr, lambda_v);
     const double len = mesh_.face_length()[f];
     matrix.block(matrix.find(l, r)) += (len * dr).cast<float>();
     matrix.block(matrix.find(r, l)) -= (len * dl).cast<float>();
@@ -613,14 +629,19 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
       const int j = matrix.columns()[p];
       if (j != c) diagonal -= matrix.block(matrix.find(j, c)).cast<double>();
     }
+    double wave_sum = 0.0;  // in wave_speed_sums()'s order of the faces
     for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
       const int f = faces[k];
-      if (mesh_.face_right()[f] >= 0) continue;
+      if (mesh_.face_right()[f] >= 0) {
+        if (wave_sums != nullptr) wave_sum += face_wave_speed_[f];
+        continue;
+      }
       const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
       const Primitive wl = gas.primitive(state.at(c));
       const Primitive wr = ghost(f, wl);
       Block dl, dr;
-      face_blocks(f, wl, wr, dl, dr);
+      const double lambda_v = face_blocks(f, wl, wr, dl, dr);
+      if (wave_sums != nullptr) wave_sum += wave_speed(f, wl, wr, lambda_v);
       if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
         diagonal += len * dl;  // the ghost is fixed
       } else {
@@ -640,6 +661,7 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix) const
       }
     }
     matrix.block(matrix.diagonal(c)) = diagonal.cast<float>();
+    if (wave_sums != nullptr) (*wave_sums)[c] = wave_sum;
   }
 }
 

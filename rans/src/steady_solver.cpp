@@ -149,8 +149,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
     }
 
     r *= -1.0;  // the right-hand side from here on
-    disc.jacobian(state, matrix);
-    disc.wave_speed_sums(state, wave_sums);
+    disc.jacobian(state, matrix, &wave_sums);
     lap(clock, timing.jacobian_s);
     // Update with the largest CFL (up to the ramp) that keeps every cell admissible.
     GmresSummary linear;

@@ -217,8 +217,7 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
                                       options_.sub_iteration_drop_orders)) {
       break;
     }
-    disc_.jacobian(iterate, matrix_);
-    disc_.wave_speed_sums(iterate, wave_sums_);
+    disc_.jacobian(iterate, matrix_, &wave_sums_);
     for (int c = 0; c < n; ++c) {
       const double diagonal = wave_sums_[c] / options_.cfl + a0 * mesh.cell_area()[c] / dt;
       matrix_.block(matrix_.diagonal(c)).diagonal().array() += static_cast<float>(diagonal);

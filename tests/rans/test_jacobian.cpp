@@ -82,3 +82,32 @@ TEST_CASE("The implicit operator is the first-order Jacobian of the residual") {
   INFO("state varying by 1e-3: relative difference " << varying);
   CHECK(varying < 1e-3);
 }
+
+// The steady and dual-time solvers take the local time steps' wave-speed sums from the Jacobian's
+// own face loop: they must be wave_speed_sums()'s numbers to the last bit (the same faces in the
+// same order), viscous and turbulent, with wall and far-field faces.
+TEST_CASE("The Jacobian's wave-speed sums are wave_speed_sums()'s") {
+  const bool triangles = GENERATE(false, true);
+  const rans::Mesh mesh = support::box_mesh(8, 7, triangles, 0.25, 0.0, 1.0, 0.0, 1.0, "wall");
+  rans::FreestreamConditions conditions;
+  conditions.model = rans::FlowModel::spalart_allmaras;
+  conditions.mach = 0.5;
+  conditions.reynolds = 1e4;
+  conditions.alpha_rad = 0.3;
+  rans::Discretisation disc(mesh, conditions, rans::SpatialOptions{});
+  rans::FlowState state = disc.uniform_state();
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    const double x = mesh.cell_x()[c], y = mesh.cell_y()[c];
+    for (int k = 0; k < 4; ++k) state.q[k][c] *= 1.0 + 0.05 * std::sin(3.0 * x + 2.0 * y + k);
+    state.turbulence[c] *= 1.0 + 0.5 * std::cos(x - y);
+  }
+  rans::BlockMatrix matrix = disc.make_matrix();
+  std::vector<double> fused, separate;
+  disc.jacobian(state, matrix, &fused);
+  disc.wave_speed_sums(state, separate);
+  REQUIRE(fused.size() == separate.size());
+  int differing = 0;
+  for (size_t c = 0; c < fused.size(); ++c) differing += fused[c] != separate[c];
+  CHECK(differing == 0);
+  CHECK(separate[0] > 0.0);
+}

@@ -81,8 +81,10 @@ class Discretisation {
   /// Sum over a cell's faces of spectral radius times length, for local time steps.
   void wave_speed_sums(const FlowState& state, std::vector<double>& sums) const;
   /// First-order Jacobian dR/dQ (Roe's dissipation matrix, or a Rusanov-type split of the Roe
-  /// flux), in `matrix`, whose pattern must come from make_matrix().
-  void jacobian(const FlowState& state, BlockMatrix& matrix) const;
+  /// flux), in `matrix`, whose pattern must come from make_matrix(); with `wave_sums`, also what
+  /// wave_speed_sums() gives (the same numbers), from the face states the Jacobian evaluates.
+  void jacobian(const FlowState& state, BlockMatrix& matrix,
+                std::vector<double>* wave_sums = nullptr) const;
   BlockMatrix make_matrix() const;
 
   /// A state imposed on the far field instead of the uniform freestream, as a function of the
@@ -207,6 +209,8 @@ class Discretisation {
   std::vector<Primitive> primitive_;
   std::vector<double> boundary_pressure_, boundary_viscous_;
   std::vector<double> face_flux_;  ///< flux times length, 4 per face
+  /// Each interior face's wave speed times length, while jacobian() sums them per cell.
+  mutable std::vector<double> face_wave_speed_;
   /// Whether two interior faces join the same two cells (their Jacobian blocks then add into
   /// one block, and the face loop that writes them runs on one thread).
   bool faces_share_cells_ = false;
