@@ -667,6 +667,18 @@ class Campaign {
     const auto begin = Clock::now();
     auto last_print = begin;
     std::string failure;
+    // One step, forced or free: a pose or a moved mesh that cannot be used (a coupling iteration
+    // that drives the pose to NaN, an inverted mesh) ends the run as failed with its history so
+    // far, like a flow that fails. False when it did.
+    const auto stepped = [&failure](int i, auto&& take_step, auto& result) {
+      try {
+        result = take_step();
+        return true;
+      } catch (const rans::MeshError& e) {
+        failure = fmt::format("step {}: {}", i, e.what());
+        return false;
+      }
+    };
     for (int i = first_step; i <= steps; ++i) {
       const double s = i * ds;
       if (run.kind == "forced") {
@@ -675,12 +687,9 @@ class Campaign {
         // A flexible canopy breathes with the loads of the step before (the motion is given).
         if (breathe) pose.scale = breathe(last_loads);
         rans::StepReport step;
-        try {
-          step = flow.step_to(pose);
-        } catch (const rans::MeshError& e) {  // a pose or a moved mesh that cannot be used
-          failure = fmt::format("step {}: {}", i, e.what());
+        if (!stepped(
+                i, [&] { return flow.step_to(pose); }, step))
           break;
-        }
         if (!step.admissible) {
           failure = step.message;
           break;
@@ -689,15 +698,10 @@ class Campaign {
         record_sample(s, v.theta, v.rate, v.acceleration, last_loads, &step, 0.0);
       } else {
         if (run.translation && atmosphere_) follow_atmosphere(disc, *pitch, s - ds, tau);
-        // A coupling iteration that drives the pose to NaN (or inverts the moved mesh) ends the
-        // run as failed with its history so far, like a flow that fails.
         coupling::FreeStep step;
-        try {
-          step = pitch->step();
-        } catch (const rans::MeshError& e) {
-          failure = fmt::format("step {}: {}", i, e.what());
+        if (!stepped(
+                i, [&] { return pitch->step(); }, step))
           break;
-        }
         if (!step.flow.admissible) {
           failure = step.flow.message;
           break;

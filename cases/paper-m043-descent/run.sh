@@ -1,8 +1,8 @@
 #!/bin/bash
 # The paper's subsonic demonstration (Figs. 9-10) on the 2D canopy: case.toml (one free run of
 # Eqs. 1-3 with translation, 20 s) with Mars and with Earth gravity; prints the tables of
-# README.md. About 30 minutes on 2 cores.
-# PARAROM, OUT and OMP_NUM_THREADS may be set.
+# README.md, then flies the ROMs of ../paper-m043-rom along both (pararom validate). About 30
+# minutes on 2 cores. PARAROM, OUT, ROMS and OMP_NUM_THREADS may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -50,3 +50,16 @@ awk '
     printf "\n"
   }' "$out/$g/series.txt"
 done
+# The ROMs of ../paper-m043-rom (trained at M 0.43, Mars CO2) flown along the same descents,
+# closed loop, against these RANS runs (held out: role "heldout"): when its models exist.
+roms=${ROMS:-$root/out/paper-m043-rom/models.h5}
+if [ -f "$roms" ]; then
+  for g in mars-g earth-g; do
+    [ -f "$out/$g/dataset.h5" ] || continue
+    echo "== ROMs against the RANS descent, $g"
+    "$PARAROM" validate "$roms" "$out/$g/dataset.h5" -o "$out/$g/rom-validation" ||
+      echo "run.sh: the ROMs fail their thresholds on this descent (see $out/$g/rom-validation)"
+  done
+else
+  echo "run.sh: no ROMs at $roms (bash cases/paper-m043-rom/run.sh makes them; ROMS=... to point elsewhere)"
+fi
