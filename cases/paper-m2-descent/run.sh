@@ -1,8 +1,9 @@
 #!/bin/bash
 # The paper's supersonic demonstration (Figs. 11-12) on the 2D canopy: case.toml without
 # structural damping, then the same with [damping] rayleigh_beta_s = 0.9 (c = 0.9 s * k), the
-# second starting from the first's steady checkpoint; prints the table of README.md.
-# About 8 minutes on 2 cores. PARAROM, OUT and OMP_NUM_THREADS may be set.
+# second starting from the first's steady checkpoint, and the undamped run with the canopy
+# breathing (flexible = true); prints the table of README.md. About 12 minutes on 2 cores.
+# PARAROM, OUT and OMP_NUM_THREADS may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -24,11 +25,18 @@ sed -e 's/^id = "undamped"/id = "damped"/' -e 's/^name = "paper-m2-descent"/name
 printf '\n[damping]\nrayleigh_beta_s = 0.9   # c = 0.9 s * k (facts.md, item 6)\n' >> "$out/damped/case.toml"
 cp -n "$out/undamped/checkpoints/"steady-*.h5 "$out/damped/checkpoints/" 2>/dev/null || true
 "$PARAROM" generate "$out/damped/case.toml" -o "$out/damped"
+# Rigid against flexible: the undamped run with the canopy breathing by Eq. (4) from its c_d.
+mkdir -p "$out/flexible/checkpoints"
+sed -e 's/^id = "undamped"/id = "flexible"/' -e 's/^name = "paper-m2-descent"/name = "paper-m2-descent-flexible"/' \
+    -e 's/^formulation = "paper"/formulation = "paper"\nflexible = true          # Eq. (4) breathing (fabric defaults: README)/' \
+  "$here/case.toml" > "$out/flexible/case.toml"
+cp -n "$out/undamped/checkpoints/"steady-*.h5 "$out/flexible/checkpoints/" 2>/dev/null || true
+"$PARAROM" generate "$out/flexible/case.toml" -o "$out/flexible"
 
 # The table: Mach at the start, half-way and the end; theta's largest excursion, when, and its
 # value at the end; the drag oscillation's relative amplitude (half the peak-to-peak over the
 # mean) in the first and the last fifth of the run.
-for run in undamped damped; do
+for run in undamped damped flexible; do
   file="$out/$run/dataset.h5"
   paste <(series "$file" "$run" t) <(series "$file" "$run" mach) <(series "$file" "$run" theta) \
         <(series "$file" "$run" c_d) > "$out/$run/series.txt"

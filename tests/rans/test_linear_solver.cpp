@@ -18,10 +18,12 @@ std::vector<std::vector<int>> face_graph(const rans::Mesh& mesh) {
   return neighbours;
 }
 
-// A block matrix with the face graph of a mesh, diagonally dominant, random entries.
-rans::BlockMatrix random_matrix(const rans::Mesh& mesh, double dominance) {
-  rans::BlockMatrix a(face_graph(mesh));
-  std::mt19937 rng(3);
+// A block matrix with the given graph (off-diagonal columns of each row), diagonally dominant,
+// random entries.
+rans::BlockMatrix random_matrix(const std::vector<std::vector<int>>& graph, double dominance,
+                                unsigned seed = 3) {
+  rans::BlockMatrix a(graph);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < a.rows(); ++i) {
     for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
@@ -32,6 +34,11 @@ rans::BlockMatrix random_matrix(const rans::Mesh& mesh, double dominance) {
     a.block(a.diagonal(i)).diagonal().array() += static_cast<float>(dominance);
   }
   return a;
+}
+
+// The same on the face graph of a mesh.
+rans::BlockMatrix random_matrix(const rans::Mesh& mesh, double dominance) {
+  return random_matrix(face_graph(mesh), dominance);
 }
 
 Eigen::MatrixXd dense(const rans::BlockMatrix& a) {
@@ -161,17 +168,7 @@ TEST_CASE("Block ILU(0) keeps its pivots alone where the pattern has no triangle
       neighbours[0].push_back(r);
       neighbours[r] = {0, r == 1 ? 6 : r - 1, r == 6 ? 1 : r + 1};
     }
-    rans::BlockMatrix a(neighbours);
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int i = 0; i < a.rows(); ++i) {
-      for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
-        for (int r = 0; r < 4; ++r) {
-          for (int c = 0; c < 4; ++c) a.block(p)(r, c) = static_cast<float>(u(rng));
-        }
-      }
-      a.block(a.diagonal(i)).diagonal().array() += 6.0f;
-    }
+    const rans::BlockMatrix a = random_matrix(neighbours, 6.0, 11);
     rans::BlockIlu0 automatic, pivots;
     REQUIRE(automatic.factorise(a, partitions));
     REQUIRE(pivots.factorise(a, partitions, rans::IluForm::pivots));
