@@ -281,14 +281,24 @@ class Campaign {
   // Seconds per unit s = t U / D.
   double seconds_per_s() const { return c_.diameter_m / c_.speed_m_s; }
 
+  // The pose a run starts in: at theta, the canopy at the shape of its steady start.
+  coupling::BodyPose start_pose(double theta) const { return {theta, 0.0, 0.0, start_scale_}; }
+
   // The steady flow with the body at theta, cached in checkpoints/steady-<mdeg>.h5 (shared by
-  // the runs that start there).
+  // the runs that start there). A flexible canopy's start is the steady flow on its breathed
+  // shape: the steady solve is repeated on the canopy scaled by Eq. (4) from the last solve's
+  // c_d until the scale settles (to 1e-4), so that the runs do not start with a sudden
+  // inflation (at M 2 the 2D c_d breathes the canopy by 11 %); its cache is steady-<mdeg>-
+  // flexible.h5 and holds the scale. Sets start_scale_.
   rans::FlowState steady_start(coupling::BodyFlow& flow, rans::Discretisation& disc, double theta,
                                rans::SteadySummary& summary) {
     const rans::Mesh& mesh = flow.mesh();
-    const fs::path cache =
-        dir_ / "checkpoints" / fmt::format("steady-{}mdeg.h5", std::lround(theta / kDeg * 1000));
-    flow.start(disc.uniform_state(), {theta});  // places the body
+    const auto breathe = breathing();
+    const fs::path cache = dir_ / "checkpoints" /
+                           fmt::format("steady-{}mdeg{}.h5", std::lround(theta / kDeg * 1000),
+                                       breathe ? "-flexible" : "");
+    start_scale_ = 1.0;
+    flow.start(disc.uniform_state(), start_pose(theta));  // places the body
     if (fs::exists(cache)) {
       try {
         const auto cp = datasets::read_checkpoint(cache);
@@ -296,6 +306,7 @@ class Campaign {
         summary.orders_dropped = number(cp, "orders_dropped", cache);
         summary.message = cp.texts.count("message") ? cp.texts.at("message") : "";
         summary.status = static_cast<rans::SolveStatus>(number(cp, "status", cache));
+        if (breathe) start_scale_ = number(cp, "scale", cache);
         return get_state(cp, "q", mesh.cell_count(), cache);
       } catch (const datasets::FormatError& e) {
         fmt::print(out_, "  {} unreadable ({}); computing it again\n", cache.string(), e.what());
@@ -304,25 +315,46 @@ class Campaign {
     fmt::print(out_, "  steady flow at theta {:.3f} deg ...\n", theta / kDeg);
     out_.flush();
     rans::FlowState state = disc.ramped_state(c_.flow.start_ramp_length * c_.flow.reference.length);
-    auto last_print = Clock::now();
-    summary = rans::solve_steady(disc, state, c_.flow.solver, [&](const rans::IterationReport& r) {
-      const auto now = Clock::now();
-      if (now - last_print >= std::chrono::seconds(5)) {
-        last_print = now;
-        fmt::print(out_, "    iteration {:5d}/{}  residual {:.3e}  CFL {:.0f}\n", r.iteration,
-                   c_.flow.solver.max_iterations, r.residual_rms, r.cfl);
-        out_.flush();
+    constexpr int kShapePasses = 5;
+    for (int pass = 1;; ++pass) {
+      auto last_print = Clock::now();
+      summary =
+          rans::solve_steady(disc, state, c_.flow.solver, [&](const rans::IterationReport& r) {
+            const auto now = Clock::now();
+            if (now - last_print >= std::chrono::seconds(5)) {
+              last_print = now;
+              fmt::print(out_, "    iteration {:5d}/{}  residual {:.3e}  CFL {:.0f}\n", r.iteration,
+                         c_.flow.solver.max_iterations, r.residual_rms, r.cfl);
+              out_.flush();
+            }
+          });
+      fmt::print(out_,
+                 "  steady flow at theta {:.3f} deg{}: {} after {} iterations ({:.2f} orders)\n",
+                 theta / kDeg, breathe ? fmt::format(", D/D0 {:.5f}", start_scale_) : std::string(),
+                 rans::to_string(summary.status), summary.iterations, summary.orders_dropped);
+      if (!breathe || summary.status == rans::SolveStatus::diverged) break;
+      flow.start(state, start_pose(theta));
+      const double scale = breathe(flow.loads());
+      const bool settled = std::abs(scale - start_scale_) < 1e-4;
+      if (settled || pass == kShapePasses) {
+        if (!settled) {
+          fmt::print(out_,
+                     "  the breathed shape did not settle in {} passes (D/D0 {:.5f} -> {:.5f}): "
+                     "the runs start from the last\n",
+                     kShapePasses, start_scale_, scale);
+        }
+        break;
       }
-    });
-    fmt::print(out_, "  steady flow at theta {:.3f} deg: {} after {} iterations ({:.2f} orders)\n",
-               theta / kDeg, rans::to_string(summary.status), summary.iterations,
-               summary.orders_dropped);
+      start_scale_ = scale;
+      flow.start(state, start_pose(theta));  // the canopy at the new shape, the flow as it was
+    }
     if (summary.status != rans::SolveStatus::diverged) {
       datasets::Checkpoint cp;
       put_state(cp, "q", state);
       cp.numbers["iterations"] = summary.iterations;
       cp.numbers["orders_dropped"] = summary.orders_dropped;
       cp.numbers["status"] = static_cast<double>(summary.status);
+      cp.numbers["scale"] = start_scale_;
       cp.texts["message"] = summary.message;
       datasets::write_checkpoint(cache, cp);
     }
@@ -373,7 +405,7 @@ class Campaign {
 
   void steady_record(const CampaignRun& run, coupling::BodyFlow& flow, const rans::FlowState& state,
                      datasets::RunRecord& record) {
-    flow.start(state, {run.theta0_rad});
+    flow.start(state, start_pose(run.theta0_rad));
     const auto loads = flow.loads();
     record.status = datasets::RunStatus::complete;
     record.numbers["c_a"] = loads.c_a;
@@ -602,7 +634,7 @@ class Campaign {
       fmt::print(out_, "  run {}: resumed from its checkpoint after step {} of {}\n", run.id, done,
                  steps);
     } else {
-      flow.start(start_state, {run.theta0_rad});
+      flow.start(start_state, start_pose(run.theta0_rad));
       const auto l0 = flow.loads();
       if (run.kind == "free") {
         pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds,
@@ -847,6 +879,7 @@ class Campaign {
   std::optional<dynamics::Atmosphere> atmosphere_;
   rans::Mesh base_mesh_;
   std::string mesh_name_;
+  double start_scale_ = 1.0;  ///< D / D_0 of the current run's steady start (steady_start)
 };
 
 }  // namespace

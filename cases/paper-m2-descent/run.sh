@@ -30,7 +30,7 @@ mkdir -p "$out/flexible/checkpoints"
 sed -e 's/^id = "undamped"/id = "flexible"/' -e 's/^name = "paper-m2-descent"/name = "paper-m2-descent-flexible"/' \
     -e 's/^formulation = "paper"/formulation = "paper"\nflexible = true          # Eq. (4) breathing (fabric defaults: README)/' \
   "$here/case.toml" > "$out/flexible/case.toml"
-cp -n "$out/undamped/checkpoints/"steady-*.h5 "$out/flexible/checkpoints/" 2>/dev/null || true
+# (its start is the steady flow on the breathed shape, its own checkpoint: steady-...-flexible.h5)
 "$PARAROM" generate "$out/flexible/case.toml" -o "$out/flexible"
 
 # The table: Mach at the start, half-way and the end; theta's largest excursion, when, and its

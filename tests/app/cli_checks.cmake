@@ -322,6 +322,24 @@ elseif(CHECK STREQUAL "generate_trajectory")
   endif()
   expect_h5dump("${dir}/dataset.h5" "23000, 22999\\.[0-9]+, 22998\\."
                 "the altitude is not recorded falling" -A 0 -d /runs/descent/altitude)
+elseif(CHECK STREQUAL "generate_flexible")
+  # A flexible canopy starts from the steady flow on its breathed shape (the steady solve
+  # repeated on the shape of Eq. 4 until it settles), not from the rigid one with a jump to the
+  # breathed shape at the first step: the diameter it records starts breathed and stays.
+  set(dir "${WORK_DIR}/generate-flexible")
+  file(REMOVE_RECURSE "${dir}")
+  file(MAKE_DIRECTORY "${dir}")
+  file(READ "${SOURCE_DIR}/cases/cylinder-euler/cylinder.msh" mesh)
+  string(REPLACE "\"wall\"" "\"wall_canopy\"" mesh "${mesh}")
+  file(WRITE "${dir}/cylinder-canopy.msh" "${mesh}")
+  file(COPY "${SOURCE_DIR}/tests/app/data/cylinder-flexible.toml" DESTINATION "${dir}")
+  run_pararom(generate "${dir}/cylinder-flexible.toml" -o "${dir}/out")
+  if(NOT code EQUAL 0 OR NOT out MATCHES "D/D0 1\\.0228")
+    message(FATAL_ERROR "the flexible run (${code}) did not iterate its breathed start: ${out} ${err}")
+  endif()
+  # 4.4 m x 1.0232: the start already breathed, the first steps within 1e-4 of it.
+  expect_h5dump("${dir}/out/dataset.h5" "\\(0\\): 4\\.502[0-9]*, 4\\.502"
+                "the canopy does not start on its breathed shape" -A 0 -d /runs/free/diameter)
 elseif(CHECK STREQUAL "demo")
   # The whole pipeline (campaign, fits, validation, Monte Carlo) on a small cylinder campaign in
   # place of the built-in canopy one (which takes minutes).
