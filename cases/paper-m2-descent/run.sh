@@ -25,27 +25,40 @@ sed -e 's/^id = "undamped"/id = "damped"/' -e 's/^name = "paper-m2-descent"/name
 printf '\n[damping]\nrayleigh_beta_s = 0.9   # c = 0.9 s * k (facts.md, item 6)\n' >> "$out/damped/case.toml"
 cp -n "$out/undamped/checkpoints/"steady-*.h5 "$out/damped/checkpoints/" 2>/dev/null || true
 "$PARAROM" generate "$out/damped/case.toml" -o "$out/damped"
-# Rigid against flexible: the undamped run with the canopy breathing by Eq. (4) from its c_d.
-mkdir -p "$out/flexible/checkpoints"
-sed -e 's/^id = "undamped"/id = "flexible"/' -e 's/^name = "paper-m2-descent"/name = "paper-m2-descent-flexible"/' \
-    -e 's/^formulation = "paper"/formulation = "paper"\nflexible = true          # Eq. (4) breathing (fabric defaults: README)/' \
-  "$here/case.toml" > "$out/flexible/case.toml"
-# (its start is the steady flow on the breathed shape, its own checkpoint: steady-...-flexible.h5)
-"$PARAROM" generate "$out/flexible/case.toml" -o "$out/flexible"
+# Rigid against flexible: the undamped run with the canopy breathing by Eq. (4) from its c_d,
+# with the paper's fabric (t = 0.1 mm: the 2D cup's c_d of about 1.8 breathes it by 11-19 %,
+# where the paper's 3D c_d of 0.6 gives 4.4 %) and with a fabric three times as thick, which
+# gives about the paper's 4.4 %. Each starts from the steady flow on its breathed shape (its own
+# checkpoint, steady-...-flexible.h5).
+flexible_run() {  # flexible_run NAME EXTRA-SYSTEM-LINE
+  mkdir -p "$out/$1"
+  sed -e "s/^id = \"undamped\"/id = \"$1\"/" -e "s/^name = \"paper-m2-descent\"/name = \"paper-m2-descent-$1\"/" \
+      -e "s/^formulation = \"paper\"/formulation = \"paper\"\nflexible = true\n$2/" \
+    "$here/case.toml" > "$out/$1/case.toml"
+  "$PARAROM" generate "$out/$1/case.toml" -o "$out/$1" ||
+    echo "run.sh: the $1 run failed (its reason and history are in $out/$1/dataset.h5)"
+}
+flexible_run flexible "# the paper's fabric: E 90 MPa, t 0.1 mm (the defaults)"
+flexible_run flexible-thick "fabric_thickness_m = 3e-4"
 
 # The table: Mach at the start, half-way and the end; theta's largest excursion, when, and its
 # value at the end; the drag oscillation's relative amplitude (half the peak-to-peak over the
 # mean) in the first and the last fifth of the run.
-for run in undamped damped flexible; do
+for run in undamped damped flexible flexible-thick; do
   file="$out/$run/dataset.h5"
+  if ! h5dump -H -d "/runs/$run/t" "$file" > /dev/null 2>&1; then
+    echo "| $run | (no history: the run failed) | | | | | | | | |"
+    continue
+  fi
   paste <(series "$file" "$run" t) <(series "$file" "$run" mach) <(series "$file" "$run" theta) \
-        <(series "$file" "$run" c_d) > "$out/$run/series.txt"
-  awk -v run="$run" -v c="$(attr "$file" "$run" damping_per_s)" '
-    { t[NR] = $1; m[NR] = $2; th[NR] = $3; cd[NR] = $4; n = NR }
+        <(series "$file" "$run" c_d) <(series "$file" "$run" diameter) > "$out/$run/series.txt"
+  awk -v run="$run" -v c="$(attr "$file" "$run" damping_per_s)" -v d0=4.4 '
+    { t[NR] = $1; m[NR] = $2; th[NR] = $3; cd[NR] = $4; dd[NR] = $5 / d0; n = NR }
     END {
       for (i = 1; i <= n; ++i) {
         if (t[i] <= 0.5 * t[n] + 1e-9) mid = m[i]
         a = th[i] < 0 ? -th[i] : th[i]; if (a > big) { big = a; when = t[i] }
+        if (i == 1 || dd[i] < dmin) dmin = dd[i]; if (i == 1 || dd[i] > dmax) dmax = dd[i]
       }
       for (w = 0; w < 2; ++w) {
         lo = w == 0 ? 0.0 : 0.8 * t[n]; hi = lo + 0.2 * t[n]; mn = 1e30; mx = -1e30; s = 0; k = 0
@@ -53,7 +66,7 @@ for run in undamped damped flexible; do
           if (cd[i] < mn) mn = cd[i]; if (cd[i] > mx) mx = cd[i]; s += cd[i]; ++k }
         amp[w] = 50 * (mx - mn) / (s / k)
       }
-      printf "| %s | %.3f | %.3f | %.3f at %.2f s | %.3f | %.2f at %.2f s | %.2f | %.1f %% | %.1f %% |\n", run, c,
-             m[1], mid, 0.5 * t[n], m[n], big * 57.29578, when, th[n] * 57.29578, amp[0], amp[1]
+      printf "| %s | %.3f | %.3f | %.3f at %.2f s | %.3f at %.2f s | %.2f at %.2f s | %.2f | %.1f %% | %.1f %% | %.4f-%.4f |\n", run, c,
+             m[1], mid, 0.5 * t[n], m[n], t[n], big * 57.29578, when, th[n] * 57.29578, amp[0], amp[1], dmin, dmax
     }' "$out/$run/series.txt"
-done | { echo "| run | c (1/s) | M at 0 s | M half-way | M at the end | max abs theta (deg) | theta at the end (deg) | c_d oscillation, first fifth | last fifth |"; echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"; cat; }
+done | { echo "| run | c (1/s) | M at 0 s | M half-way | M at the end | max abs theta (deg) | theta at the end (deg) | c_d oscillation, first fifth | last fifth | D/D0 |"; echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"; cat; }

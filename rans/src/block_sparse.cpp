@@ -186,7 +186,7 @@ template <typename Row>
 bool eliminate_rows(const IluOrdering& o, Row&& row) {
   bool ok = true;
   const int parts = o.partitions;
-#pragma omp parallel for schedule(static, 1) reduction(&& : ok)
+#pragma omp parallel for schedule(static, 1) reduction(&& : ok) if (parts > 1)
   for (int part = 0; part < parts; ++part) {
     for (int k = o.start[part]; k < o.start[part + 1] && ok; ++k) ok = row(o.rows[k]);
   }
@@ -199,13 +199,13 @@ bool eliminate_rows(const IluOrdering& o, Row&& row) {
 template <typename Forward, typename Backward>
 void triangular_solves(const IluOrdering& o, Forward&& forward, Backward&& backward) {
   const int parts = o.partitions;
-#pragma omp parallel for schedule(static, 1)
+#pragma omp parallel for schedule(static, 1) if (parts > 1)
   for (int part = 0; part < parts; ++part) {
     for (int k = o.start[part]; k < o.start[part + 1]; ++k) forward(o.rows[k]);
   }
   for (int k = o.start[parts]; k < o.start[parts + 1]; ++k) forward(o.rows[k]);
   for (int k = o.start[parts + 1] - 1; k >= o.start[parts]; --k) backward(o.rows[k]);
-#pragma omp parallel for schedule(static, 1)
+#pragma omp parallel for schedule(static, 1) if (parts > 1)
   for (int part = 0; part < parts; ++part) {
     for (int k = o.start[part + 1] - 1; k >= o.start[part]; --k) backward(o.rows[k]);
   }
