@@ -370,8 +370,26 @@ bool ScalarIlu0::factorise(const ScalarMatrix& a, int partitions, const IluOrder
   const auto& o = ordering();
   const auto& start = o.row_start;
   const auto& cols = o.columns;
-  lu_.resize(cols.size());
   inverse_diagonal_.resize(a.rows());
+  if (o.triangle_fill == 0) {
+    // As BlockIlu0's pivots form: ILU(0) changes only the pivots on a graph without triangles.
+    matrix_ = &a;
+    lu_.clear();
+    lu_.shrink_to_fit();
+    return eliminate_rows(o, [&](int i) {
+      const int diagonal = start[i] + o.lower_count[i];
+      double pivot = a.value(o.source[diagonal]);
+      for (int e = start[i]; e < diagonal; ++e) {
+        const int k = cols[e];
+        pivot -= a.value(o.source[e]) * inverse_diagonal_[k] * a.value(o.source[o.find(k, i)]);
+      }
+      if (pivot == 0.0 || !std::isfinite(pivot)) return false;
+      inverse_diagonal_[i] = 1.0 / pivot;
+      return true;
+    });
+  }
+  matrix_ = nullptr;
+  lu_.resize(cols.size());
   return eliminate_rows(o, [&](int i) {
     const int diagonal = start[i] + o.lower_count[i];
     for (int e = start[i]; e < start[i + 1]; ++e) lu_[e] = a.value(o.source[e]);
@@ -395,6 +413,26 @@ void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& start = o.row_start;
   const auto& cols = o.columns;
   x = b;
+  if (matrix_ != nullptr) {
+    const ScalarMatrix& a = *matrix_;
+    triangular_solves(
+        o,
+        [&](int i) {
+          double s = x(i);
+          for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
+            s -= a.value(o.source[e]) * x(cols[e]);
+          }
+          x(i) = inverse_diagonal_[i] * s;
+        },
+        [&](int i) {
+          double s = 0.0;
+          for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
+            s += a.value(o.source[e]) * x(cols[e]);
+          }
+          x(i) -= inverse_diagonal_[i] * s;
+        });
+    return;
+  }
   triangular_solves(
       o,
       [&](int i) {

@@ -1,6 +1,7 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <random>
+#include <utility>
 
 #include "rans/block_sparse.hpp"
 #include "rans/coarse_correction.hpp"
@@ -182,6 +183,48 @@ TEST_CASE("Block ILU(0) keeps its pivots alone where the pattern has no triangle
     const auto dilu = pattern_mismatch(preconditioner_matrix(pivots, a.rows()), a);
     CHECK(dilu.first < 1e-5);
     CHECK(dilu.second > 1e-3);
+  }
+}
+
+TEST_CASE("The scalar ILU(0) equals A on its pattern, with pivots alone or full factors") {
+  // L U = A on A's pattern defines ILU(0): checked through the preconditioner's own matrix, on a
+  // triangulated box (no triangles in the graph: the pivots alone are kept) and on a wheel
+  // (triangles: full factors).
+  const int partitions = GENERATE(1, 2);
+  std::vector<std::vector<int>> wheel(7);
+  for (int r = 1; r <= 6; ++r) {
+    wheel[0].push_back(r);
+    wheel[r] = {0, r == 1 ? 6 : r - 1, r == 6 ? 1 : r + 1};
+  }
+  const auto box = face_graph(support::box_mesh(6, 5, true, 0.2));
+  for (const std::vector<std::vector<int>>* graph : {&box, &std::as_const(wheel)}) {
+    rans::ScalarMatrix a(*graph);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < a.rows(); ++i) {
+      for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) a.value(p) = u(rng);
+      a.value(a.diagonal(i)) += 6.0;
+    }
+    rans::ScalarIlu0 ilu;
+    REQUIRE(ilu.factorise(a, partitions));
+    const int n = a.rows();
+    Eigen::MatrixXd inverse(n, n);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(n), column(n);
+    for (int k = 0; k < n; ++k) {
+      e(k) = 1.0;
+      ilu.solve(e, column);
+      inverse.col(k) = column;
+      e(k) = 0.0;
+    }
+    const Eigen::MatrixXd m = inverse.inverse();
+    double worst = 0.0;
+    for (int i = 0; i < n; ++i) {
+      for (int p = a.row_start()[i]; p < a.row_start()[i + 1]; ++p) {
+        worst = std::max(worst, std::abs(m(i, a.columns()[p]) - a.value(p)));
+      }
+    }
+    INFO((graph == &box ? "box" : "wheel") << ", partitions " << partitions);
+    CHECK(worst < 1e-12);  // double precision throughout
   }
 }
 

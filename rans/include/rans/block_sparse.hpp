@@ -179,9 +179,15 @@ class ScalarMatrix {
   std::vector<double> values_;
 };
 
-/// Scalar ILU(0) in the same elimination order as BlockIlu0.
+/// Scalar ILU(0) in the same elimination order as BlockIlu0; on a pattern without triangles it
+/// keeps the pivots alone, as BlockIlu0 does (A must then outlive the solves, unchanged).
 class ScalarIlu0 {
  public:
+  ScalarIlu0() = default;
+  ScalarIlu0(const ScalarIlu0&) = delete;
+  ScalarIlu0& operator=(const ScalarIlu0&) = delete;
+  ScalarIlu0(ScalarIlu0&&) = default;
+  ScalarIlu0& operator=(ScalarIlu0&&) = default;
   /// `shared`: an elimination order to use when it was built for this pattern and partition
   /// count (the mean flow's BlockIlu0 has the turbulence model's pattern: 48 bytes per cell
   /// less than a second order); it must outlive the solves. Otherwise the factors build their
@@ -194,6 +200,7 @@ class ScalarIlu0 {
   IluOrdering own_;
   const IluOrdering* shared_ = nullptr;
   std::vector<double> lu_, inverse_diagonal_;
+  const ScalarMatrix* matrix_ = nullptr;  ///< A, when the pivots alone are kept
 };
 
 struct GmresOptions {
