@@ -301,14 +301,14 @@ void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& o = ordering_;
   const auto& start = o.row_start;
   const auto& cols = o.columns;
-  x = b;
+  // The forward sweep visits every row once and reads b_i before it writes x_i: b may be x.
   if (matrix_ != nullptr) {
     // (D + L_A) z = b, then (D + U_A) x = D z: x_i = z_i - D_i^-1 (U_A x)_i.
     const BlockMatrix& a = *matrix_;
     triangular_solves(
         o,
         [&](int i) {
-          Eigen::Vector4d s = x.segment<4>(4 * i);
+          Eigen::Vector4d s = b.segment<4>(4 * i);
           for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
             s.noalias() -= a.block(o.source[e]).cast<double>() * x.segment<4>(4 * cols[e]);
           }
@@ -326,7 +326,7 @@ void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
   triangular_solves(
       o,
       [&](int i) {  // unit lower triangle
-        Eigen::Vector4d s = x.segment<4>(4 * i);
+        Eigen::Vector4d s = b.segment<4>(4 * i);
         for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
           s.noalias() -= lu_[e].cast<double>() * x.segment<4>(4 * cols[e]);
         }
@@ -412,13 +412,13 @@ void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
   const auto& o = ordering();
   const auto& start = o.row_start;
   const auto& cols = o.columns;
-  x = b;
+  // As BlockIlu0::solve: the forward sweep reads b_i before it writes x_i.
   if (matrix_ != nullptr) {
     const ScalarMatrix& a = *matrix_;
     triangular_solves(
         o,
         [&](int i) {
-          double s = x(i);
+          double s = b(i);
           for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
             s -= a.value(o.source[e]) * x(cols[e]);
           }
@@ -436,7 +436,7 @@ void ScalarIlu0::solve(ConstVectorRef b, VectorRef x) const {
   triangular_solves(
       o,
       [&](int i) {
-        double s = x(i);
+        double s = b(i);
         for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) s -= lu_[e] * x(cols[e]);
         x(i) = s;
       },
