@@ -533,6 +533,16 @@ double Discretisation::rho_nu(const FlowState& state, int f, int c, const Primit
   return ghost_nu_tilde(f, state.turbulence[l] / state.q[0][l]) * w.rho;
 }
 
+double Discretisation::face_wave_speed(int f, const Primitive& wl, const Primitive& wr,
+                                       double lambda_v) const {
+  const PerfectGas& gas = freestream_.gas;
+  const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], gs = grid_speed(f);
+  const double lambda =
+      std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs)) +
+      2.0 * lambda_v;
+  return lambda * mesh_.face_length()[f];
+}
+
 void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>& sums) const {
   const PerfectGas& gas = freestream_.gas;
   const int n = mesh_.cell_count();
@@ -547,12 +557,9 @@ void Discretisation::wave_speed_sums(const FlowState& state, std::vector<double>
       const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
       const Primitive wl = gas.primitive(state.at(l));
       const Primitive wr = r >= 0 ? gas.primitive(state.at(r)) : ghost(f, wl);
-      const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], gs = grid_speed(f);
-      const double lambda =
-          std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs)) +
-          2.0 *
-              viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr));
-      sum += lambda * mesh_.face_length()[f];
+      sum += face_wave_speed(
+          f, wl, wr,
+          viscous_spectral_radius(f, wl, wr, rho_nu(state, f, l, wl), rho_nu(state, f, r, wr)));
     }
     sums[c] = sum;
   }
@@ -592,14 +599,6 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix,
     dr.diagonal().array() -= lambda_v;
     return lambda_v;
   };
-  // A face's term of wave_speed_sums(), as that computes it.
-  const auto wave_speed = [&](int f, const Primitive& wl, const Primitive& wr, double lambda_v) {
-    const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], gs = grid_speed(f);
-    const double lambda =
-        std::max(spectral_radius(gas, wl, nx, ny, gs), spectral_radius(gas, wr, nx, ny, gs)) +
-        2.0 * lambda_v;
-    return lambda * mesh_.face_length()[f];
-  };
   if (wave_sums != nullptr) {
     face_wave_speed_.resize(mesh_.interior_face_count());
     wave_sums->resize(n);
@@ -615,7 +614,7 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix,
     const Primitive wl = gas.primitive(state.at(l)), wr = gas.primitive(state.at(r));
     Block dl, dr;
     const double lambda_v = face_blocks(f, wl, wr, dl, dr);
-    if (wave_sums != nullptr) face_wave_speed_[f] = wave_speed(f, wl, wr, lambda_v);
+    if (wave_sums != nullptr) face_wave_speed_[f] = face_wave_speed(f, wl, wr, lambda_v);
     const double len = mesh_.face_length()[f];
     matrix.block(matrix.find(l, r)) += (len * dr).cast<float>();
     matrix.block(matrix.find(r, l)) -= (len * dl).cast<float>();
@@ -641,7 +640,7 @@ void Discretisation::jacobian(const FlowState& state, BlockMatrix& matrix,
       const Primitive wr = ghost(f, wl);
       Block dl, dr;
       const double lambda_v = face_blocks(f, wl, wr, dl, dr);
-      if (wave_sums != nullptr) wave_sum += wave_speed(f, wl, wr, lambda_v);
+      if (wave_sums != nullptr) wave_sum += face_wave_speed(f, wl, wr, lambda_v);
       if (mesh_.patches()[mesh_.face_patch()[f]].kind == PatchKind::farfield) {
         diagonal += len * dl;  // the ghost is fixed
       } else {

@@ -170,6 +170,8 @@ class Discretisation {
   Conserved viscous_face_flux(int f) const;
   /// nu_eff / distance across face f: the viscous wave speed for time steps and the Jacobian,
   /// with the eddy viscosity from the cells' rho nu~ (0 without the model).
+  /// A face's term of wave_speed_sums(): (max convective spectral radius + 2 lambda_v) length.
+  double face_wave_speed(int f, const Primitive& wl, const Primitive& wr, double lambda_v) const;
   double viscous_spectral_radius(int f, const Primitive& wl, const Primitive& wr,
                                  double rho_nu_l = 0.0, double rho_nu_r = 0.0) const;
   /// Ghost nu~ behind a boundary face for the interior value: the far-field value, minus it at a
