@@ -579,11 +579,9 @@ GmresSummary Gmres::solve_with_basis(const Operator& apply_a, const Operator& ap
   auto& cs = cs_;
   auto& sn = sn_;
   auto& g = g_;
-  bool x_zero = true;  // r = b - A x without the product while x is still 0
   while (summary.iterations < options.max_iterations) {
-    if (x_zero) {
+    if (summary.iterations == 0) {  // x is still 0: r = b without the product
       r = b;
-      x_zero = false;
     } else {
       apply_a(x, tmp);
       r = b - tmp;

@@ -1,7 +1,6 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <random>
-#include <utility>
 
 #include "rans/block_sparse.hpp"
 #include "rans/coarse_correction.hpp"
@@ -110,6 +109,16 @@ TEST_CASE("Block ILU(0) is exact on a block-tridiagonal matrix (no fill-in)") {
   CHECK((x - exact).norm() / exact.norm() < 1e-5);
 }
 
+// A wheel: a hub row coupled to a ring of six, every spoke in two triangles of the graph.
+std::vector<std::vector<int>> wheel_graph() {
+  std::vector<std::vector<int>> neighbours(7);
+  for (int r = 1; r <= 6; ++r) {
+    neighbours[0].push_back(r);
+    neighbours[r] = {0, r == 1 ? 6 : r - 1, r == 6 ? 1 : r + 1};
+  }
+  return neighbours;
+}
+
 // The preconditioner's own matrix M, from M^-1 applied to every unit vector.
 Eigen::MatrixXd preconditioner_matrix(const rans::BlockIlu0& ilu, int rows) {
   Eigen::MatrixXd inverse(4 * rows, 4 * rows);
@@ -163,13 +172,8 @@ TEST_CASE("Block ILU(0) keeps its pivots alone where the pattern has no triangle
       CHECK(off_diagonal < 1e-5);
     }
   }
-  {  // a wheel: a hub row coupled to a ring of six, every spoke in two triangles
-    std::vector<std::vector<int>> neighbours(7);
-    for (int r = 1; r <= 6; ++r) {
-      neighbours[0].push_back(r);
-      neighbours[r] = {0, r == 1 ? 6 : r - 1, r == 6 ? 1 : r + 1};
-    }
-    const rans::BlockMatrix a = random_matrix(neighbours, 6.0, 11);
+  {  // a wheel (triangles)
+    const rans::BlockMatrix a = random_matrix(wheel_graph(), 6.0, 11);
     rans::BlockIlu0 automatic, pivots;
     REQUIRE(automatic.factorise(a, partitions));
     REQUIRE(pivots.factorise(a, partitions, rans::IluForm::pivots));
@@ -191,13 +195,9 @@ TEST_CASE("The scalar ILU(0) equals A on its pattern, with pivots alone or full 
   // triangulated box (no triangles in the graph: the pivots alone are kept) and on a wheel
   // (triangles: full factors).
   const int partitions = GENERATE(1, 2);
-  std::vector<std::vector<int>> wheel(7);
-  for (int r = 1; r <= 6; ++r) {
-    wheel[0].push_back(r);
-    wheel[r] = {0, r == 1 ? 6 : r - 1, r == 6 ? 1 : r + 1};
-  }
+  const auto wheel = wheel_graph();
   const auto box = face_graph(support::box_mesh(6, 5, true, 0.2));
-  for (const std::vector<std::vector<int>>* graph : {&box, &std::as_const(wheel)}) {
+  for (const std::vector<std::vector<int>>* graph : {&box, &wheel}) {
     rans::ScalarMatrix a(*graph);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
