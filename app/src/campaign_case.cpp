@@ -48,6 +48,7 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
                  "a3",
                  "rate0",
                  "translation",
+                 "relaxation",
                  "coupling",
                  "time_step_convective",
                  "snapshot_every"});
@@ -72,7 +73,7 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
          "forced");
   }
   if (run.kind != "free") {
-    only({"equation", "a1", "a2", "a3", "rate0", "coupling", "translation"}, "free");
+    only({"equation", "a1", "a2", "a3", "rate0", "coupling", "translation", "relaxation"}, "free");
   }
   if (run.kind == "steady") {
     for (auto key : {"duration", "time_step_convective", "snapshot_every"}) {
@@ -128,6 +129,12 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
     run.coupling = r.choice("coupling", {"strong", "loose"}).value_or("strong") == "loose"
                        ? coupling::Coupling::loose
                        : coupling::Coupling::strong;
+    run.relaxation = r.choice("relaxation", {"aitken", "none"}).value_or("aitken") == "none"
+                         ? coupling::Relaxation::none
+                         : coupling::Relaxation::aitken;
+    if (run.coupling == coupling::Coupling::loose && r.has("relaxation")) {
+      r.problem("relaxation", "only for coupling = \"strong\"");
+    }
   }
   run.duration = r.required_number("duration", kPositive, "t U / D");
   return run;

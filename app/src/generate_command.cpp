@@ -539,6 +539,10 @@ class Campaign {
       record.numbers["start_time_convective"] = run.motion.start_time;
     } else {
       record.texts["coupling"] = run.coupling == coupling::Coupling::strong ? "strong" : "loose";
+      if (run.coupling == coupling::Coupling::strong) {
+        record.texts["coupling_relaxation"] =
+            run.relaxation == coupling::Relaxation::aitken ? "aitken" : "none";
+      }
       record.numbers["rate0"] = run.rate0;
       record.texts["equation"] = run.equation;
     }
@@ -612,8 +616,8 @@ class Campaign {
                    number(cp, "time", cp_file), done);
       rec.load(cp);
       if (run.kind == "free") {
-        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds,
-                                                      translation_equation(run, record));
+        pitch = std::make_unique<coupling::FreePitch>(
+            flow, equation, run.coupling, ds, translation_equation(run, record), run.relaxation);
         coupling::PitchState st;
         st.s = number(cp, "s", cp_file);
         st.theta_rad = pose.theta_rad;
@@ -637,8 +641,8 @@ class Campaign {
       flow.start(start_state, start_pose(run.theta0_rad));
       const auto l0 = flow.loads();
       if (run.kind == "free") {
-        pitch = std::make_unique<coupling::FreePitch>(flow, equation, run.coupling, ds,
-                                                      translation_equation(run, record));
+        pitch = std::make_unique<coupling::FreePitch>(
+            flow, equation, run.coupling, ds, translation_equation(run, record), run.relaxation);
         pitch->start(run.theta0_rad, run.rate0);
         const auto& st = pitch->state();
         record_sample(0.0, st.theta_rad, st.rate, st.acceleration, l0, nullptr, 0.0);

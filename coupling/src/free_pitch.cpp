@@ -1,5 +1,6 @@
 #include "coupling/free_pitch.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -25,10 +26,11 @@ PitchEquation equation5(double a1, double a2, double a3) {
 }
 
 FreePitch::FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, double ds,
-                     TranslationEquation translation)
+                     TranslationEquation translation, Relaxation relaxation)
     : flow_(flow),
       equation_(std::move(equation)),
       coupling_(coupling),
+      relaxation_(relaxation),
       ds_(ds),
       translation_(translation),
       // theta alone, or theta and the mass centre's X, Y (no damping or stiffness on those).
@@ -129,10 +131,28 @@ FreeStep FreePitch::step() {
   // First sub-iteration at the explicit predictor: the loads of the last step.
   dynamics::NewmarkState next = predict(loads_, state_.theta_rad + ds_ * state_.rate);
   if (coupling_ == Coupling::strong) {
+    double omega = relaxation_ == Relaxation::aitken ? kAitkenStart : 1.0;
+    Eigen::VectorXd last_update;  // the unrelaxed update of the exchange before
     out.flow = flow_.step_coupled(pose_of(next, loads_), [&](const BodyLoads& loads, int) {
-      next = predict(loads, next.q(0));
+      const dynamics::NewmarkState target = predict(loads, next.q(0));
+      const Eigen::VectorXd update = target.q - next.q;
+      if (relaxation_ == Relaxation::aitken && last_update.size() == update.size()) {
+        // omega_k = -omega_(k-1) r_(k-1).(r_k - r_(k-1)) / |r_k - r_(k-1)|^2: the secant of the
+        // updates, exact in one exchange for a linear fixed point; kept in (0, 1] (the flow's
+        // own sub-iterations make the early updates noisy).
+        const Eigen::VectorXd change = update - last_update;
+        const double d = change.squaredNorm();
+        if (d > 0.0) omega = std::clamp(-omega * last_update.dot(change) / d, 0.02, 1.0);
+      }
+      last_update = update;
+      // Newmark's q, v, a at the new level are affine in its force: a blend of two Newmark
+      // states is one, with the blended force.
+      next.q += omega * (target.q - next.q);
+      next.v += omega * (target.v - next.v);
+      next.a += omega * (target.a - next.a);
       return pose_of(next, loads_);  // theta from this sub-iteration, breathing from the last step
     });
+    out.relaxation = omega;
   } else {
     out.flow = flow_.step_coupled(pose_of(next, loads_), {});
   }

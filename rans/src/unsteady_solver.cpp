@@ -170,7 +170,13 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
     ~LimiterRestore() { disc.freeze_limiter(frozen); }
   } restore{disc_, caller_froze_limiter};
   for (int sub = 1; sub <= options_.sub_iterations; ++sub) {
-    if (sub > 1 && hook) hook(sub);
+    if (sub > 1 && hook) {
+      // The wall loads of the latest iterate (the last evaluation was a Krylov product's, at the
+      // iterate before): with them the structure's exchange is the fixed-point map of the
+      // present state, which its relaxation needs; one residual more per sub-iteration.
+      disc_.residual(iterate, residual_);
+      hook(sub);
+    }
     if (!caller_froze_limiter && options_.limiter_updates > 0) {
       disc_.freeze_limiter(sub > options_.limiter_updates);
     }

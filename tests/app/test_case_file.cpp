@@ -299,6 +299,18 @@ time_step_convective = 0.1
   CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"forced\"\nmotion = \"3211\"\nunit_time = 0.1\n"
                    "duration = 3\n"),
              Contains("unit_time must exceed rise_time"));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"free\"\ncoupling = \"loose\"\n"
+                   "relaxation = \"none\"\nduration = 3\n"),
+             Contains("only for coupling = \"strong\""));
+  CHECK_THAT(error("[[runs]]\nid = \"a\"\nkind = \"free\"\nrelaxation = \"half\"\nduration = 3\n"),
+             Contains("relaxation"));
+  const auto plain = app::parse_campaign_case(
+      head +
+          "[[runs]]\nid = \"a\"\nkind = \"free\"\nrelaxation = \"none\"\nduration = 3\n"
+          "[[runs]]\nid = \"b\"\nkind = \"free\"\nduration = 3\n",
+      "c.toml", ".");
+  CHECK(plain.runs[0].relaxation == coupling::Relaxation::none);
+  CHECK(plain.runs[1].relaxation == coupling::Relaxation::aitken);  // the default
   const std::string pendulum =
       "[[runs]]\nid = \"p\"\nkind = \"free\"\nequation = \"pendulum\"\nduration = 3\n";
   CHECK_THAT(error("[damping]\nrayleigh_beta_s = -1\n" + pendulum), Contains("rayleigh_beta_s"));

@@ -5,6 +5,7 @@
 #include "coupling/free_pitch.hpp"
 #include "dynamics/harmonic_analysis.hpp"
 #include "dynamics/motion_profile.hpp"
+#include "rans/gmsh_io.hpp"
 #include "rans/steady_solver.hpp"
 #include "support/ellipse_mesh.hpp"
 
@@ -277,4 +278,147 @@ TEST_CASE("The coupled paths run clean: forced, strongly and loosely coupled fre
     CHECK(std::isfinite(pitch.state().theta_rad));
     if (variant == 3) CHECK(pitch.state().x != 0.0);  // the mass centre moved
   }
+}
+
+TEST_CASE(
+    "Aitken relaxation converges the strong coupling where the flow's apparent mass "
+    "outweighs the structure") {
+  // The ellipse swings 1 chord behind its pivot with Eq. (5)'s unit inertia and A3 = 1: its
+  // plunge, 1 x theta, carries the apparent mass of a plate, c_n ~ -(pi / 2) theta'' (Theodorsen's
+  // non-circulatory term, per unit chord on q), so the flow's share of the inertia is about 1.6
+  // against the structure's 1. The plain exchange of a sub-iteration's loads for the structure's
+  // new state then amplifies each change by about that ratio and diverges within a step (the
+  // partitioned scheme's added-mass instability); with Aitken's relaxation the same steps
+  // converge: the last exchange moves theta by < 1e-6 of the release angle.
+  const double theta0 = 2.0 * kDeg, ds = 0.2;
+  auto run = [&](coupling::Relaxation relaxation, double& max_change, double& min_drop) {
+    auto mesh = support::ellipse_mesh(40, 14);
+    rans::Discretisation disc(mesh, euler_m03(), {});
+    rans::DualTimeOptions options = dual_time(ds);
+    options.sub_iterations = 30;
+    options.sub_iteration_drop_orders = 6.0;
+    coupling::BodyFrame frame;
+    frame.pivot_x = -1.0;
+    coupling::BodyFlow flow(mesh, disc, options, frame);
+    flow.start(disc.uniform_state(), {theta0});
+    const rans::FlowState held = steady_state(disc);
+    flow.start(held, {theta0});
+    coupling::FreePitch pitch(flow, coupling::equation5(0.0, 0.5, 1.0), coupling::Coupling::strong,
+                              ds, {}, relaxation);
+    pitch.start(theta0, 0.0);
+    max_change = 0.0;
+    min_drop = 1e9;
+    for (int i = 0; i < 4; ++i) {
+      const auto step = pitch.step();
+      if (!step.flow.admissible) return false;
+      max_change = std::max(max_change, step.coupling_change_rad);
+      min_drop =
+          std::min(min_drop, std::log10(step.flow.initial_residual / step.flow.final_residual));
+    }
+    return std::isfinite(pitch.state().theta_rad);
+  };
+  // Measured: Aitken 18-23 sub-iterations to the 6 orders, last exchange 1.5e-8 rad or less;
+  // plain: 30 sub-iterations without converging, exchanges of 0.1 rad by the second step.
+  double aitken_change = 0.0, plain_change = 0.0, aitken_drop = 0.0, plain_drop = 0.0;
+  REQUIRE(run(coupling::Relaxation::aitken, aitken_change, aitken_drop));
+  CHECK(aitken_change < 1e-6 * theta0);
+  CHECK(aitken_drop >= 6.0);  // every step's flow converged with its structure
+  bool plain_finished = false;
+  try {
+    plain_finished = run(coupling::Relaxation::none, plain_change, plain_drop);
+  } catch (const rans::MeshError&) {
+    plain_finished = false;  // the pose went non-finite or inverted the mesh
+  }
+  INFO("plain exchange: finished " << plain_finished << ", largest change " << plain_change
+                                   << ", smallest drop " << plain_drop);
+  CHECK((!plain_finished || plain_change > 1e-2 * theta0));
+}
+
+TEST_CASE("The paper's Section III check holds on the coupled laminar cylinder") {
+  if (!kPhysics) return;
+  // The check through the coupled solver on a body with linear aerodynamics
+  // (cases/cylinder-m02-coupled, at twice its time step): the cylinder of cases/cylinder-euler in
+  // laminar flow at M 0.2, Re_D 20 (steady attached wake), swinging 1 D behind its pivot. A
+  // forced sine, 3 deg at k = 0.4, gives the first harmonic of c_n over its last two of three
+  // cycles, and with it Eq. (5)'s A1, A2 for A3 = 0.25 (A1 = A3 b / k, A2 = k^2 + A3 a); free
+  // runs released at theta = 0 with rate k A, strongly coupled, three periods. The paper's
+  // verdicts: with A1 neutral (here within 3 % per cycle), A1 - 10 % of |A1| diverging (> 1.15
+  // per cycle), A1 + 10 % converging (< 0.85). Measured 2026-12-17: x 0.9925, 1.384, 0.740 per
+  // cycle, period 15.77 against 15.71 (the case at dt U/D 0.1: x 0.988, 1.36, 0.73). About 80 s on
+  // one thread.
+  const rans::Mesh original =
+      rans::read_gmsh(std::string(PARAROM_SOURCE_DIR) + "/cases/cylinder-euler/cylinder.msh");
+  rans::FreestreamConditions free;
+  free.mach = 0.2;
+  free.model = rans::FlowModel::laminar;
+  free.reynolds = 20.0;
+  const double ds = 0.2, k = 0.4, amp = 3.0 * kDeg, a3 = 0.25;
+  rans::DualTimeOptions options;
+  options.time_step = ds / free.mach;  // D = 1, U = M a_inf
+  options.sub_iterations = 20;
+  options.sub_iteration_drop_orders = 4.0;
+  options.cfl = 1e4;
+  options.inner = rans::InnerSolver::newton_krylov;
+  coupling::BodyFrame frame;
+  frame.pivot_x = -1.0;
+  rans::FlowState steady;
+  {
+    rans::Mesh mesh = original;
+    rans::Discretisation disc(mesh, free, {});
+    steady = steady_state(disc);
+  }
+  const double period = 2.0 * M_PI / k;
+  const int steps = static_cast<int>(std::round(3.0 * period / ds));
+  dynamics::ForcedResponse forced;
+  {
+    rans::Mesh mesh = original;
+    rans::Discretisation disc(mesh, free, {});
+    coupling::BodyFlow flow(mesh, disc, options, frame);
+    flow.start(steady, {});
+    dynamics::MotionProfile motion;
+    motion.amplitude_rad = amp;
+    motion.reduced_frequency = k;
+    std::vector<double> s, theta, c_n;
+    for (int i = 1; i <= steps; ++i) {
+      const double th = motion.at(i * ds).theta;
+      REQUIRE(flow.step_to({th}).admissible);
+      s.push_back(i * ds);
+      theta.push_back(th);
+      c_n.push_back(flow.loads().c_n);
+    }
+    forced = dynamics::analyse_forced_sinusoid(s, theta, c_n, k, 0.0, 1.0);
+  }
+  const double a1 = a3 * forced.a1, a2 = k * k + a3 * (forced.a2 - k * k);
+  auto growth = [&](double damping, double& free_period) {
+    rans::Mesh mesh = original;
+    rans::Discretisation disc(mesh, free, {});
+    coupling::BodyFlow flow(mesh, disc, options, frame);
+    flow.start(steady, {});
+    coupling::FreePitch pitch(flow, coupling::equation5(damping, a2, a3),
+                              coupling::Coupling::strong, ds);
+    pitch.start(0.0, k * amp);
+    std::vector<double> s = {0.0}, theta = {0.0};
+    for (int i = 1; i <= steps; ++i) {
+      REQUIRE(pitch.step().flow.admissible);
+      s.push_back(pitch.state().s);
+      theta.push_back(pitch.state().theta_rad);
+    }
+    const auto r = dynamics::analyse_free_response_about_equilibrium(s, theta);
+    free_period = r.period;
+    return r.growth_per_cycle;
+  };
+  double p_neutral = 0.0, p_less = 0.0, p_more = 0.0;
+  const double neutral = growth(a1, p_neutral);
+  const double less = growth(a1 - 0.1 * std::abs(a1), p_less);
+  const double more = growth(a1 + 0.1 * std::abs(a1), p_more);
+  INFO("forced: in phase " << forced.in_phase_per_rad << ", out of phase "
+                           << forced.out_of_phase_per_rad << " per rad; A1 " << a1 << ", A2 " << a2
+                           << "; free growth per cycle " << neutral << " (period " << p_neutral
+                           << "), " << less << " (A1 - 10 %), " << more << " (A1 + 10 %)");
+  CHECK(forced.in_phase_per_rad < 0.0);      // the swing's drag restores
+  CHECK(forced.out_of_phase_per_rad < 0.0);  // and damps: A1 < 0 for neutrality
+  CHECK_THAT(neutral, Catch::Matchers::WithinAbs(1.0, 0.03));
+  CHECK_THAT(p_neutral, WithinRel(period, 0.02));
+  CHECK(less > 1.15);
+  CHECK(more < 0.85);
 }

@@ -37,6 +37,7 @@ struct CampaignRun {
   /// the flow's speed, Mach number and dynamic pressure follow the trajectory.
   bool translation = false;
   coupling::Coupling coupling = coupling::Coupling::strong;
+  coupling::Relaxation relaxation = coupling::Relaxation::aitken;  ///< strong coupling's
 };
 
 struct CampaignCase {

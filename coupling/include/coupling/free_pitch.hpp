@@ -49,6 +49,15 @@ PitchEquation equation5(double a1, double a2, double a3 = 1.0);
 
 enum class Coupling { strong, loose };
 
+/// How a strongly coupled step moves the structure between sub-iterations. `none`: to the state
+/// that the latest loads give (block Gauss-Seidel), which diverges when the flow's apparent mass
+/// outweighs the structure's inertia (a light body in a dense fluid: the classic added-mass
+/// instability of partitioned coupling). `aitken`: a fraction omega of that update, omega from
+/// Aitken's delta-squared rule on the successive updates (Kuettler & Wall, Comput. Mech. 43,
+/// 2008), restarted at kAitkenStart every step, so that a step depends on its start alone.
+enum class Relaxation { aitken, none };
+inline constexpr double kAitkenStart = 0.5;
+
 struct PitchState {
   double s = 0.0;
   double theta_rad = 0.0, rate = 0.0, acceleration = 0.0;  ///< d/ds
@@ -65,13 +74,15 @@ struct FreeStep {
   /// flow-structure iteration is from its fixed point (0 for loose coupling by construction;
   /// then the lag is the coupling error).
   double coupling_change_rad = 0.0;
+  /// The relaxation factor of the step's last structure update (1 without relaxation).
+  double relaxation = 1.0;
 };
 
 class FreePitch {
  public:
   /// `ds`: the step in s (the flow's time step must be ds D / U in solver units).
   FreePitch(BodyFlow& flow, PitchEquation equation, Coupling coupling, double ds,
-            TranslationEquation translation = {});
+            TranslationEquation translation = {}, Relaxation relaxation = Relaxation::aitken);
 
   /// Starts from the flow's current state and pose with the given theta and rate (the pose's
   /// shift and scale are kept); the initial acceleration uses the loads of that state.
@@ -92,6 +103,7 @@ class FreePitch {
   BodyFlow& flow_;
   PitchEquation equation_;
   Coupling coupling_;
+  Relaxation relaxation_;
   double ds_;
   TranslationEquation translation_;
   dynamics::Newmark newmark_;

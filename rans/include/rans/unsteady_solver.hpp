@@ -94,9 +94,9 @@ class DualTimeIntegrator {
   /// Starts from `state` at time t0 (the next step is backward Euler). On a moving mesh the
   /// mesh's present node positions are the start's (levels n and n-1).
   void start(const FlowState& state, double t0 = 0.0);
-  /// Called before each sub-iteration after the first with its number (2, 3, ...): a strongly
-  /// coupled driver updates the body's motion from the loads of the last residual evaluation
-  /// there and moves the mesh with move_mesh().
+  /// Called before each sub-iteration after the first with its number (2, 3, ...), after the
+  /// residual has been evaluated at the latest iterate on the present mesh: a strongly coupled
+  /// driver updates the body's motion from those loads and moves the mesh with move_mesh().
   using SubIterationHook = std::function<void(int sub_iteration)>;
   /// Advances the current state by one physical step.
   StepReport step(const SubIterationHook& hook = {});
