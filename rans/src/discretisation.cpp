@@ -288,12 +288,16 @@ Primitive Discretisation::ghost(int face, const Primitive& w) const {
 
 void Discretisation::compute_gradients(const std::vector<Primitive>& w) {
   const int n = mesh_.cell_count();
+  // A cell-parallel gather, so no two threads write the same cell.
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) gradient_of(c, w);
+}
+
+void Discretisation::gradient_of(int c, const std::vector<Primitive>& w) {
+  // Weighted least squares over the face neighbours (and boundary ghosts) of the cell.
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
-  // Weighted least squares over the face neighbours (and boundary ghosts) of each cell; a
-  // cell-parallel gather, so no two threads write the same cell.
-#pragma omp parallel for schedule(static)
-  for (int c = 0; c < n; ++c) {
+  {
     double bx[4] = {0, 0, 0, 0}, by[4] = {0, 0, 0, 0};
     for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
       const int f = faces[k];
@@ -328,11 +332,15 @@ void Discretisation::compute_gradients(const std::vector<Primitive>& w) {
 
 void Discretisation::compute_limiter(const std::vector<Primitive>& w) {
   const int n = mesh_.cell_count();
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) limiter_of(c, w);
+}
+
+void Discretisation::limiter_of(int c, const std::vector<Primitive>& w) {
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
   const double k3 = options_.limiter_k * options_.limiter_k * options_.limiter_k;
-#pragma omp parallel for schedule(static)
-  for (int c = 0; c < n; ++c) {
+  {
     double lo[4], hi[4], phi[4] = {1.0, 1.0, 1.0, 1.0};
     for (int v = 0; v < 4; ++v) lo[v] = hi[v] = component(w[c], v);
     for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
@@ -426,6 +434,72 @@ Conserved Discretisation::viscous_face_flux(int f) const {
                        mesh_.face_nx()[f], mesh_.face_ny()[f]);
 }
 
+Primitive Discretisation::reconstructed(int c, int f) const {
+  Primitive w = primitive_[c];
+  if (!options_.second_order) return w;
+  const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
+  const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
+  double* parts[4] = {&w.rho, &w.u, &w.v, &w.p};
+  for (int k = 0; k < 4; ++k) {
+    *parts[k] += limiter_[k][c] * (grad_x_[k][c] * dx + grad_y_[k][c] * dy);
+  }
+  // Venkatakrishnan's limiter may overshoot slightly: near vacuum (the lee of a body in a
+  // supersonic start) that can make a face state unphysical; such a face takes the cell value.
+  return w.rho > 0.0 && w.p > 0.0 ? w : primitive_[c];
+}
+
+void Discretisation::evaluate_wall_faces(const FlowState& state) {
+  const int n = mesh_.cell_count();
+  const int n_interior = mesh_.interior_face_count();
+  if (static_cast<int>(primitive_.size()) != n ||
+      static_cast<int>(boundary_pressure_.size()) != mesh_.face_count() - n_interior) {
+    BlockVector r;  // no evaluation yet to update: a whole one
+    residual(state, r, false);
+    return;
+  }
+  if (wall_faces_.empty()) {
+    // The wall faces, their cells and those cells' face neighbours (fixed by the topology).
+    std::vector<char> in_stencil(n, 0);
+    for (int f = n_interior; f < mesh_.face_count(); ++f) {
+      if (mesh_.patches()[mesh_.face_patch()[f]].kind != PatchKind::wall) continue;
+      wall_faces_.push_back(f);
+      const int c = mesh_.face_left()[f];
+      if (in_stencil[c] != 2) wall_cells_.push_back(c);
+      in_stencil[c] = 2;
+    }
+    for (const int c : wall_cells_) {
+      for (int k = mesh_.cell_face_offsets()[c]; k < mesh_.cell_face_offsets()[c + 1]; ++k) {
+        const int f = mesh_.cell_faces()[k];
+        const int nb = mesh_.face_left()[f] == c ? mesh_.face_right()[f] : mesh_.face_left()[f];
+        if (nb >= 0 && in_stencil[nb] == 0) in_stencil[nb] = 1;
+      }
+    }
+    for (int c = 0; c < n; ++c) {
+      if (in_stencil[c]) wall_stencil_.push_back(c);
+    }
+  }
+  const PerfectGas& gas = freestream_.gas;
+  for (const int c : wall_stencil_) primitive_[c] = gas.primitive(state.at(c));
+  if (turbulent()) {
+    for (const int c : wall_cells_) nu_tilde_[c] = state.turbulence[c] / primitive_[c].rho;
+  }
+  if (options_.second_order || viscous()) {
+    for (const int c : wall_cells_) gradient_of(c, primitive_);
+  }
+  if (options_.second_order && !(limiter_frozen_ && limiter_valid_)) {
+    for (const int c : wall_cells_) limiter_of(c, primitive_);
+  }
+  for (const int f : wall_faces_) {
+    const int b = f - n_interior;
+    boundary_pressure_[b] = reconstructed(mesh_.face_left()[f], f).p;
+    if (viscous()) {
+      const Conserved fv = viscous_face_flux(f);
+      boundary_viscous_[2 * static_cast<size_t>(b)] = fv[1];
+      boundary_viscous_[2 * static_cast<size_t>(b) + 1] = fv[2];
+    }
+  }
+}
+
 void Discretisation::residual(const FlowState& state, BlockVector& r, bool turbulence) {
   const int n = mesh_.cell_count();
   const PerfectGas& gas = freestream_.gas;
@@ -446,19 +520,7 @@ void Discretisation::residual(const FlowState& state, BlockVector& r, bool turbu
       limiter_valid_ = true;
     }
   }
-  auto reconstruct = [&](int c, int f) {
-    Primitive w = primitive_[c];
-    if (!options_.second_order) return w;
-    const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
-    const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
-    double* parts[4] = {&w.rho, &w.u, &w.v, &w.p};
-    for (int k = 0; k < 4; ++k) {
-      *parts[k] += limiter_[k][c] * (grad_x_[k][c] * dx + grad_y_[k][c] * dy);
-    }
-    // Venkatakrishnan's limiter may overshoot slightly: near vacuum (the lee of a body in a
-    // supersonic start) that can make a face state unphysical; such a face takes the cell value.
-    return w.rho > 0.0 && w.p > 0.0 ? w : primitive_[c];
-  };
+  auto reconstruct = [&](int c, int f) { return reconstructed(c, f); };
   // Face fluxes in parallel over faces, then a cell-parallel gather: no write conflicts.
   const int n_faces = mesh_.face_count();
   const int n_interior = mesh_.interior_face_count();

@@ -171,10 +171,10 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
   } restore{disc_, caller_froze_limiter};
   for (int sub = 1; sub <= options_.sub_iterations; ++sub) {
     if (sub > 1 && hook) {
-      // The wall loads of the latest iterate (the last evaluation was a Krylov product's, at the
-      // iterate before): with them the structure's exchange is the fixed-point map of the
-      // present state, which its relaxation needs; one residual more per sub-iteration.
-      disc_.residual(iterate, residual_);
+      // The wall loads of the latest iterate (the last evaluation was a Krylov product's, or the
+      // iterate's before its update): with them the structure's exchange is the fixed-point map
+      // of the present state, which its relaxation needs.
+      disc_.evaluate_wall_faces(iterate);
       hook(sub);
     }
     if (!caller_froze_limiter && options_.limiter_updates > 0) {

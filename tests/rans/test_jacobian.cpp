@@ -111,3 +111,50 @@ TEST_CASE("The Jacobian's wave-speed sums are wave_speed_sums()'s") {
   CHECK(differing == 0);
   CHECK(separate[0] > 0.0);
 }
+
+// A strongly coupled exchange reads the walls' loads of the latest iterate from
+// evaluate_wall_faces(), which touches the wall cells alone: its wall-face pressures and viscous
+// fluxes must be those of a whole residual() of the same state to the last bit, with the limiter
+// live and frozen, after a residual of another state.
+TEST_CASE("The wall faces evaluated alone are those of the whole residual") {
+  const bool triangles = GENERATE(false, true);
+  const bool frozen = GENERATE(false, true);
+  const rans::Mesh mesh = support::box_mesh(8, 7, triangles, 0.25, 0.0, 1.0, 0.0, 1.0, "wall");
+  rans::FreestreamConditions conditions;
+  conditions.model = rans::FlowModel::spalart_allmaras;
+  conditions.mach = 0.5;
+  conditions.reynolds = 1e4;
+  conditions.alpha_rad = 0.3;
+  rans::Discretisation disc(mesh, conditions, rans::SpatialOptions{});
+  auto perturbed = [&](double amplitude) {
+    rans::FlowState state = disc.uniform_state();
+    for (int c = 0; c < mesh.cell_count(); ++c) {
+      const double x = mesh.cell_x()[c], y = mesh.cell_y()[c];
+      for (int k = 0; k < 4; ++k)
+        state.q[k][c] *= 1.0 + amplitude * std::sin(3.0 * x + 2.0 * y + k);
+      state.turbulence[c] *= 1.0 + 10 * amplitude * std::cos(x - y);
+    }
+    return state;
+  };
+  const rans::FlowState first = perturbed(0.05), second = perturbed(0.03);
+  rans::BlockVector r;
+  disc.residual(second, r);  // the limiter of `second`, frozen or not
+  disc.freeze_limiter(frozen);
+  disc.residual(second, r);
+  const std::vector<double> pressure = disc.boundary_face_pressure();
+  const std::vector<double> viscous = disc.boundary_face_viscous_flux();
+  disc.residual(first, r);
+  disc.evaluate_wall_faces(second);
+  int walls = 0, differing = 0;
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    if (mesh.patches()[mesh.face_patch()[f]].kind != rans::PatchKind::wall) continue;
+    const size_t b = static_cast<size_t>(f - mesh.interior_face_count());
+    ++walls;
+    differing += disc.boundary_face_pressure()[b] != pressure[b];
+    differing += disc.boundary_face_viscous_flux()[2 * b] != viscous[2 * b];
+    differing += disc.boundary_face_viscous_flux()[2 * b + 1] != viscous[2 * b + 1];
+  }
+  CHECK(walls > 0);
+  CHECK(differing == 0);
+  CHECK(viscous[0] != 0.0);
+}

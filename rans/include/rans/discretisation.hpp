@@ -132,6 +132,11 @@ class Discretisation {
   /// f - interior_face_count(); n out of the fluid) of the last residual evaluation: the force
   /// per unit length of the viscous stress on a wall is minus it. Zero for inviscid flow.
   const std::vector<double>& boundary_face_viscous_flux() const { return boundary_viscous_; }
+  /// Updates what the two above hold on the wall faces to `state`, as residual(state) would
+  /// (the same numbers), from the wall cells and their neighbours alone: the loads of a state
+  /// for a coupled exchange between sub-iterations at a small part of a residual's cost. The
+  /// other faces, and the other cells' primitives and gradients, keep the last residual's.
+  void evaluate_wall_faces(const FlowState& state);
 
   /// Moving grids (ALE). After the mesh's nodes moved (Mesh::move_nodes): recomputes what the
   /// discretisation derived from the geometry (least-squares weights; the wall distance too when
@@ -166,6 +171,10 @@ class Discretisation {
   Primitive ghost(int face, const Primitive& w) const;
   void compute_gradients(const std::vector<Primitive>& w);
   void compute_limiter(const std::vector<Primitive>& w);
+  void gradient_of(int cell, const std::vector<Primitive>& w);
+  void limiter_of(int cell, const std::vector<Primitive>& w);
+  /// The primitive state of cell c reconstructed to its face f (second order, limited).
+  Primitive reconstructed(int c, int f) const;
   /// Viscous flux through face f from the primitives and gradients of the last residual call.
   Conserved viscous_face_flux(int f) const;
   /// nu_eff / distance across face f: the viscous wave speed for time steps and the Jacobian,
@@ -210,6 +219,8 @@ class Discretisation {
   bool nu_limiter_valid_ = false;
   std::vector<Primitive> primitive_;
   std::vector<double> boundary_pressure_, boundary_viscous_;
+  /// Wall faces, their cells, and those with their face neighbours (evaluate_wall_faces()).
+  std::vector<int> wall_faces_, wall_cells_, wall_stencil_;
   std::vector<double> face_flux_;  ///< flux times length, 4 per face
   /// Each interior face's wave speed times length, while jacobian() sums them per cell.
   mutable std::vector<double> face_wave_speed_;

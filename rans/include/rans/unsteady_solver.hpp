@@ -95,8 +95,9 @@ class DualTimeIntegrator {
   /// mesh's present node positions are the start's (levels n and n-1).
   void start(const FlowState& state, double t0 = 0.0);
   /// Called before each sub-iteration after the first with its number (2, 3, ...), after the
-  /// residual has been evaluated at the latest iterate on the present mesh: a strongly coupled
-  /// driver updates the body's motion from those loads and moves the mesh with move_mesh().
+  /// wall faces have been evaluated at the latest iterate on the present mesh
+  /// (Discretisation::evaluate_wall_faces): a strongly coupled driver updates the body's motion
+  /// from those loads and moves the mesh with move_mesh().
   using SubIterationHook = std::function<void(int sub_iteration)>;
   /// Advances the current state by one physical step.
   StepReport step(const SubIterationHook& hook = {});
