@@ -3,7 +3,8 @@
 # stage 1 (forced.toml) measures the forced sine's phase lead and Eq. (5)'s A1, A2; stage 2
 # (free-template.toml.in with those numbers) runs three strongly coupled free responses: A1 as
 # measured, A1 - 10 % and A1 + 10 % of |A1|, and A1 loosely coupled. Prints the table of README.md. About 15 minutes on
-# 2 cores. `run.sh timestep` runs the time-step study (timestep.toml). PARAROM, OUT and
+# 2 cores. `run.sh timestep` runs the time-step study (timestep.toml), `run.sh impulsive` its
+# impulsive start down to dt U/D 0.00625 (impulsive.toml, ~4 min). PARAROM, OUT and
 # OMP_NUM_THREADS may be set; LEVEL=medium (or fine) runs the check on that mesh level instead of
 # the coarse one, CYCLES=7.5 forces the sine for that many cycles instead of 3.5 (the harmonic is
 # taken over all whole cycles after the first); their case files are written into OUT.
@@ -61,6 +62,35 @@ if [ "${1:-}" = "timestep" ]; then
   echo
   echo "Smooth start (released from the steady state at 2 deg):"
   table release-dt "0.2 0.1 0.05 0.025" "4 8"
+  exit 0
+fi
+
+if [ "${1:-}" = "impulsive" ]; then
+  # The impulsive start down to dt U/D = 0.00625 (impulsive.toml): theta at s = 0.4, 1, 2.
+  mkdir -p "$out/impulsive/checkpoints"
+  if [ -f "$out/forced/checkpoints/steady-0mdeg.h5" ]; then
+    cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/impulsive/checkpoints/" || true
+  fi
+  "$PARAROM" generate "$here/impulsive.toml" -o "$out/impulsive"
+  file="$out/impulsive/dataset.h5"
+  at() {  # at RUN S: theta of a run at s = S
+    paste <(series "$file" "$1" s) <(series "$file" "$1" theta) |
+      awk -v t="$2" '($1 > t - 1e-6 && $1 < t + 1e-6) {printf "%.8f", $2; exit}'
+  }
+  steps="0.1 0.05 0.025 0.0125 0.00625"
+  printf "\n| dt U/D | theta(0.4) | theta(1) | theta(2) |\n| --- | --- | --- | --- |\n"
+  for ds in $steps; do
+    printf "| %s | %s | %s | %s |\n" "$ds" "$(at "impulsive-dt$ds" 0.4)" "$(at "impulsive-dt$ds" 1)" \
+      "$(at "impulsive-dt$ds" 2)"
+  done
+  for t in 0.4 1 2; do
+    printf "theta(%s): differences and observed orders over the halvings:" "$t"
+    values=""; for ds in $steps; do values="$values $(at "impulsive-dt$ds" "$t")"; done
+    echo "$values" | awk '{for (i = 1; i < NF; i++) d[i] = $(i + 1) - $i;
+      for (i = 1; i < NF; i++) printf " %.3e", d[i];
+      for (i = 1; i + 1 < NF; i++) if (d[i] * d[i + 1] > 0) printf "  p=%.2f", log(d[i] / d[i + 1]) / log(2);
+      else printf "  p=n/a"; print ""}'
+  done
   exit 0
 fi
 
