@@ -4,7 +4,7 @@
 # (free-template.toml.in with those numbers) runs three strongly coupled free responses: A1 as
 # measured, A1 - 10 % and A1 + 10 % of |A1|, and A1 loosely coupled. Prints the table of README.md. About 15 minutes on
 # 2 cores. `run.sh timestep` runs the time-step study (timestep.toml), `run.sh impulsive` its
-# impulsive start down to dt U/D 0.00625 (impulsive.toml, ~4 min). PARAROM, OUT and
+# impulsive start down to dt U/D 0.00625 (impulsive.toml, ~3 min). PARAROM, OUT and
 # OMP_NUM_THREADS may be set; LEVEL=medium (or fine) runs the check on that mesh level instead of
 # the coarse one, CYCLES=7.5 forces the sine for that many cycles instead of 3.5 (the harmonic is
 # taken over all whole cycles after the first); their case files are written into OUT.
@@ -36,7 +36,7 @@ if [ "${1:-}" = "timestep" ]; then
   file="$out/timestep/dataset.h5"
   at() {  # at RUN S: theta of a run at s = S
     paste <(series "$file" "$1" s) <(series "$file" "$1" theta) |
-      awk -v t="$2" '($1 > t - 1e-6 && $1 < t + 1e-6) {printf "%.8f", $2; exit}'
+      awk -v t="$2" '!done && $1 > t - 1e-6 && $1 < t + 1e-6 {printf "%.8f", $2; done = 1}'
   }
   table() {  # table PREFIX "STEPS" "TIMES": theta at the times for each step, and the orders
     local prefix=$1 steps=$2 times=$3
@@ -75,7 +75,7 @@ if [ "${1:-}" = "impulsive" ]; then
   file="$out/impulsive/dataset.h5"
   at() {  # at RUN S: theta of a run at s = S
     paste <(series "$file" "$1" s) <(series "$file" "$1" theta) |
-      awk -v t="$2" '($1 > t - 1e-6 && $1 < t + 1e-6) {printf "%.8f", $2; exit}'
+      awk -v t="$2" '!done && $1 > t - 1e-6 && $1 < t + 1e-6 {printf "%.8f", $2; done = 1}'
   }
   steps="0.1 0.05 0.025 0.0125 0.00625"
   printf "\n| dt U/D | theta(0.4) | theta(1) | theta(2) |\n| --- | --- | --- | --- |\n"
