@@ -26,18 +26,24 @@ last() {  # last FILE RUN SERIES: the last value of a run's series
   series "$1" "$2" "$3" | tail -1
 }
 
+theta_at() {  # theta_at FILE RUN S: theta of a run at s = S (the whole series read: no SIGPIPE)
+  paste <(series "$1" "$2" s) <(series "$1" "$2" theta) |
+    awk -v t="$3" '!done && $1 > t - 1e-6 && $1 < t + 1e-6 {printf "%.8f", $2; done = 1}'
+}
+generate_from_forced() {  # generate_from_forced NAME: NAME.toml into OUT/NAME, from the forced
+  # stage's steady start when there is one (the same mesh and solver).
+  mkdir -p "$out/$1/checkpoints"
+  if [ -f "$out/forced/checkpoints/steady-0mdeg.h5" ]; then
+    cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/$1/checkpoints/" || true
+  fi
+  "$PARAROM" generate "$here/$1.toml" -o "$out/$1"
+}
+
 if [ "${1:-}" = "timestep" ]; then
   # The time-step study (timestep.toml): theta at s = 15.6 for dt U/D = 0.4 ... 0.05.
-  mkdir -p "$out/timestep/checkpoints"
-  if [ -f "$out/forced/checkpoints/steady-0mdeg.h5" ]; then
-    cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/timestep/checkpoints/" || true
-  fi
-  "$PARAROM" generate "$here/timestep.toml" -o "$out/timestep"
+  generate_from_forced timestep
   file="$out/timestep/dataset.h5"
-  at() {  # at RUN S: theta of a run at s = S
-    paste <(series "$file" "$1" s) <(series "$file" "$1" theta) |
-      awk -v t="$2" '!done && $1 > t - 1e-6 && $1 < t + 1e-6 {printf "%.8f", $2; done = 1}'
-  }
+  at() { theta_at "$file" "$1" "$2"; }
   table() {  # table PREFIX "STEPS" "TIMES": theta at the times for each step, and the orders
     local prefix=$1 steps=$2 times=$3
     printf "\n| dt U/D |"; for t in $times; do printf " theta(%s) |" "$t"; done
@@ -67,16 +73,9 @@ fi
 
 if [ "${1:-}" = "impulsive" ]; then
   # The impulsive start down to dt U/D = 0.00625 (impulsive.toml): theta at s = 0.4, 1, 2.
-  mkdir -p "$out/impulsive/checkpoints"
-  if [ -f "$out/forced/checkpoints/steady-0mdeg.h5" ]; then
-    cp -n "$out/forced/checkpoints/steady-0mdeg.h5" "$out/impulsive/checkpoints/" || true
-  fi
-  "$PARAROM" generate "$here/impulsive.toml" -o "$out/impulsive"
+  generate_from_forced impulsive
   file="$out/impulsive/dataset.h5"
-  at() {  # at RUN S: theta of a run at s = S
-    paste <(series "$file" "$1" s) <(series "$file" "$1" theta) |
-      awk -v t="$2" '!done && $1 > t - 1e-6 && $1 < t + 1e-6 {printf "%.8f", $2; done = 1}'
-  }
+  at() { theta_at "$file" "$1" "$2"; }
   steps="0.1 0.05 0.025 0.0125 0.00625"
   printf "\n| dt U/D | theta(0.4) | theta(1) | theta(2) |\n| --- | --- | --- | --- |\n"
   for ds in $steps; do

@@ -86,21 +86,37 @@ TEST_CASE("The implicit operator is the first-order Jacobian of the residual") {
 // The steady and dual-time solvers take the local time steps' wave-speed sums from the Jacobian's
 // own face loop: they must be wave_speed_sums()'s numbers to the last bit (the same faces in the
 // same order), viscous and turbulent, with wall and far-field faces.
-TEST_CASE("The Jacobian's wave-speed sums are wave_speed_sums()'s") {
-  const bool triangles = GENERATE(false, true);
-  const rans::Mesh mesh = support::box_mesh(8, 7, triangles, 0.25, 0.0, 1.0, 0.0, 1.0, "wall");
+namespace {
+
+// Turbulent flow at M 0.5, Re 1e4, 0.3 rad incidence in a box walled on every side.
+rans::FreestreamConditions sa_box_conditions() {
   rans::FreestreamConditions conditions;
   conditions.model = rans::FlowModel::spalart_allmaras;
   conditions.mach = 0.5;
   conditions.reynolds = 1e4;
   conditions.alpha_rad = 0.3;
-  rans::Discretisation disc(mesh, conditions, rans::SpatialOptions{});
+  return conditions;
+}
+
+// The uniform state varied smoothly in every cell: by `amplitude` in Q, 10 x that in rho nu~.
+rans::FlowState varied_state(const rans::Discretisation& disc, const rans::Mesh& mesh,
+                             double amplitude) {
   rans::FlowState state = disc.uniform_state();
   for (int c = 0; c < mesh.cell_count(); ++c) {
     const double x = mesh.cell_x()[c], y = mesh.cell_y()[c];
-    for (int k = 0; k < 4; ++k) state.q[k][c] *= 1.0 + 0.05 * std::sin(3.0 * x + 2.0 * y + k);
-    state.turbulence[c] *= 1.0 + 0.5 * std::cos(x - y);
+    for (int k = 0; k < 4; ++k) state.q[k][c] *= 1.0 + amplitude * std::sin(3.0 * x + 2.0 * y + k);
+    state.turbulence[c] *= 1.0 + 10.0 * amplitude * std::cos(x - y);
   }
+  return state;
+}
+
+}  // namespace
+
+TEST_CASE("The Jacobian's wave-speed sums are wave_speed_sums()'s") {
+  const bool triangles = GENERATE(false, true);
+  const rans::Mesh mesh = support::box_mesh(8, 7, triangles, 0.25, 0.0, 1.0, 0.0, 1.0, "wall");
+  rans::Discretisation disc(mesh, sa_box_conditions(), rans::SpatialOptions{});
+  const rans::FlowState state = varied_state(disc, mesh, 0.05);
   rans::BlockMatrix matrix = disc.make_matrix();
   std::vector<double> fused, separate;
   disc.jacobian(state, matrix, &fused);
@@ -120,23 +136,9 @@ TEST_CASE("The wall faces evaluated alone are those of the whole residual") {
   const bool triangles = GENERATE(false, true);
   const bool frozen = GENERATE(false, true);
   const rans::Mesh mesh = support::box_mesh(8, 7, triangles, 0.25, 0.0, 1.0, 0.0, 1.0, "wall");
-  rans::FreestreamConditions conditions;
-  conditions.model = rans::FlowModel::spalart_allmaras;
-  conditions.mach = 0.5;
-  conditions.reynolds = 1e4;
-  conditions.alpha_rad = 0.3;
-  rans::Discretisation disc(mesh, conditions, rans::SpatialOptions{});
-  auto perturbed = [&](double amplitude) {
-    rans::FlowState state = disc.uniform_state();
-    for (int c = 0; c < mesh.cell_count(); ++c) {
-      const double x = mesh.cell_x()[c], y = mesh.cell_y()[c];
-      for (int k = 0; k < 4; ++k)
-        state.q[k][c] *= 1.0 + amplitude * std::sin(3.0 * x + 2.0 * y + k);
-      state.turbulence[c] *= 1.0 + 10 * amplitude * std::cos(x - y);
-    }
-    return state;
-  };
-  const rans::FlowState first = perturbed(0.05), second = perturbed(0.03);
+  rans::Discretisation disc(mesh, sa_box_conditions(), rans::SpatialOptions{});
+  const rans::FlowState first = varied_state(disc, mesh, 0.05);
+  const rans::FlowState second = varied_state(disc, mesh, 0.03);
   rans::BlockVector r;
   disc.residual(second, r);  // the limiter of `second`, frozen or not
   disc.freeze_limiter(frozen);
