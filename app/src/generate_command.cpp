@@ -177,7 +177,11 @@ class Campaign {
     dataset_ = shards > 1 ? dir_ / fmt::format("dataset-shard-{}-of-{}.h5", shard, shards)
                           : dir_ / "dataset.h5";
     prepare_dataset();
-    base_mesh_ = build_case_mesh(c_.flow, dir_, mesh_name_, "generate", out_);
+    // Shards running at once (MPI ranks, job arrays) each generate their own copy of the mesh
+    // (the generator is reproducible: the copies are the same file).
+    base_mesh_ = build_case_mesh(
+        c_.flow, dir_, mesh_name_, "generate", out_,
+        shards > 1 ? fmt::format("mesh-shard-{}-of-{}.msh", shard, shards) : "mesh.msh");
     const auto stats = base_mesh_.statistics();
     fmt::print(
         out_,

@@ -57,7 +57,8 @@ std::string eta(double elapsed_s, double orders, double target_orders, int itera
 }  // namespace
 
 rans::Mesh build_case_mesh(const SteadyCase& c, const fs::path& output_dir, std::string& mesh_name,
-                           const std::string& command, std::ostream& out) {
+                           const std::string& command, std::ostream& out,
+                           const std::string& generated_name) {
   mesh_name = c.mesh_file.string();
   if (c.flat_plate) {
     mesh_name = fmt::format("flat plate {}+{} x {}", c.flat_plate->nx_front, c.flat_plate->nx_plate,
@@ -66,11 +67,11 @@ rans::Mesh build_case_mesh(const SteadyCase& c, const fs::path& output_dir, std:
   }
   if (c.canopy) {
     fs::create_directories(output_dir);
-    mesh_name = (output_dir / "mesh.msh").string();
+    mesh_name = (output_dir / generated_name).string();
     fmt::print(out, "pararom {}: generating the canopy mesh with gmsh into {}\n", command,
                mesh_name);
     out.flush();
-    return rans::generate_canopy_mesh(*c.canopy, output_dir / "mesh.msh");
+    return rans::generate_canopy_mesh(*c.canopy, output_dir / generated_name);
   }
   return rans::read_gmsh(c.mesh_file);
 }

@@ -295,6 +295,27 @@ elseif(CHECK STREQUAL "generate_mpi")
       endif()
     endforeach()
   endif()
+  # A generated mesh: each rank writes its own copy, and the copies are the same file.
+  set(generated "${WORK_DIR}/generate-mpi-generated")
+  file(REMOVE_RECURSE "${generated}")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
+                          OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+                          ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
+                          "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" generate
+                          "${SOURCE_DIR}/tests/app/data/canopy-generated-mpi.toml" -o "${generated}"
+                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 0 OR NOT out MATCHES "2 ranks; 2 runs merged")
+    message(FATAL_ERROR "mpirun -np 2 generate on a generated mesh exited ${code}: ${out} ${err}")
+  endif()
+  foreach(r 0 1)
+    if(NOT EXISTS "${generated}/mesh-shard-${r}-of-2.msh")
+      message(FATAL_ERROR "rank ${r} wrote no mesh of its own")
+    endif()
+    file(SHA256 "${generated}/mesh-shard-${r}-of-2.msh" mesh_hash_${r})
+  endforeach()
+  if(NOT mesh_hash_0 STREQUAL mesh_hash_1)
+    message(FATAL_ERROR "the two ranks generated different meshes")
+  endif()
 elseif(CHECK STREQUAL "generate_trajectory")
   # A free pendulum run with Eqs. (2)-(3): the drag exceeds the weight, the system slows and the
   # flow's Mach number falls from 0.2 (by (F_x - m_t g) / m_s: about 1 %, measured 0.19797).
