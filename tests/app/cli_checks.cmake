@@ -22,6 +22,21 @@ function(run_pararom)
   set(err "${err}" PARENT_SCOPE)
 endfunction()
 
+# `mpirun -np 2 pararom generate CASE -o DIR` (one thread per rank), setting code, out, err.
+# OpenMPI's runtime leaks at exit (its plugins are unloaded, so LeakSanitizer cannot even name
+# them): leak checking is off for these runs in the sanitizer build; ASan's other checks stay.
+function(run_generate_two_ranks case dir)
+  find_program(MPIRUN mpirun REQUIRED)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
+                          OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
+                          ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
+                          "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" generate "${case}" -o "${dir}"
+                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  set(code "${code}" PARENT_SCOPE)
+  set(out "${out}" PARENT_SCOPE)
+  set(err "${err}" PARENT_SCOPE)
+endfunction()
+
 if(CHECK STREQUAL "simulate")
   set(dir "${WORK_DIR}/simulate")
   file(REMOVE_RECURSE "${dir}")
@@ -255,17 +270,9 @@ elseif(CHECK STREQUAL "generate_failure")
                 -a /runs/steady-0/status)
 elseif(CHECK STREQUAL "generate_mpi")
   # Two MPI ranks share a campaign's runs; rank 0 merges their shards into dataset.h5.
-  find_program(MPIRUN mpirun REQUIRED)
   set(dir "${WORK_DIR}/generate-mpi")
   file(REMOVE_RECURSE "${dir}")
-  # OpenMPI's runtime leaks at exit (its plugins are unloaded, so LeakSanitizer cannot even name
-  # them): leak checking is off for this test in the sanitizer build; ASan's other checks stay.
-  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
-                          OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
-                          ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
-                          "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" generate
-                          "${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" -o "${dir}"
-                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  run_generate_two_ranks("${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" "${dir}")
   if(NOT code EQUAL 0 OR NOT out MATCHES "2 ranks; 3 runs merged")
     message(FATAL_ERROR "mpirun -np 2 generate exited ${code}: ${out} ${err}")
   endif()
@@ -298,12 +305,7 @@ elseif(CHECK STREQUAL "generate_mpi")
   # A generated mesh: each rank writes its own copy, and the copies are the same file.
   set(generated "${WORK_DIR}/generate-mpi-generated")
   file(REMOVE_RECURSE "${generated}")
-  execute_process(COMMAND ${CMAKE_COMMAND} -E env OMPI_ALLOW_RUN_AS_ROOT=1
-                          OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
-                          ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
-                          "${MPIRUN}" --oversubscribe -np 2 "${PARAROM}" generate
-                          "${SOURCE_DIR}/tests/app/data/canopy-generated-mpi.toml" -o "${generated}"
-                  RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  run_generate_two_ranks("${SOURCE_DIR}/tests/app/data/canopy-generated-mpi.toml" "${generated}")
   if(NOT code EQUAL 0 OR NOT out MATCHES "2 ranks; 2 runs merged")
     message(FATAL_ERROR "mpirun -np 2 generate on a generated mesh exited ${code}: ${out} ${err}")
   endif()
