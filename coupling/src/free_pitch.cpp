@@ -135,21 +135,25 @@ FreeStep FreePitch::step() {
     Eigen::VectorXd last_update;  // the unrelaxed update of the exchange before
     out.flow = flow_.step_coupled(pose_of(next, loads_), [&](const BodyLoads& loads, int) {
       const dynamics::NewmarkState target = predict(loads, next.q(0));
-      const Eigen::VectorXd update = target.q - next.q;
-      if (relaxation_ == Relaxation::aitken && last_update.size() == update.size()) {
-        // omega_k = -omega_(k-1) r_(k-1).(r_k - r_(k-1)) / |r_k - r_(k-1)|^2: the secant of the
-        // updates, exact in one exchange for a linear fixed point; kept in (0, 1] (the flow's
-        // own sub-iterations make the early updates noisy).
-        const Eigen::VectorXd change = update - last_update;
-        const double d = change.squaredNorm();
-        if (d > 0.0) omega = std::clamp(-omega * last_update.dot(change) / d, 0.02, 1.0);
+      if (relaxation_ == Relaxation::none) {
+        next = target;
+      } else {
+        const Eigen::VectorXd update = target.q - next.q;
+        if (last_update.size() == update.size()) {
+          // omega_k = -omega_(k-1) r_(k-1).(r_k - r_(k-1)) / |r_k - r_(k-1)|^2: the secant of
+          // the updates, exact in one exchange for a linear fixed point; kept in (0, 1] (the
+          // flow's own sub-iterations make the early updates noisy).
+          const Eigen::VectorXd change = update - last_update;
+          const double d = change.squaredNorm();
+          if (d > 0.0) omega = std::clamp(-omega * last_update.dot(change) / d, 0.02, 1.0);
+        }
+        last_update = update;
+        // Newmark's q, v, a at the new level are affine in its force: a blend of two Newmark
+        // states is one, with the blended force.
+        next.q += omega * update;
+        next.v += omega * (target.v - next.v);
+        next.a += omega * (target.a - next.a);
       }
-      last_update = update;
-      // Newmark's q, v, a at the new level are affine in its force: a blend of two Newmark
-      // states is one, with the blended force.
-      next.q += omega * (target.q - next.q);
-      next.v += omega * (target.v - next.v);
-      next.a += omega * (target.a - next.a);
       return pose_of(next, loads_);  // theta from this sub-iteration, breathing from the last step
     });
     out.relaxation = omega;

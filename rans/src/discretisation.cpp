@@ -44,13 +44,19 @@ std::array<double, 2> ghost_offset(const Mesh& m, int f) {
   return {d * m.face_nx()[f], d * m.face_ny()[f]};
 }
 
-// Exact distance of every cell centroid to the nearest wall face (a search over all wall faces;
-// their number grows like the square root of the cell count in 2D).
-std::vector<double> wall_distances(const Mesh& m) {
+// The boundary faces on no-slip wall patches, in face order.
+std::vector<int> wall_face_list(const Mesh& m) {
   std::vector<int> walls;
   for (int f = m.interior_face_count(); f < m.face_count(); ++f) {
     if (m.patches()[m.face_patch()[f]].kind == PatchKind::wall) walls.push_back(f);
   }
+  return walls;
+}
+
+// Exact distance of every cell centroid to the nearest wall face (a search over all wall faces;
+// their number grows like the square root of the cell count in 2D).
+std::vector<double> wall_distances(const Mesh& m) {
+  const std::vector<int> walls = wall_face_list(m);
   std::vector<double> d(m.cell_count(), std::numeric_limits<double>::infinity());
   const int n = m.cell_count();
 #pragma omp parallel for schedule(static)
@@ -120,6 +126,24 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
   }
   std::sort(pairs.begin(), pairs.end());
   faces_share_cells_ = std::adjacent_find(pairs.begin(), pairs.end()) != pairs.end();
+  // The wall faces, their cells and those cells' face neighbours, for evaluate_wall_faces().
+  wall_faces_ = wall_face_list(mesh);
+  std::vector<char> role(n, 0);  // 2: a wall cell, 1: its neighbour
+  for (const int f : wall_faces_) {
+    const int c = mesh.face_left()[f];
+    if (role[c] != 2) wall_cells_.push_back(c);
+    role[c] = 2;
+  }
+  for (const int c : wall_cells_) {
+    for (int k = mesh.cell_face_offsets()[c]; k < mesh.cell_face_offsets()[c + 1]; ++k) {
+      const int f = mesh.cell_faces()[k];
+      const int nb = mesh.face_left()[f] == c ? mesh.face_right()[f] : mesh.face_left()[f];
+      if (nb >= 0 && role[nb] == 0) role[nb] = 1;
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    if (role[c] != 0) wall_stencil_.push_back(c);
+  }
 }
 
 void Discretisation::compute_least_squares_geometry() {
@@ -297,36 +321,34 @@ void Discretisation::gradient_of(int c, const std::vector<Primitive>& w) {
   // Weighted least squares over the face neighbours (and boundary ghosts) of the cell.
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
-  {
-    double bx[4] = {0, 0, 0, 0}, by[4] = {0, 0, 0, 0};
-    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
-      const int f = faces[k];
-      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-      double dx, dy;
-      Primitive other;
-      if (r >= 0) {
-        const int nb = l == c ? r : l;
-        dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
-        dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
-        other = w[nb];
-      } else {
-        const auto d = ghost_offset(mesh_, f);
-        dx = d[0];
-        dy = d[1];
-        other = ghost(f, w[c]);
-      }
-      const double weight = 1.0 / (dx * dx + dy * dy);
-      for (int v = 0; v < 4; ++v) {
-        const double dq = component(other, v) - component(w[c], v);
-        bx[v] += weight * dx * dq;
-        by[v] += weight * dy * dq;
-      }
+  double bx[4] = {0, 0, 0, 0}, by[4] = {0, 0, 0, 0};
+  for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+    const int f = faces[k];
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    double dx, dy;
+    Primitive other;
+    if (r >= 0) {
+      const int nb = l == c ? r : l;
+      dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
+      dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
+      other = w[nb];
+    } else {
+      const auto d = ghost_offset(mesh_, f);
+      dx = d[0];
+      dy = d[1];
+      other = ghost(f, w[c]);
     }
-    const auto& m = lsq_inverse_[c];
+    const double weight = 1.0 / (dx * dx + dy * dy);
     for (int v = 0; v < 4; ++v) {
-      grad_x_[v][c] = m[0] * bx[v] + m[1] * by[v];
-      grad_y_[v][c] = m[1] * bx[v] + m[2] * by[v];
+      const double dq = component(other, v) - component(w[c], v);
+      bx[v] += weight * dx * dq;
+      by[v] += weight * dy * dq;
     }
+  }
+  const auto& m = lsq_inverse_[c];
+  for (int v = 0; v < 4; ++v) {
+    grad_x_[v][c] = m[0] * bx[v] + m[1] * by[v];
+    grad_y_[v][c] = m[1] * bx[v] + m[2] * by[v];
   }
 }
 
@@ -340,45 +362,42 @@ void Discretisation::limiter_of(int c, const std::vector<Primitive>& w) {
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
   const double k3 = options_.limiter_k * options_.limiter_k * options_.limiter_k;
-  {
-    double lo[4], hi[4], phi[4] = {1.0, 1.0, 1.0, 1.0};
-    for (int v = 0; v < 4; ++v) lo[v] = hi[v] = component(w[c], v);
-    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
-      const int f = faces[k];
-      const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
-      const Primitive other = r >= 0 ? w[l == c ? r : l] : ghost(f, w[c]);
-      for (int v = 0; v < 4; ++v) {
-        lo[v] = std::min(lo[v], component(other, v));
-        hi[v] = std::max(hi[v], component(other, v));
-      }
+  double lo[4], hi[4], phi[4] = {1.0, 1.0, 1.0, 1.0};
+  for (int v = 0; v < 4; ++v) lo[v] = hi[v] = component(w[c], v);
+  for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+    const int f = faces[k];
+    const int l = mesh_.face_left()[f], r = mesh_.face_right()[f];
+    const Primitive other = r >= 0 ? w[l == c ? r : l] : ghost(f, w[c]);
+    for (int v = 0; v < 4; ++v) {
+      lo[v] = std::min(lo[v], component(other, v));
+      hi[v] = std::max(hi[v], component(other, v));
     }
-    // Venkatakrishnan's threshold (K h)^3 is in units of the variable squared, set for values of
-    // order one (the free stream): for density and pressure it scales with the cell's value
-    // relative to the free stream, or it leaves the reconstruction unlimited where they are
-    // small (the low-pressure wake of the Mach 2 canopy blew up in one cell).
-    const double eps2 = k3 * mesh_.cell_area()[c] * std::sqrt(mesh_.cell_area()[c]);
-    const double rho_ratio = w[c].rho / freestream_state_.rho,
-                 p_ratio = w[c].p / freestream_state_.p;
-    const double eps2_of[4] = {eps2 * std::min(1.0, rho_ratio * rho_ratio), eps2, eps2,
-                               eps2 * std::min(1.0, p_ratio * p_ratio)};
-    for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
-      const int f = faces[k];
-      const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
-      const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
-      for (int v = 0; v < 4; ++v) {
-        const double d2 = grad_x_[v][c] * dx + grad_y_[v][c] * dy;
-        const double wc = component(w[c], v);
-        double p = 1.0;
-        if (d2 > 1e-300) {
-          p = venkatakrishnan(hi[v] - wc, d2, eps2_of[v]);
-        } else if (d2 < -1e-300) {
-          p = venkatakrishnan(lo[v] - wc, d2, eps2_of[v]);
-        }
-        phi[v] = std::min(phi[v], std::min(p, 1.0));
-      }
-    }
-    for (int v = 0; v < 4; ++v) limiter_[v][c] = phi[v];
   }
+  // Venkatakrishnan's threshold (K h)^3 is in units of the variable squared, set for values of
+  // order one (the free stream): for density and pressure it scales with the cell's value
+  // relative to the free stream, or it leaves the reconstruction unlimited where they are
+  // small (the low-pressure wake of the Mach 2 canopy blew up in one cell).
+  const double eps2 = k3 * mesh_.cell_area()[c] * std::sqrt(mesh_.cell_area()[c]);
+  const double rho_ratio = w[c].rho / freestream_state_.rho, p_ratio = w[c].p / freestream_state_.p;
+  const double eps2_of[4] = {eps2 * std::min(1.0, rho_ratio * rho_ratio), eps2, eps2,
+                             eps2 * std::min(1.0, p_ratio * p_ratio)};
+  for (int k = offsets[c]; k < offsets[c + 1]; ++k) {
+    const int f = faces[k];
+    const double dx = mesh_.face_x()[f] - mesh_.cell_x()[c];
+    const double dy = mesh_.face_y()[f] - mesh_.cell_y()[c];
+    for (int v = 0; v < 4; ++v) {
+      const double d2 = grad_x_[v][c] * dx + grad_y_[v][c] * dy;
+      const double wc = component(w[c], v);
+      double p = 1.0;
+      if (d2 > 1e-300) {
+        p = venkatakrishnan(hi[v] - wc, d2, eps2_of[v]);
+      } else if (d2 < -1e-300) {
+        p = venkatakrishnan(lo[v] - wc, d2, eps2_of[v]);
+      }
+      phi[v] = std::min(phi[v], std::min(p, 1.0));
+    }
+  }
+  for (int v = 0; v < 4; ++v) limiter_[v][c] = phi[v];
 }
 
 Conserved Discretisation::viscous_face_flux(int f) const {
@@ -457,27 +476,6 @@ void Discretisation::evaluate_wall_faces(const FlowState& state) {
     residual(state, r, false);
     return;
   }
-  if (wall_faces_.empty()) {
-    // The wall faces, their cells and those cells' face neighbours (fixed by the topology).
-    std::vector<char> in_stencil(n, 0);
-    for (int f = n_interior; f < mesh_.face_count(); ++f) {
-      if (mesh_.patches()[mesh_.face_patch()[f]].kind != PatchKind::wall) continue;
-      wall_faces_.push_back(f);
-      const int c = mesh_.face_left()[f];
-      if (in_stencil[c] != 2) wall_cells_.push_back(c);
-      in_stencil[c] = 2;
-    }
-    for (const int c : wall_cells_) {
-      for (int k = mesh_.cell_face_offsets()[c]; k < mesh_.cell_face_offsets()[c + 1]; ++k) {
-        const int f = mesh_.cell_faces()[k];
-        const int nb = mesh_.face_left()[f] == c ? mesh_.face_right()[f] : mesh_.face_left()[f];
-        if (nb >= 0 && in_stencil[nb] == 0) in_stencil[nb] = 1;
-      }
-    }
-    for (int c = 0; c < n; ++c) {
-      if (in_stencil[c]) wall_stencil_.push_back(c);
-    }
-  }
   const PerfectGas& gas = freestream_.gas;
   for (const int c : wall_stencil_) primitive_[c] = gas.primitive(state.at(c));
   if (turbulent()) {
@@ -520,7 +518,6 @@ void Discretisation::residual(const FlowState& state, BlockVector& r, bool turbu
       limiter_valid_ = true;
     }
   }
-  auto reconstruct = [&](int c, int f) { return reconstructed(c, f); };
   // Face fluxes in parallel over faces, then a cell-parallel gather: no write conflicts.
   const int n_faces = mesh_.face_count();
   const int n_interior = mesh_.interior_face_count();
@@ -531,9 +528,9 @@ void Discretisation::residual(const FlowState& state, BlockVector& r, bool turbu
   for (int f = 0; f < n_faces; ++f) {
     const int l = mesh_.face_left()[f], rc = mesh_.face_right()[f];
     const double nx = mesh_.face_nx()[f], ny = mesh_.face_ny()[f], len = mesh_.face_length()[f];
-    const Primitive wl = reconstruct(l, f);
+    const Primitive wl = reconstructed(l, f);
     if (rc < 0) boundary_pressure_[f - n_interior] = wl.p;
-    const Primitive wr = rc >= 0 ? reconstruct(rc, f) : ghost(f, wl);
+    const Primitive wr = rc >= 0 ? reconstructed(rc, f) : ghost(f, wl);
     Conserved flux = upwind_flux(gas, wl, wr, nx, ny, grid_speed(f), options_.entropy_fix);
     if (viscous()) {
       const Conserved fv = viscous_face_flux(f);

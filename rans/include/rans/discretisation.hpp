@@ -219,7 +219,8 @@ class Discretisation {
   bool nu_limiter_valid_ = false;
   std::vector<Primitive> primitive_;
   std::vector<double> boundary_pressure_, boundary_viscous_;
-  /// Wall faces, their cells, and those with their face neighbours (evaluate_wall_faces()).
+  /// Wall faces, their cells, and those with their face neighbours (evaluate_wall_faces(); fixed
+  /// by the topology, built with the discretisation).
   std::vector<int> wall_faces_, wall_cells_, wall_stencil_;
   std::vector<double> face_flux_;  ///< flux times length, 4 per face
   /// Each interior face's wave speed times length, while jacobian() sums them per cell.
