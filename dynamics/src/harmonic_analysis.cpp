@@ -136,7 +136,7 @@ FreeResponse analyse_free_response(const std::vector<double>& s, const std::vect
     }
   }
   if (crossings.size() < 3) {
-    throw std::invalid_argument("free response: fewer than 3 zero crossings (" +
+    throw std::invalid_argument("free response: fewer than 3 crossings of its mean (" +
                                 std::to_string(crossings.size()) + ")");
   }
   FreeResponse r;
@@ -174,7 +174,23 @@ FreeResponse analyse_free_response(const std::vector<double>& s, const std::vect
 FreeResponse analyse_free_response_about_equilibrium(const std::vector<double>& s,
                                                      const std::vector<double>& theta,
                                                      double s_begin) {
-  FreeResponse r = analyse_free_response(s, theta, 0.0, s_begin);
+  FreeResponse r;
+  try {
+    r = analyse_free_response(s, theta, 0.0, s_begin);
+  } catch (const std::invalid_argument&) {
+    // Too few crossings of 0 (an equilibrium offset by more than the late amplitude): start
+    // from the record's mean instead; if it too leaves fewer than 3 crossings, that throws.
+    double sum = 0.0;
+    size_t count = 0;
+    for (size_t i = 0; i < s.size() && i < theta.size(); ++i) {
+      if (s[i] >= s_begin) {
+        sum += theta[i];
+        ++count;
+      }
+    }
+    if (count == 0) throw;
+    r = analyse_free_response(s, theta, sum / static_cast<double>(count), s_begin);
+  }
   double largest = 0.0;
   for (double p : r.peaks) largest = std::max(largest, p);
   for (int pass = 0; pass < 8 && r.extrema.size() >= 3; ++pass) {

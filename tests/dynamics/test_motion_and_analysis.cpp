@@ -198,3 +198,25 @@ TEST_CASE("A free response about an unknown offset: the equilibrium from its ext
   CHECK_THAT(centred.equilibrium, WithinAbs(0.0, 1e-5));
   CHECK_THAT(centred.damping_ratio, WithinAbs(zeta * w / wd, 1e-3));
 }
+
+TEST_CASE("A free response that crosses 0 only at its start: the equilibrium from its mean") {
+  // The same decaying oscillation with an offset m of 80 % of A: it passes 0 once, on its first
+  // swing (its next peak is m + 0.73 A < 0), so the analysis about 0 has too few crossings; the
+  // record's mean starts the estimate instead and the line through the extrema gives m to the
+  // sampling of the peaks (1/400 of a period), the damping ratio to 1e-3.
+  const double zeta = 0.05, w = 0.4, wd = w * std::sqrt(1 - zeta * zeta), m = -0.08, a = 0.1;
+  std::vector<double> s, theta;
+  for (double t = 0.0; t < 4 * 2 * M_PI / wd; t += 2 * M_PI / wd / 400) {
+    s.push_back(t);
+    theta.push_back(m + a * std::exp(-zeta * w * t) * std::cos(wd * t));
+  }
+  CHECK_THROWS_AS(dynamics::analyse_free_response(s, theta), std::invalid_argument);
+  const auto r = dynamics::analyse_free_response_about_equilibrium(s, theta);
+  CHECK_THAT(r.equilibrium, WithinAbs(m, 1e-5));
+  CHECK_THAT(r.damping_ratio, WithinAbs(zeta * w / wd, 1e-3));
+  CHECK_THAT(r.period, WithinRel(2 * M_PI / wd, 2e-3));
+  CHECK(r.half_cycles >= 6);
+  // A record that never oscillates still says so.
+  CHECK_THROWS_AS(dynamics::analyse_free_response_about_equilibrium({0, 1, 2, 3}, {0, 1, 2, 3}),
+                  std::invalid_argument);
+}

@@ -85,7 +85,8 @@ FreeResponse analyse_free_response(const std::vector<double>& s, const std::vect
 /// The same about the response's own equilibrium, estimated from its extrema: a decaying (or
 /// growing) oscillation about m has e_k - m = -rho (e_(k-1) - m) for successive extrema, so a
 /// least-squares line e_k = c - rho e_(k-1) through three or more extrema gives m = c / (1 + rho).
-/// The crossings are then those of m (iterated, starting from 0). A free run whose flow carries a
+/// The crossings are then those of m (iterated, starting from 0, or from the record's mean when
+/// theta crosses 0 fewer than three times). A free run whose flow carries a
 /// steady side force at theta = 0 (an asymmetric wake) settles about m != 0; analysed about 0 its
 /// peaks alternate in size and its damping ratio measures the offset, not the damping. With fewer
 /// than three extrema the equilibrium stays 0.
