@@ -2,7 +2,8 @@
 # The paper's subsonic demonstration (Figs. 9-10) on the 2D canopy: case.toml (one free run of
 # Eqs. 1-3 with translation, 20 s) with Mars and with Earth gravity; prints the tables of
 # README.md, then flies the ROMs of ../paper-m043-rom along both (pararom validate). About 30
-# minutes on 2 cores. PARAROM, OUT, ROMS and OMP_NUM_THREADS may be set.
+# minutes on 2 cores. `run.sh flexible`: rigid vs breathing canopy over the first 10 s (Earth g).
+# PARAROM, OUT, ROMS and OMP_NUM_THREADS may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -14,6 +15,49 @@ series() {  # series FILE RUN SERIES: a run's series, one value per line
   h5dump -A 0 -y -m %.17g -d "/runs/$2/$3" "$1" | sed -n '/DATA {/,/}/p' | tr -s ' ,' '\n\n' |
     grep -E '^-?[0-9.]'
 }
+
+if [ "${1:-}" = "flexible" ]; then
+  # Rigid vs breathing canopy (Eq. 4 at this q: 0.43 %, E 90 MPa, t 0.1 mm) on the Earth-gravity
+  # descent, its first 10 s (1.5 cycles): both from the same case, side by side, one thread each
+  # unless OMP_NUM_THREADS says otherwise (~60 min on 2 cores).
+  for v in rigid flexible; do
+    mkdir -p "$out/$v-10s"
+    sed -e 's/^gravity_m_s2 = 3.71/gravity_m_s2 = 9.80665/' -e 's/^duration = 471.0 .*/duration = 235.5/' \
+        -e "s/^name = \"paper-m043-descent\"/name = \"paper-m043-descent-earth-g-$v\"/" \
+      "$here/case.toml" > "$out/$v-10s/case.toml"
+    [ "$v" = rigid ] || sed -i 's/^checkpoint_every = 100$/&\nflexible = true/' "$out/$v-10s/case.toml"
+    grep -q '^duration = 235.5' "$out/$v-10s/case.toml" || { echo "run.sh: no duration in case.toml" >&2; exit 1; }
+    OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} "$PARAROM" generate "$out/$v-10s/case.toml" \
+      -o "$out/$v-10s" > "$out/$v-10s/log.txt" 2>&1 || echo "run.sh: the $v run failed ($out/$v-10s)" &
+  done
+  wait
+  rigid="$out/rigid-10s/dataset.h5" flex="$out/flexible-10s/dataset.h5"
+  paste <(series "$rigid" released t) <(series "$rigid" released theta) \
+        <(series "$rigid" released c_d) <(series "$rigid" released mach) \
+        <(series "$flex" released theta) <(series "$flex" released c_d) \
+        <(series "$flex" released mach) <(series "$flex" released diameter) | awk '
+    BEGIN {print "| t (s) | theta rigid | theta flexible | c_d rigid | c_d flexible | Mach rigid | Mach flexible | D/D0 flexible |"
+           print "| --- | --- | --- | --- | --- | --- | --- | --- |"}
+    NR == 1 {d0 = $8}
+    {t[NR] = $1; a[NR] = $2; b[NR] = $5; n = NR
+     if (NR == 1 || int($1 + 1e-9) != int(prev + 1e-9))
+       printf "| %.2f | %+.3f | %+.3f | %.4f | %.4f | %.4f | %.4f | %.5f |\n", $1, $2 * 57.29578,
+              $5 * 57.29578, $3, $6, $4, $7, $8 / d0
+     prev = $1
+     if ($3 > cmax || NR == 1) cmax = $3; if ($3 < cmin || NR == 1) cmin = $3
+     if ($6 > fmax || NR == 1) fmax = $6; if ($6 < fmin || NR == 1) fmin = $6
+     if ($8 > dmax || NR == 1) dmax = $8; if ($8 < dmin || NR == 1) dmin = $8}
+    END {
+      for (k = 0; k < 2; k++) {
+        m = 0; c = 0; printf "%s: extrema of theta (deg, s):", k ? "flexible" : "rigid"
+        for (i = 2; i < n; i++) { x = k ? b[i] : a[i]; xp = k ? b[i-1] : a[i-1]; xn = k ? b[i+1] : a[i+1]
+          if ((x - xp) * (xn - x) < 0) printf " %+.2f (%.2f)", x * 57.29578, t[i]
+          if (xp * x < 0 && i > 2) { c++; if (c == 2) first = t[i] } }
+        printf "; first cycle %.2f s\n", first }
+      printf "c_d range: rigid %.4f to %.4f, flexible %.4f to %.4f; D/D0 of the flexible %.5f to %.5f (start %.3f m)\n",
+             cmin, cmax, fmin, fmax, dmin / d0, dmax / d0, d0 }'
+  exit 0
+fi
 
 # case.toml (Mars gravity), then the same with Earth's (the paper's linear-theory period of
 # 5.62 s needs it: reference/facts.md, item 3), starting from the first one's steady checkpoint.
