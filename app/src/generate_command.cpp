@@ -190,6 +190,19 @@ class Campaign {
         shards > 1 ? fmt::format(" (shard {} of {})", shard, shards) : "", mesh_name_, stats.cells,
         c_.flow.flow_model, c_.flow.freestream.mach);
     fmt::print(out_, "  writing {}\n", dataset_.string());
+    // Eq. (4) from the loads of the step before is stable only above a time step (the canopy's
+    // own inflation is an apparent-mass load fed back with a gain ~ 1 / dt^2): on the canopy,
+    // dt U/D = 0.1 runs and 0.05 diverges (docs/coupling.md, "Breathing").
+    constexpr double kBreathingStep = 0.1;
+    for (const auto& run : c_.runs) {
+      if (c_.flexible && run.kind != "steady" && c_.flow.unsteady &&
+          time_step(run) < kBreathingStep) {
+        fmt::print(out_,
+                   "  warning: run {} breathes (flexible) at dt U/D {:.3g} < {}: the breathing "
+                   "diverged at such steps on the canopy (docs/coupling.md)\n",
+                   run.id, time_step(run), kBreathingStep);
+      }
+    }
     out_.flush();
     int failed = 0, done = 0, skipped = 0, index = 0;
     // What is complete already is read once: this process writes the rest itself.
