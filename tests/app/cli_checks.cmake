@@ -363,6 +363,17 @@ elseif(CHECK STREQUAL "generate_flexible")
   # 4.4 m x 1.0232: the start already breathed, the first steps within 1e-4 of it.
   expect_h5dump("${dir}/out/dataset.h5" "\\(0\\): 4\\.502[0-9]*, 4\\.502"
                 "the canopy does not start on its breathed shape" -A 0 -d /runs/free/diameter)
+  # Below dt U/D 0.1 the breathing (from the loads of the step before) diverged on the canopy:
+  # generate says so before it runs (docs/coupling.md).
+  file(READ "${dir}/cylinder-flexible.toml" case_text)
+  string(REPLACE "time_step_convective = 0.2" "time_step_convective = 0.05" case_text
+                 "${case_text}")
+  string(REPLACE "duration = 1.0" "duration = 0.1" case_text "${case_text}")
+  file(WRITE "${dir}/cylinder-flexible-small-step.toml" "${case_text}")
+  run_pararom(generate "${dir}/cylinder-flexible-small-step.toml" -o "${dir}/small-step")
+  if(NOT out MATCHES "warning: run free breathes \\(flexible\\) at dt U/D 0\\.05 < 0\\.1")
+    message(FATAL_ERROR "no warning for a breathing run below dt U/D 0.1: ${out} ${err}")
+  endif()
 elseif(CHECK STREQUAL "demo")
   # The whole pipeline (campaign, fits, validation, Monte Carlo) on a small cylinder campaign in
   # place of the built-in canopy one (which takes minutes).
