@@ -51,7 +51,10 @@ forced="$out/forced/dataset.h5"
 a1=$(h5_attr "$forced" sine-k0.4 harmonic.a1_convective)
 a2=$(h5_attr "$forced" sine-k0.4 harmonic.a2_convective)
 [ -n "$a1" ] && [ -n "$a2" ] || { echo "run.sh: the forced sine gave no A1, A2" >&2; exit 1; }
+echo
+echo "steady start: $(h5_attr "$forced" sine-k0.4 start_orders_dropped) orders in $(h5_attr "$forced" sine-k0.4 start_iterations) iterations; c_a $(h5_attr "$forced" steady-0 c_a) c_n $(h5_attr "$forced" steady-0 c_n)"
 echo "rigid forced sine k 0.4, 5 deg: $(harmonic "$forced")"
+echo "breathing forced sine:          $(harmonic "$out/flexible-forced/dataset.h5")"
 if awk -v a="$a1" 'BEGIN {exit !(a <= 0)}'; then
   # The loads lag the motion: Eq. (5)'s A1 = out-of-phase part / k is a negative structural
   # damping, with which the free runs grow by construction; the neutral check does not apply.
@@ -78,10 +81,6 @@ generate "$out/free-a1-flexible.toml" "$out/free-a1-flexible" \
   "$out/flexible-forced/checkpoints/steady-0mdeg-flexible.h5" &
 wait
 
-echo
-echo "steady start: $(h5_attr "$forced" sine-k0.4 start_orders_dropped) orders in $(h5_attr "$forced" sine-k0.4 start_iterations) iterations; c_a $(h5_attr "$forced" steady-0 c_a) c_n $(h5_attr "$forced" steady-0 c_n)"
-echo "rigid forced sine k 0.4, 5 deg: $(harmonic "$forced")"
-echo "breathing forced sine:          $(harmonic "$out/flexible-forced/dataset.h5")"
 echo
 printf "| run | A1 | extrema of theta, deg (at s) | period (t U/D) | peaks x per cycle | verdict |\n"
 printf "| --- | --- | --- | --- | --- | --- |\n"
