@@ -165,7 +165,11 @@ void set_triangle_sizes(const CanopyMeshOptions& o, int distance_field, double o
   const int wake = field::add("Box");
   field::setNumber(wake, "VIn", 2.5 * h);
   field::setNumber(wake, "VOut", h_far);
-  field::setNumber(wake, "XMin", -0.1);
+  // With a capsule the box reaches 0.5 D ahead of its shoulder plane: the capsule, its wake and
+  // the gap to the canopy get the wake's cells. (Without, the coarse level's graded triangles
+  // ahead of the canopy, 0.08-0.12 D, were coarser than the unrefined family's, and the flow
+  // about the pair diverged in its steady start.)
+  field::setNumber(wake, "XMin", o.capsule ? -(o.capsule_distance + 0.5) : -0.1);
   field::setNumber(wake, "XMax", o.wake_length);
   field::setNumber(wake, "YMin", -0.75);
   field::setNumber(wake, "YMax", 0.75);

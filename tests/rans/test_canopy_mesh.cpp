@@ -121,6 +121,35 @@ TEST_CASE("The capsule option adds an Apollo-like wall upstream with its own bou
   fs::remove_all(dir);
 }
 
+TEST_CASE("With a capsule the wake refinement covers the gap between capsule and canopy") {
+  // The wake box's triangles are 2.5 times the surface spacing h; an equilateral triangle of
+  // side 2.5 h has the area 0.43 (2.5 h)^2. Before the box reached the capsule, the coarse
+  // level's gap (x from -1.6 to -0.1 D, |y| < 0.5 D) had triangles of up to 0.018 D^2 (side
+  // ~0.2 D, about 3 times too big) and the steady flow about the pair diverged.
+  const fs::path dir =
+      fs::temp_directory_path() / ("pararom-capsule-wake-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  rans::CanopyMeshOptions options;
+  options.level = rans::RefinementLevel::coarse;
+  options.capsule = true;
+  options.wake_refinement = true;
+  const auto mesh = rans::generate_canopy_mesh(options, dir / "capsule-wake.msh");
+  const double side = 2.5 * options.surface_spacing();
+  double largest = 0.0;
+  int triangles = 0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    const bool triangle = mesh.cell_node_offsets()[c + 1] - mesh.cell_node_offsets()[c] == 3;
+    if (!triangle || mesh.cell_x()[c] < -1.6 || mesh.cell_x()[c] > -0.1 ||
+        std::abs(mesh.cell_y()[c]) > 0.5)
+      continue;
+    largest = std::max(largest, mesh.cell_area()[c]);
+    ++triangles;
+  }
+  CHECK(triangles > 300);
+  CHECK(largest < 1.2 * side * side);  // measured 0.0030 = 0.60 side^2
+  fs::remove_all(dir);
+}
+
 TEST_CASE("The canopy generator gives the same mesh file whatever the heap looks like") {
   // gmsh 4.8's boundary-layer field alone gave triangles that depended on the process's heap
   // layout: the same options gave 10 169, 10 197, 10 197 and 9 981 cells in four calls of one

@@ -35,7 +35,8 @@ struct CanopyMeshOptions {
   /// paper's system: L = 8.4 m for D = 4.4 m between the mass centres, about 1.9 D).
   double capsule_distance = 1.9;
   /// Grid-convergence family: the triangles' far-field size and a refined wake box (from the rim
-  /// plane to `wake_length` D downstream, |y| <= 0.75 D, cells 2.5 times the surface spacing)
+  /// plane, or from 0.5 D ahead of the capsule's shoulder plane with a capsule, to `wake_length`
+  /// D downstream, |y| <= 0.75 D, cells 2.5 times the surface spacing)
   /// all scale with the level, so that each level has about twice the cells of the one before.
   /// Off by default (the medium mesh of `pararom bench rans` and the tests stay as they were).
   bool wake_refinement = false;
