@@ -17,9 +17,10 @@ series() {  # series FILE RUN SERIES: a run's series, one value per line
 }
 
 if [ "${1:-}" = "flexible" ]; then
-  # Rigid vs breathing canopy (Eq. 4 at this q: 0.43 %, E 90 MPa, t 0.1 mm) on the Earth-gravity
-  # descent, its first 10 s (1.5 cycles): both from the same case, side by side, one thread each
-  # unless OMP_NUM_THREADS says otherwise (~60 min on 2 cores).
+  # Rigid vs breathing canopy (Eq. 4 at this q, E 90 MPa, t 0.1 mm: 1.3 % with the 2D c_d of 1.8)
+  # on the Earth-gravity descent, its first 10 s (1.5 cycles): both from the same case, side by
+  # side, one thread each unless OMP_NUM_THREADS says otherwise (~30 min on 2 cores). D/D(0) is
+  # the breathing canopy's diameter over its breathed start.
   for v in rigid flexible; do
     mkdir -p "$out/$v-10s"
     sed -e 's/^gravity_m_s2 = 3.71/gravity_m_s2 = 9.80665/' -e 's/^duration = 471.0 .*/duration = 235.5/' \
@@ -36,7 +37,7 @@ if [ "${1:-}" = "flexible" ]; then
         <(series "$rigid" released c_d) <(series "$rigid" released mach) \
         <(series "$flex" released theta) <(series "$flex" released c_d) \
         <(series "$flex" released mach) <(series "$flex" released diameter) | awk '
-    BEGIN {print "| t (s) | theta rigid | theta flexible | c_d rigid | c_d flexible | Mach rigid | Mach flexible | D/D0 flexible |"
+    BEGIN {print "| t (s) | theta rigid | theta flexible | c_d rigid | c_d flexible | Mach rigid | Mach flexible | D/D(0) flexible |"
            print "| --- | --- | --- | --- | --- | --- | --- | --- |"}
     NR == 1 {d0 = $8}
     {t[NR] = $1; a[NR] = $2; b[NR] = $5; n = NR
@@ -49,12 +50,12 @@ if [ "${1:-}" = "flexible" ]; then
      if ($8 > dmax || NR == 1) dmax = $8; if ($8 < dmin || NR == 1) dmin = $8}
     END {
       for (k = 0; k < 2; k++) {
-        m = 0; c = 0; printf "%s: extrema of theta (deg, s):", k ? "flexible" : "rigid"
+        c = 0; printf "%s: extrema of theta (deg, s):", k ? "flexible" : "rigid"
         for (i = 2; i < n; i++) { x = k ? b[i] : a[i]; xp = k ? b[i-1] : a[i-1]; xn = k ? b[i+1] : a[i+1]
           if ((x - xp) * (xn - x) < 0) printf " %+.2f (%.2f)", x * 57.29578, t[i]
           if (xp * x < 0 && i > 2) { c++; if (c == 2) first = t[i] } }
         printf "; first cycle %.2f s\n", first }
-      printf "c_d range: rigid %.4f to %.4f, flexible %.4f to %.4f; D/D0 of the flexible %.5f to %.5f (start %.3f m)\n",
+      printf "c_d range: rigid %.4f to %.4f, flexible %.4f to %.4f; D/D(0) of the flexible %.5f to %.5f (D(0) %.3f m)\n",
              cmin, cmax, fmin, fmax, dmin / d0, dmax / d0, d0 }'
   exit 0
 fi
