@@ -35,7 +35,7 @@ for run in sine-k0.2 free-eq5; do
   done
   sleep 7
   kill -9 "$pid"
-  wait "$pid" || true
+  { wait "$pid"; } 2> /dev/null || true  # the shell's "Killed" notice is expected
   echo "=== run.sh: killed with SIGKILL during $run" >> "$log"
   echo "run.sh: killed the one-process campaign during $run; running it again"
 done
