@@ -194,13 +194,16 @@ class Campaign {
     // own inflation is an apparent-mass load fed back with a gain ~ 1 / dt^2): on the canopy,
     // dt U/D = 0.1 runs and 0.05 diverges (docs/coupling.md, "Breathing").
     constexpr double kBreathingStep = 0.1;
-    for (const auto& run : c_.runs) {
-      if (c_.flexible && run.kind != "steady" && c_.flow.unsteady &&
-          time_step(run) < kBreathingStep) {
-        fmt::print(out_,
-                   "  warning: run {} breathes (flexible) at dt U/D {:.3g} < {}: the breathing "
-                   "diverged at such steps on the canopy (docs/coupling.md)\n",
-                   run.id, time_step(run), kBreathingStep);
+    if (c_.flexible && c_.flow.unsteady) {
+      for (const auto& run : c_.runs) {
+        if (run.kind == "steady") continue;
+        const double ds = time_step(run);
+        if (ds < kBreathingStep) {
+          fmt::print(out_,
+                     "  warning: run {} breathes (flexible) at dt U/D {:.3g} < {}: the breathing "
+                     "diverged at such steps on the canopy (docs/coupling.md)\n",
+                     run.id, ds, kBreathingStep);
+        }
       }
     }
     out_.flush();
