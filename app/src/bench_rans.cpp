@@ -133,15 +133,17 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   }
   rans::SpatialOptions spatial;
   spatial.roe_jacobian = !o.rusanov;
+  if (o.vertex_gradients) spatial.gradient_stencil = rans::GradientStencil::vertices;
   const rans::MeshStatistics stats = mesh.statistics();
   fmt::print(out,
              "pararom bench rans: {}, {} cells ({} triangles, {} quadrilaterals), {} thread(s); "
-             "second order, {} implicit operator, {} GMRES to {:g} (at most {} per iteration, "
-             "restart {})\n",
+             "second order ({} gradients), {} implicit operator, {} GMRES to {:g} (at most {} per "
+             "iteration, restart {})\n",
              canopy
                  ? "RANS SA, M 0.3, Re_D 2e6, medium canopy mesh"
                  : fmt::format("{} flow, M 2 over a 10 deg ramp", o.laminar ? "laminar" : "Euler"),
              mesh.cell_count(), stats.triangles, stats.quadrilaterals, threads,
+             o.vertex_gradients ? "node-neighbour" : "face-neighbour",
              o.rusanov ? "Rusanov-type" : "Roe-matrix",
              o.coarse_levels > 0
                  ? fmt::format("multilevel-preconditioned (block ILU(0) and {} coarse levels, {} "

@@ -161,6 +161,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ramp", "canopy"}));
   bench_rans->add_flag("--rusanov", bench_rans_options.rusanov,
                        "Rusanov-type implicit operator instead of Roe's dissipation matrix");
+  bench_rans->add_flag("--vertex-gradients", bench_rans_options.vertex_gradients,
+                       "node-neighbour gradient stencil on triangles (gradient_stencil = "
+                       "\"vertices\") instead of the face neighbours");
   bench_rans->add_flag("--no-convergence", bench_rans_options.skip_convergence,
                        "skip the run to a 3-order residual drop (for profilers)");
   bench_rans

@@ -154,10 +154,17 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
             {"second_order", "limiter_k", "cfl_start", "cfl_max", "cfl_growth", "max_iterations",
              "residual_drop_orders", "freeze_limiter_after_orders", "freeze_limiter_on_stall",
              "max_cfl_reductions", "linear_tolerance", "linear_max_iterations", "start_ramp_length",
-             "first_order_iterations", "max_relative_change", "preconditioner", "coarse_levels"});
+             "first_order_iterations", "max_relative_change", "preconditioner", "coarse_levels",
+             "gradient_stencil"});
   auto& s = c.solver;
   c.spatial.second_order = solver.boolean("second_order").value_or(true);
   c.spatial.limiter_k = solver.number_or("limiter_k", c.spatial.limiter_k, kPositive, "");
+  // The compact face-neighbour gradients unless the case asks for the node neighbours on
+  // triangles (docs/flow-solver.md, "Gradient stencil").
+  if (const auto stencil = solver.choice("gradient_stencil", {"faces", "vertices"})) {
+    c.spatial.gradient_stencil =
+        *stencil == "faces" ? rans::GradientStencil::faces : rans::GradientStencil::vertices;
+  }
   s.cfl_start = solver.number_or("cfl_start", s.cfl_start, kPositive, "");
   s.cfl_max = solver.number_or("cfl_max", s.cfl_max, kPositive, "");
   if (s.cfl_max < s.cfl_start) solver.problem("cfl_max", "must be >= cfl_start");

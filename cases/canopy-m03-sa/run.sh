@@ -9,6 +9,8 @@
 # the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
 # a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
 # perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 35 min).
+# STENCIL=vertices runs the steady levels with gradient_stencil = "vertices" (node-neighbour
+# gradients on triangles) instead of the case files' compact default.
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -45,6 +47,9 @@ if [ "$what" = steady ] || [ "$what" = all ]; then
       case_file="$out/steady-$alpha-$level.toml"
       sed -e "s/^level = .*/level = \"$level\"/" -e "s/^alpha_deg = .*/alpha_deg = $alpha.0/" \
           -e "s/^name = .*/name = \"canopy-m03-sa-$alpha-$level\"/" "$here/steady.toml" > "$case_file"
+      if [ -n "${STENCIL:-}" ]; then
+        sed -i -e "s/^\[solver\]$/[solver]\ngradient_stencil = \"$STENCIL\"/" "$case_file"
+      fi
       "$pararom" steady "$case_file" -o "$out/steady-$alpha-$level" > "$out/steady-$alpha-$level.log" ||
         echo "  ($alpha deg, $level: not converged to 8 orders; loads below are the last iterate's)"
     done

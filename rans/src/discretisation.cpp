@@ -114,6 +114,7 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
     wall_distance_ = wall_distances(mesh);  // infinite without walls: no destruction
     turbulence_residual_ = BlockVector::Zero(n);
   }
+  build_gradient_stencil();
   for (int k = 0; k < 4; ++k) {
     grad_x_[k].assign(n, 0.0);
     grad_y_[k].assign(n, 0.0);
@@ -126,7 +127,7 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
   }
   std::sort(pairs.begin(), pairs.end());
   faces_share_cells_ = std::adjacent_find(pairs.begin(), pairs.end()) != pairs.end();
-  // The wall faces, their cells and those cells' face neighbours, for evaluate_wall_faces().
+  // The wall faces, their cells and those cells' gradient stencils, for evaluate_wall_faces().
   wall_faces_ = wall_face_list(mesh);
   std::vector<char> role(n, 0);  // 2: a wall cell, 1: its neighbour
   for (const int f : wall_faces_) {
@@ -140,10 +141,62 @@ Discretisation::Discretisation(const Mesh& mesh, FreestreamConditions freestream
       const int nb = mesh.face_left()[f] == c ? mesh.face_right()[f] : mesh.face_left()[f];
       if (nb >= 0 && role[nb] == 0) role[nb] = 1;
     }
+    for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
+      if (role[stencil_cells_[k]] == 0) role[stencil_cells_[k]] = 1;
+    }
   }
   for (int c = 0; c < n; ++c) {
     if (role[c] != 0) wall_stencil_.push_back(c);
   }
+}
+
+void Discretisation::build_gradient_stencil() {
+  const Mesh& mesh = mesh_;
+  const int n = mesh.cell_count();
+  stencil_start_.assign(n + 1, 0);
+  stencil_cells_.clear();
+  if (options_.gradient_stencil == GradientStencil::faces) return;
+  const auto& node_offsets = mesh.cell_node_offsets();
+  const auto& nodes = mesh.cell_nodes();
+  const int n_nodes = static_cast<int>(mesh.node_x().size());
+  std::vector<int> node_start(n_nodes + 1, 0);
+  for (int c = 0; c < n; ++c) {
+    for (int k = node_offsets[c]; k < node_offsets[c + 1]; ++k) ++node_start[nodes[k] + 1];
+  }
+  for (int v = 0; v < n_nodes; ++v) node_start[v + 1] += node_start[v];
+  std::vector<int> node_cells(node_start[n_nodes]);
+  std::vector<int> next(node_start.begin(), node_start.end() - 1);
+  for (int c = 0; c < n; ++c) {
+    for (int k = node_offsets[c]; k < node_offsets[c + 1]; ++k) node_cells[next[nodes[k]]++] = c;
+  }
+  // The cells sharing a node with triangle c, less c and its face neighbours (the gradient's
+  // face loop adds those), in ascending order. Quadrilaterals keep their face neighbours: on
+  // smooth quads that stencil is the more accurate (the manufactured SA solution on skewed quads
+  // converges at 1.85 with it, 1.60 with the node neighbours).
+  std::vector<int> found;
+  for (int c = 0; c < n; ++c) {
+    stencil_start_[c + 1] = static_cast<int>(stencil_cells_.size());
+    if (node_offsets[c + 1] - node_offsets[c] != 3) continue;
+    found.clear();
+    for (int k = node_offsets[c]; k < node_offsets[c + 1]; ++k) {
+      const int v = nodes[k];
+      found.insert(found.end(), node_cells.begin() + node_start[v],
+                   node_cells.begin() + node_start[v + 1]);
+    }
+    std::sort(found.begin(), found.end());
+    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (const int cell : found) {
+      bool listed = cell == c;
+      for (int k = mesh.cell_face_offsets()[c]; !listed && k < mesh.cell_face_offsets()[c + 1];
+           ++k) {
+        const int f = mesh.cell_faces()[k];
+        listed = mesh.face_left()[f] == cell || mesh.face_right()[f] == cell;
+      }
+      if (!listed) stencil_cells_.push_back(cell);
+    }
+    stencil_start_[c + 1] = static_cast<int>(stencil_cells_.size());
+  }
+  stencil_cells_.shrink_to_fit();
 }
 
 void Discretisation::compute_least_squares_geometry() {
@@ -175,6 +228,15 @@ void Discretisation::compute_least_squares_geometry() {
         dy = d[1];
       }
       const double w = 1.0 / (dx * dx + dy * dy);  // inverse-distance-squared weights
+      xx += w * dx * dx;
+      xy += w * dx * dy;
+      yy += w * dy * dy;
+    }
+    for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
+      const int nb = stencil_cells_[k];
+      const double dx = mesh.cell_x()[nb] - mesh.cell_x()[c],
+                   dy = mesh.cell_y()[nb] - mesh.cell_y()[c];
+      const double w = 1.0 / (dx * dx + dy * dy);
       xx += w * dx * dx;
       xy += w * dx * dy;
       yy += w * dy * dy;
@@ -318,7 +380,8 @@ void Discretisation::compute_gradients(const std::vector<Primitive>& w) {
 }
 
 void Discretisation::gradient_of(int c, const std::vector<Primitive>& w) {
-  // Weighted least squares over the face neighbours (and boundary ghosts) of the cell.
+  // Weighted least squares over the face neighbours (and boundary ghosts) of the cell, then the
+  // rest of the stencil.
   const auto& offsets = mesh_.cell_face_offsets();
   const auto& faces = mesh_.cell_faces();
   double bx[4] = {0, 0, 0, 0}, by[4] = {0, 0, 0, 0};
@@ -341,6 +404,17 @@ void Discretisation::gradient_of(int c, const std::vector<Primitive>& w) {
     const double weight = 1.0 / (dx * dx + dy * dy);
     for (int v = 0; v < 4; ++v) {
       const double dq = component(other, v) - component(w[c], v);
+      bx[v] += weight * dx * dq;
+      by[v] += weight * dy * dq;
+    }
+  }
+  for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
+    const int nb = stencil_cells_[k];
+    const double dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
+    const double dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
+    const double weight = 1.0 / (dx * dx + dy * dy);
+    for (int v = 0; v < 4; ++v) {
+      const double dq = component(w[nb], v) - component(w[c], v);
       bx[v] += weight * dx * dq;
       by[v] += weight * dy * dq;
     }
@@ -752,6 +826,14 @@ void Discretisation::turbulence_residual_evaluate() {
       const double weight = 1.0 / (d[0] * d[0] + d[1] * d[1]);
       bx += weight * d[0] * (other - nu_tilde_[c]);
       by += weight * d[1] * (other - nu_tilde_[c]);
+    }
+    for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
+      const int nb = stencil_cells_[k];
+      const double dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
+      const double dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
+      const double weight = 1.0 / (dx * dx + dy * dy);
+      bx += weight * dx * (nu_tilde_[nb] - nu_tilde_[c]);
+      by += weight * dy * (nu_tilde_[nb] - nu_tilde_[c]);
     }
     const auto& m = lsq_inverse_[c];
     nu_grad_x_[c] = m[0] * bx + m[1] * by;

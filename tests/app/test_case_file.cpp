@@ -230,6 +230,7 @@ start_ramp_length = 0.5
 max_relative_change = 0.3
 preconditioner = "multilevel"
 coarse_levels = 2
+gradient_stencil = "vertices"
 )";
   const app::SteadyCase c = app::parse_steady_case(text, "wake.toml", ".");
   REQUIRE(c.canopy);
@@ -240,6 +241,7 @@ coarse_levels = 2
   CHECK(c.solver.max_relative_change == 0.3);
   CHECK(c.solver.coarse_correction);
   CHECK(c.solver.coarse.levels == 2);
+  CHECK(c.spatial.gradient_stencil == rans::GradientStencil::vertices);
   auto message = [&](const std::string& old_text, const std::string& new_text) {
     return message_after(text, old_text, new_text, [](const std::string& t) {
       (void)app::parse_steady_case(t, "wake.toml", ".");
@@ -252,6 +254,7 @@ coarse_levels = 2
   CHECK_THAT(message("\"multilevel\"", "\"amg\""), Contains("\"ilu\", \"multilevel\""));
   CHECK_THAT(message("\"multilevel\"", "\"ilu\""), Contains("only with preconditioner"));
   CHECK_THAT(message("coarse_levels = 2", "coarse_levels = 0"), Contains("coarse_levels"));
+  CHECK_THAT(message("\"vertices\"", "\"nodes\""), Contains("\"faces\", \"vertices\""));
   // Without the key the multilevel preconditioner is the default; "ilu" is the ILU alone.
   std::string without = text;
   without.erase(without.find("preconditioner"),
@@ -261,6 +264,9 @@ coarse_levels = 2
   ilu.replace(ilu.find("\"multilevel\""), 12, "\"ilu\"");
   ilu.erase(ilu.find("coarse_levels"));
   CHECK_FALSE(app::parse_steady_case(ilu, "wake.toml", ".").solver.coarse_correction);
+  // Without the key the compact face-neighbour gradients.
+  CHECK(app::parse_steady_case(ilu, "wake.toml", ".").spatial.gradient_stencil ==
+        rans::GradientStencil::faces);
 }
 
 TEST_CASE("Campaign cases give one-line errors for bad runs") {

@@ -10,6 +10,7 @@
 
 #include "rans/canopy_mesh.hpp"
 #include "rans/discretisation.hpp"
+#include "rans/steady_solver.hpp"
 
 namespace fs = std::filesystem;
 
@@ -148,6 +149,65 @@ TEST_CASE("With a capsule the wake refinement covers the gap between capsule and
   CHECK(triangles > 300);
   CHECK(largest < 1.2 * side * side);  // measured 0.0030 = 0.60 side^2
   fs::remove_all(dir);
+}
+
+TEST_CASE(
+    "On the coarse wake-refined canopy + capsule mesh the node-neighbour gradients keep the far "
+    "field at its free stream") {
+  // The steady start of the case (M 0.3, Re_D 2e6, SA) with the compact face-neighbour
+  // gradients (measured 2026-12-19, one thread): nu~/nu 3 -> 20 -> 207 -> 4 867 at iterations
+  // 100, 130, 160, 200 in a triangle 10.8 D upstream (centre -10.75, 1.27), in a flow still
+  // uniform there (density 1.002, Mach 0.297); by iteration 300 Mach 12 and c_n +0.24 there,
+  // and at 940 a singular coarse operator stopped the run. The linearised steady upwind
+  // operator of a passive scalar carried by the free stream over the triangles upstream of
+  // x = -4 D has an eigenvalue of real part -0.030 with that stencil (a mode that grows by 8.8 %
+  // per iteration under the first-order implicit operator) and +0.097 with the node neighbours
+  // (docs/flow-solver.md, "Gradient stencil"). The criterion: every cell upstream of x = -6 D
+  // keeps nu~/nu within 1 % of the free stream's 3 and its density within 1 % of 1.
+  const fs::path dir =
+      fs::temp_directory_path() / ("pararom-capsule-stencil-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  rans::CanopyMeshOptions mesh_options;
+  mesh_options.level = rans::RefinementLevel::coarse;
+  mesh_options.capsule = true;
+  mesh_options.capsule_diameter_ratio = 0.35;
+  mesh_options.capsule_distance = 1.9;
+  mesh_options.wake_refinement = true;
+  mesh_options.reynolds = 2e6;
+  const auto mesh = rans::generate_canopy_mesh(mesh_options, dir / "capsule-wake.msh");
+  fs::remove_all(dir);
+  rans::FreestreamConditions flow;
+  flow.mach = 0.3;
+  flow.model = rans::FlowModel::spalart_allmaras;
+  flow.reynolds = 2e6;
+  rans::SpatialOptions spatial;
+  spatial.gradient_stencil = rans::GradientStencil::vertices;
+  rans::Discretisation disc(mesh, flow, spatial);
+  rans::FlowState state = disc.uniform_state();
+  rans::SteadyOptions options;
+  options.cfl_start = 5.0;
+  options.cfl_max = 1e3;
+  options.max_iterations = 200;
+  options.residual_drop_orders = 8.0;
+  options.coarse_correction = true;
+  const auto summary = rans::solve_steady(disc, state, options);
+  INFO(summary.message);
+  REQUIRE(summary.status != rans::SolveStatus::diverged);
+  const double nu_inf = disc.viscous_model().viscosity_scale;
+  double worst_nu = 0.0, worst_rho = 0.0;
+  int upstream = 0;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    if (mesh.cell_x()[c] > -6.0) continue;
+    ++upstream;
+    const double rho = state.q[0][c];
+    worst_nu = std::max(worst_nu, std::abs(state.turbulence[c] / rho / nu_inf / 3.0 - 1.0));
+    worst_rho = std::max(worst_rho, std::abs(rho - 1.0));
+  }
+  INFO("upstream cells " << upstream << ", largest relative nu~ change " << worst_nu
+                         << ", largest density change " << worst_rho);
+  CHECK(upstream > 100);
+  CHECK(worst_nu < 0.01);   // measured 4.3e-4
+  CHECK(worst_rho < 0.01);  // measured 3.2e-3
 }
 
 TEST_CASE("The canopy generator gives the same mesh file whatever the heap looks like") {

@@ -102,10 +102,12 @@ struct Errors {
   double rho = 0.0, nu_tilde = 0.0;
 };
 
-Errors sa_errors(int n) {
-  const auto mesh = support::box_mesh(n, n, false, 0.25);
+Errors sa_errors(int n, bool triangles = false,
+                 rans::GradientStencil stencil = rans::GradientStencil::faces) {
+  const auto mesh = support::box_mesh(n, n, triangles, 0.25);
   rans::SpatialOptions spatial;
   spatial.limiter_k = 1e3;  // smooth solution: the limiter must not act
+  spatial.gradient_stencil = stencil;
   rans::FreestreamConditions conditions;
   conditions.mach = 0.5;
   conditions.model = rans::FlowModel::spalart_allmaras;
@@ -189,6 +191,28 @@ TEST_CASE("RANS with SA-neg converges at second order (manufactured solution)") 
     rho.push_back(e.rho);
     nu_tilde.push_back(e.nu_tilde);
   }
+  INFO("density errors " << rho[0] << " " << rho[1] << " " << rho[2]);
+  INFO("nu~ errors " << nu_tilde[0] << " " << nu_tilde[1] << " " << nu_tilde[2]);
+  INFO("orders " << support::observed_order(h, rho) << " " << support::observed_order(h, nu_tilde));
+  // reference/verification.md: observed order >= 1.8 for a second-order scheme.
+  CHECK(support::observed_order(h, rho) >= 1.8);
+  CHECK(support::observed_order(h, nu_tilde) >= 1.8);
+}
+
+TEST_CASE("RANS with SA-neg converges at second order on triangles with either gradient stencil") {
+  // The same manufactured solution on the skewed box split into triangles. Measured 2026-12-19:
+  // orders 1.89 (density) and 1.97 (nu~) with the face neighbours, 1.97 and 1.97 with the node
+  // neighbours. (On the quads the node neighbours gave nu~ 1.60, which is why a quadrilateral
+  // keeps its face neighbours with GradientStencil::vertices.)
+  const auto stencil = GENERATE(rans::GradientStencil::faces, rans::GradientStencil::vertices);
+  const std::vector<double> h = {1.0 / 12, 1.0 / 24, 1.0 / 48};
+  std::vector<double> rho, nu_tilde;
+  for (double size : h) {
+    const Errors e = sa_errors(static_cast<int>(std::lround(1.0 / size)), true, stencil);
+    rho.push_back(e.rho);
+    nu_tilde.push_back(e.nu_tilde);
+  }
+  INFO((stencil == rans::GradientStencil::faces ? "face" : "node") << " neighbours");
   INFO("density errors " << rho[0] << " " << rho[1] << " " << rho[2]);
   INFO("nu~ errors " << nu_tilde[0] << " " << nu_tilde[1] << " " << nu_tilde[2]);
   INFO("orders " << support::observed_order(h, rho) << " " << support::observed_order(h, nu_tilde));

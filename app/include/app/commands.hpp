@@ -135,6 +135,7 @@ struct BenchRansOptions {
   /// medium canopy mesh, RANS SA at M 0.3, Re_D 2e6).
   std::string flow = "ramp";
   bool rusanov = false;           ///< the Rusanov-type implicit operator instead of Roe's matrix
+  bool vertex_gradients = false;  ///< node-neighbour gradients on triangles (gradient_stencil)
   bool skip_convergence = false;  ///< skip the run to a 3-order residual drop
   int coarse_levels = 0;          ///< coarse levels of the multilevel preconditioner (0: ILU only)
   int coarse_cycles = 2;  ///< cycles of the multilevel preconditioner on its first coarse level

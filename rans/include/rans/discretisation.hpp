@@ -49,8 +49,22 @@ struct FreestreamConditions {
   std::optional<std::string> validate() const;
 };
 
+/// The cells of a cell's least-squares gradient.
+enum class GradientStencil {
+  /// Its face neighbours (and the ghosts of its boundary faces): the compact stencil. On
+  /// irregular triangles the second-order upwind scheme built on it can be unstable: its
+  /// steady operator has eigenvalues of negative real part there (Haider, Croisille and
+  /// Courbet, Numer. Math. 113, 2009), a mode that grows in pseudo-time (docs/flow-solver.md).
+  faces,
+  /// For a triangle every cell that shares a node with it (and the ghosts), the stencil Diskin
+  /// and Thomas (AIAA J. 49, 2011) found accurate and stable for cell-centred schemes on
+  /// triangles; a quadrilateral keeps its face neighbours.
+  vertices,
+};
+
 struct SpatialOptions {
   bool second_order = true;
+  GradientStencil gradient_stencil = GradientStencil::faces;
   /// K of Venkatakrishnan's limiter: larger limits less (smooth regions), smaller is more robust.
   double limiter_k = 5.0;
   double entropy_fix = 0.1;
@@ -166,6 +180,7 @@ class Discretisation {
   bool limiter_frozen() const { return limiter_frozen_; }
 
  private:
+  void build_gradient_stencil();
   void compute_least_squares_geometry();
   /// Ghost state behind a boundary face for interior state w.
   Primitive ghost(int face, const Primitive& w) const;
@@ -199,6 +214,8 @@ class Discretisation {
   Primitive freestream_state_;
   // Least-squares geometry per cell: inverse of the 2x2 normal matrix (xx, xy, yy).
   std::vector<std::array<double, 3>> lsq_inverse_;
+  /// The gradient stencil's cells beyond the face neighbours (CSR; empty for the face stencil).
+  std::vector<int> stencil_start_, stencil_cells_;
   std::array<std::vector<double>, 4> grad_x_, grad_y_, limiter_;
   BoundaryState farfield_state_;
   WallVelocity wall_velocity_;
@@ -219,7 +236,7 @@ class Discretisation {
   bool nu_limiter_valid_ = false;
   std::vector<Primitive> primitive_;
   std::vector<double> boundary_pressure_, boundary_viscous_;
-  /// Wall faces, their cells, and those with their face neighbours (evaluate_wall_faces(); fixed
+  /// Wall faces, their cells, and those with their gradient stencils (evaluate_wall_faces(); fixed
   /// by the topology, built with the discretisation).
   std::vector<int> wall_faces_, wall_cells_, wall_stencil_;
   std::vector<double> face_flux_;  ///< flux times length, 4 per face
