@@ -109,6 +109,28 @@ struct CoarseCorrection::Impl {
   std::vector<int> value_index;
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
 
+  /// The fine row under row `row` of coarse level `l`: down the levels, the member whose
+  /// diagonal block is the largest (a blown-up state's blocks dominate their aggregates').
+  int fine_row_of(const BlockMatrix& fine, int l, int row) const {
+    if (row < 0) return -1;
+    for (; l >= 0; --l) {
+      const Level& level = levels[l];
+      const BlockMatrix& above = l == 0 ? fine : levels[l - 1].a;
+      int best = -1;
+      double largest = -1.0;
+      for (int e = level.member_start[row]; e < level.member_start[row + 1]; ++e) {
+        const int i = level.members[e];
+        const double size = above.block(above.diagonal(i)).cwiseAbs().maxCoeff();
+        if (!(size <= largest)) {  // NaN counts as largest
+          largest = size;
+          best = i;
+        }
+      }
+      row = best;
+    }
+    return row;
+  }
+
   bool built_for(const SparsePattern& p) const {
     return !levels.empty() && p.row_start.size() == fine_rows && p.columns.size() == fine_entries &&
            hash(p) == fine_hash;
@@ -272,6 +294,7 @@ const std::vector<int>& CoarseCorrection::aggregate(int l) const {
 
 bool CoarseCorrection::factorise(const BlockMatrix& a) {
   Impl& m = *impl_;
+  singular_row_ = -1;
   if (options_.levels < 1 || options_.coarse_cycles < 1) {
     throw std::invalid_argument("the coarse correction needs levels >= 1 and cycles >= 1");
   }
@@ -307,7 +330,11 @@ bool CoarseCorrection::factorise(const BlockMatrix& a) {
       }
     }
     const bool coarsest = &level == &m.levels.back();
-    if (!coarsest && !level.ilu.factorise(level.a)) return false;
+    if (!coarsest && !level.ilu.factorise(level.a)) {
+      singular_row_ =
+          m.fine_row_of(a, static_cast<int>(&level - m.levels.data()), level.ilu.singular_row());
+      return false;
+    }
     above = &level.a;
   }
   double* values = m.coarsest.valuePtr();

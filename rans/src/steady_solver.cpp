@@ -176,9 +176,15 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       }
       if (!coarse_factorised) {
         summary.status = SolveStatus::diverged;
+        const int cell = two_level.singular_row();
         summary.message = "diverged at iteration " + std::to_string(it) +
-                          ": a coarse operator of the multilevel preconditioner is singular (the "
-                          "block ILU alone, preconditioner = \"ilu\", may still run)";
+                          ": a coarse operator of the multilevel preconditioner is singular" +
+                          (cell >= 0 ? ", in the aggregate of " + cell_position(mesh, cell) +
+                                           " (its implicit operator's largest block there)"
+                                     : std::string()) +
+                          "; a state blowing up far from the walls points at the gradient stencil "
+                          "(gradient_stencil = \"vertices\"), one near them at the preconditioner "
+                          "(preconditioner = \"ilu\")";
         return summary;
       }
       linear = krylov.solve([&](ConstVectorRef x, VectorRef y) { lhs.multiply(x, y); },

@@ -416,6 +416,42 @@ TEST_CASE("The multilevel preconditioner's coarse operators are the Galerkin sum
   }
 }
 
+TEST_CASE("A singular coarse operator names the fine row with the largest block of its aggregate") {
+  // A path of six rows: greedy aggregation makes {0, 1} and {2, 3, 4, 5}, then one aggregate of
+  // those two (the coarsest, solved by LU), so the first coarse level is factorised by its ILU.
+  // Rows 0 and 1 hold [[1, 1], [1, -3]] (times the 4x4 identity) with no coupling to the rest:
+  // the fine ILU's pivots are 1 and -4 (or -3 and 4/3), while their aggregate's Galerkin block,
+  // the sum 1 + 1 + 1 - 3, is zero. Of the two, row 1 has the largest diagonal block.
+  std::vector<std::vector<int>> neighbours = {{1}, {0, 2}, {1, 3}, {2, 4}, {3, 5}, {4}};
+  rans::BlockMatrix a(neighbours);
+  a.set_zero();
+  const rans::Block identity = rans::Block::Identity();
+  auto set = [&](int i, int j, double value) {
+    a.block(a.find(i, j)) = (value * identity).cast<float>();
+  };
+  set(0, 0, 1.0);
+  set(0, 1, 1.0);
+  set(1, 0, 1.0);
+  set(1, 1, -3.0);
+  for (int i = 2; i < 6; ++i) set(i, i, 4.0);
+  for (int i = 2; i < 5; ++i) {
+    set(i, i + 1, -1.0);
+    set(i + 1, i, -1.0);
+  }
+  rans::BlockIlu0 ilu;
+  REQUIRE(ilu.factorise(a));
+  rans::CoarseCorrectionOptions options;
+  options.levels = 3;
+  rans::CoarseCorrection multilevel(options);
+  CHECK_FALSE(multilevel.factorise(a));
+  REQUIRE(multilevel.level_rows() == std::vector<int>{2, 1});
+  CHECK(multilevel.singular_row() == 1);
+  // A regular matrix of the same pattern clears it.
+  set(1, 1, 3.0);
+  CHECK(multilevel.factorise(a));
+  CHECK(multilevel.singular_row() == -1);
+}
+
 TEST_CASE("The multilevel preconditioner is linear and cuts GMRES's iterations") {
   // On a convection-diffusion system (a small pseudo-time shift: large time steps) the ILU(0)
   // alone leaves the mesh-wide error to the Krylov solver; the coarse levels carry it. GMRES needs

@@ -46,6 +46,10 @@ class CoarseCorrection {
   /// the exact inverse on the coarsest. A fixed linear operator (what GMRES needs). `a` and `ilu`
   /// must be those of the last factorise(); b and x may be the same vector (b is then copied).
   void apply(const BlockMatrix& a, const BlockIlu0& ilu, ConstVectorRef b, VectorRef x);
+  /// After a factorise() that returned false: the fine row (cell) with the largest diagonal
+  /// block among those of the coarse row whose pivot failed, or -1 when the coarsest level's
+  /// sparse LU failed (it names no row).
+  int singular_row() const { return singular_row_; }
   /// Rows (blocks) of each coarse level, finest first (empty before the first factorise()).
   std::vector<int> level_rows() const;
   /// Coarse level l's operator (0: the first below the fine matrix) and the row of level l of
@@ -57,6 +61,7 @@ class CoarseCorrection {
   struct Impl;
   CoarseCorrectionOptions options_;
   std::unique_ptr<Impl> impl_;
+  int singular_row_ = -1;
 };
 
 }  // namespace rans
