@@ -40,6 +40,10 @@ rans::CanopyMeshOptions read_canopy_options(TableReader& mesh) {
     mesh.problem("wake_length", "only with wake_refinement = true");
   }
   o.wake_length = mesh.number_or("wake_length", o.wake_length, kPositive, "D downstream");
+  o.wall_refinement = mesh.boolean("wall_refinement").value_or(false);
+  if (o.wall_refinement && !o.wake_refinement) {
+    mesh.problem("wall_refinement", "only with wake_refinement = true");
+  }
   if (auto p = o.validate()) mesh.problem(o.capsule ? "capsule_distance" : "level", *p);
   return o;
 }
@@ -54,7 +58,8 @@ const std::vector<std::string_view> kCanopyKeys = {"level",
                                                    "capsule_diameter_ratio",
                                                    "capsule_distance",
                                                    "wake_refinement",
-                                                   "wake_length"};
+                                                   "wake_length",
+                                                   "wall_refinement"};
 const std::vector<std::string_view> kFlatPlateKeys = {"nx_front", "nx_plate", "ny", "x_stretching",
                                                       "y_stretching"};
 

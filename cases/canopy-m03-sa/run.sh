@@ -10,7 +10,9 @@
 # a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
 # perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 35 min).
 # STENCIL=vertices runs the steady levels with gradient_stencil = "vertices" (node-neighbour
-# gradients on triangles) instead of the case files' compact default.
+# gradients on triangles) instead of the case files' compact default; WALL_REFINEMENT=1 with
+# wall_refinement = true (the boundary layer's first cell and growth follow the level too).
+# ANGLES="10" for a subset of the angles (default "0 10").
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|all]   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -42,13 +44,16 @@ grid() {
 }
 if [ "$what" = steady ] || [ "$what" = all ]; then
   levels="${LEVELS:-coarse medium fine extra-fine}"
-  for alpha in 0 10; do
+  for alpha in ${ANGLES:-0 10}; do
     for level in $levels; do
       case_file="$out/steady-$alpha-$level.toml"
       sed -e "s/^level = .*/level = \"$level\"/" -e "s/^alpha_deg = .*/alpha_deg = $alpha.0/" \
           -e "s/^name = .*/name = \"canopy-m03-sa-$alpha-$level\"/" "$here/steady.toml" > "$case_file"
       if [ -n "${STENCIL:-}" ]; then
         sed -i -e "s/^\[solver\]$/[solver]\ngradient_stencil = \"$STENCIL\"/" "$case_file"
+      fi
+      if [ -n "${WALL_REFINEMENT:-}" ]; then
+        sed -i -e "s/^wake_refinement = true/&\nwall_refinement = true/" "$case_file"
       fi
       "$pararom" steady "$case_file" -o "$out/steady-$alpha-$level" > "$out/steady-$alpha-$level.log" ||
         echo "  ($alpha deg, $level: not converged to 8 orders; loads below are the last iterate's)"

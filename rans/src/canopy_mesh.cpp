@@ -24,11 +24,13 @@ std::optional<std::string> CanopyMeshOptions::validate() const {
   if (wake_refinement && !(wake_length > 0.5 && wake_length < 0.5 * farfield_radius)) {
     return "wake_length must be between 0.5 D and half the far-field radius";
   }
+  if (wall_refinement && !wake_refinement) return "wall_refinement needs wake_refinement";
   if (!(farfield_radius >= 15.0)) return "farfield_radius must be >= 15 (diameters)";
   if (!(target_y_plus > 0.0)) return "target_y_plus must be > 0";
   if (!(reynolds > 0.0)) return "reynolds must be > 0";
-  if (!(boundary_layer_growth > 1.0 && boundary_layer_growth < 2.0)) {
-    return "boundary_layer_growth must be in (1, 2)";
+  if (!(boundary_layer_growth > 1.0 && boundary_layer_growth < 2.0 && layer_growth() < 2.0)) {
+    return "boundary_layer_growth must be in (1, 2)" +
+           std::string(wall_refinement ? " (after the level's scaling)" : "");
   }
   if (capsule) {
     if (!(capsule_diameter_ratio > 0.05 && capsule_diameter_ratio <= 1.0)) {
@@ -45,7 +47,13 @@ std::optional<std::string> CanopyMeshOptions::validate() const {
 
 double CanopyMeshOptions::first_cell_height() const {
   const double cf = 0.026 * std::pow(reynolds, -1.0 / 7.0);
-  return target_y_plus / (reynolds * std::sqrt(0.5 * cf));
+  const double scale = wall_refinement ? surface_spacing() / 0.02 : 1.0;
+  return scale * target_y_plus / (reynolds * std::sqrt(0.5 * cf));
+}
+
+double CanopyMeshOptions::layer_growth() const {
+  return wall_refinement ? std::pow(boundary_layer_growth, surface_spacing() / 0.02)
+                         : boundary_layer_growth;
 }
 
 double CanopyMeshOptions::surface_spacing() const {
@@ -341,7 +349,7 @@ Mesh generate_canopy_mesh(const CanopyMeshOptions& o, const std::filesystem::pat
     const int bl = field::add("BoundaryLayer");
     field::setNumbers(bl, "CurvesList", wall_curves);
     field::setNumber(bl, "hwall_n", o.first_cell_height());
-    field::setNumber(bl, "ratio", o.boundary_layer_growth);
+    field::setNumber(bl, "ratio", o.layer_growth());
     const double layer_thickness = 2.0 * h;
     field::setNumber(bl, "thickness", layer_thickness);
     field::setNumber(bl, "hfar", h);

@@ -220,6 +220,7 @@ generator = "canopy"
 level = "coarse"
 wake_refinement = true
 wake_length = 4.0
+wall_refinement = true
 [flow]
 model = "sa"
 mach = 2.0
@@ -236,6 +237,7 @@ gradient_stencil = "vertices"
   REQUIRE(c.canopy);
   CHECK(c.canopy->wake_refinement);
   CHECK(c.canopy->wake_length == 4.0);
+  CHECK(c.canopy->wall_refinement);
   CHECK(c.solver.first_order_iterations == 50);
   CHECK(c.start_ramp_length == 0.5);
   CHECK(c.solver.max_relative_change == 0.3);
@@ -255,6 +257,8 @@ gradient_stencil = "vertices"
   CHECK_THAT(message("\"multilevel\"", "\"ilu\""), Contains("only with preconditioner"));
   CHECK_THAT(message("coarse_levels = 2", "coarse_levels = 0"), Contains("coarse_levels"));
   CHECK_THAT(message("\"vertices\"", "\"nodes\""), Contains("\"faces\", \"vertices\""));
+  CHECK_THAT(message("wake_refinement = true\nwake_length = 4.0", ""),
+             Contains("wall_refinement = true: only with wake_refinement"));
   // Without the key the multilevel preconditioner is the default; "ilu" is the ILU alone.
   std::string without = text;
   without.erase(without.find("preconditioner"),

@@ -1,4 +1,5 @@
 #include <unistd.h>
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -208,6 +209,43 @@ TEST_CASE(
   CHECK(upstream > 100);
   CHECK(worst_nu < 0.01);   // measured 4.3e-4
   CHECK(worst_rho < 0.01);  // measured 3.2e-3
+}
+
+TEST_CASE("With wall refinement the boundary layer's first cell and growth follow the level") {
+  // s = surface spacing / medium's: first cell x s, growth r^s (the layer's spacings of the
+  // medium level at 1/s times as many cells); without it every level has the medium's.
+  rans::CanopyMeshOptions o;
+  o.wake_refinement = true;
+  const double medium_height = o.first_cell_height();
+  o.wall_refinement = true;
+  CHECK(o.first_cell_height() == Approx(medium_height).epsilon(1e-12));
+  CHECK(o.layer_growth() == Approx(1.2).epsilon(1e-12));
+  o.level = rans::RefinementLevel::extra_fine;
+  CHECK(o.first_cell_height() == Approx(0.5 * medium_height).epsilon(1e-12));
+  CHECK(o.layer_growth() == Approx(std::sqrt(1.2)).epsilon(1e-12));
+  o.wake_refinement = false;
+  CHECK(o.validate().value_or("") == "wall_refinement needs wake_refinement");
+  // On the coarse level the wall cells' heights (area over wall-face length, the quads' first
+  // layer) are those of the scaled first cell: median within 10 %.
+  const fs::path dir =
+      fs::temp_directory_path() / ("pararom-wall-refinement-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  o.wake_refinement = true;
+  o.level = rans::RefinementLevel::coarse;
+  const auto mesh = rans::generate_canopy_mesh(o, dir / "coarse.msh");
+  fs::remove_all(dir);
+  std::vector<double> heights;
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    if (mesh.patches()[mesh.face_patch()[f]].kind != rans::PatchKind::wall) continue;
+    const int c = mesh.face_left()[f];
+    heights.push_back(mesh.cell_area()[c] / mesh.face_length()[f]);
+  }
+  REQUIRE(heights.size() > 100);
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  const double median = heights[heights.size() / 2];
+  INFO("median wall-cell height " << median << ", first cell " << o.first_cell_height());
+  CHECK(median == Approx(o.first_cell_height()).epsilon(0.1));
+  CHECK(o.first_cell_height() == Approx(std::sqrt(2.0) * medium_height).epsilon(1e-12));
 }
 
 TEST_CASE("The canopy generator gives the same mesh file whatever the heap looks like") {

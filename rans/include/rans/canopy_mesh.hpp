@@ -41,10 +41,18 @@ struct CanopyMeshOptions {
   /// Off by default (the medium mesh of `pararom bench rans` and the tests stay as they were).
   bool wake_refinement = false;
   double wake_length = 5.0;
+  /// With wake_refinement, the boundary layer follows the level too: the first cell height is
+  /// scaled by s = surface_spacing() / 0.02 and the growth ratio r becomes r^s, so that the
+  /// layer's spacings are those of the medium level at 1/s times as many cells (medium:
+  /// unchanged; coarse y+ 1.41 and r 1.29, fine 0.71 and 1.14, extra-fine 0.5 and 1.10 for the
+  /// defaults). Off: every level has the same first cell and growth.
+  bool wall_refinement = false;
   std::optional<std::string> validate() const;
 
   /// Height of the first cell off the wall, in D.
   double first_cell_height() const;
+  /// The boundary layer's growth ratio from one cell to the next.
+  double layer_growth() const;
   /// Surface spacing along the fabric at this level, in D (medium 0.02, ratio sqrt 2 per level).
   double surface_spacing() const;
 };
