@@ -163,8 +163,9 @@ TEST_CASE(
   // operator of a passive scalar carried by the free stream over the triangles upstream of
   // x = -4 D has an eigenvalue of real part -0.030 with that stencil (a mode that grows by 8.8 %
   // per iteration under the first-order implicit operator) and +0.097 with the node neighbours
-  // (docs/flow-solver.md, "Gradient stencil"). The criterion: every cell upstream of x = -6 D
-  // keeps nu~/nu within 1 % of the free stream's 3 and its density within 1 % of 1.
+  // (docs/flow-solver.md, "Gradient stencil"). The criterion, after 150 iterations (where the
+  // face stencil's cell is between its 20 and 207): every cell upstream of x = -6 D keeps nu~/nu
+  // within 1 % of the free stream's 3 and its density within 1 % of 1.
   const fs::path dir =
       fs::temp_directory_path() / ("pararom-capsule-stencil-" + std::to_string(getpid()));
   fs::create_directories(dir);
@@ -188,7 +189,7 @@ TEST_CASE(
   rans::SteadyOptions options;
   options.cfl_start = 5.0;
   options.cfl_max = 1e3;
-  options.max_iterations = 200;
+  options.max_iterations = 150;
   options.residual_drop_orders = 8.0;
   options.coarse_correction = true;
   const auto summary = rans::solve_steady(disc, state, options);

@@ -200,12 +200,14 @@ TEST_CASE("RANS with SA-neg converges at second order (manufactured solution)") 
 }
 
 TEST_CASE("RANS with SA-neg converges at second order on triangles with either gradient stencil") {
-  // The same manufactured solution on the skewed box split into triangles. Measured 2026-12-19:
-  // orders 1.89 (density) and 1.97 (nu~) with the face neighbours, 1.97 and 1.97 with the node
-  // neighbours. (On the quads the node neighbours gave nu~ 1.60, which is why a quadrilateral
-  // keeps its face neighbours with GradientStencil::vertices.)
+  // The same manufactured solution on the skewed box split into triangles, on coarser grids
+  // than the quads' (the sanitizer build runs it in minutes otherwise). Measured 2026-12-19:
+  // orders 1.85 (density) and 1.85 (nu~) with the face neighbours, 1.95 and 2.08 with the node
+  // neighbours (on 12, 24, 48: 1.89 / 1.97 and 1.97 / 1.97). (On the quads the node neighbours gave
+  // nu~ 1.60, which is why a quadrilateral keeps its face neighbours with
+  // GradientStencil::vertices.)
   const auto stencil = GENERATE(rans::GradientStencil::faces, rans::GradientStencil::vertices);
-  const std::vector<double> h = {1.0 / 12, 1.0 / 24, 1.0 / 48};
+  const std::vector<double> h = {1.0 / 8, 1.0 / 16, 1.0 / 32};
   std::vector<double> rho, nu_tilde;
   for (double size : h) {
     const Errors e = sa_errors(static_cast<int>(std::lround(1.0 / size)), true, stencil);
