@@ -232,15 +232,11 @@ void Discretisation::compute_least_squares_geometry() {
       xy += w * dx * dy;
       yy += w * dy * dy;
     }
-    for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
-      const int nb = stencil_cells_[k];
-      const double dx = mesh.cell_x()[nb] - mesh.cell_x()[c],
-                   dy = mesh.cell_y()[nb] - mesh.cell_y()[c];
-      const double w = 1.0 / (dx * dx + dy * dy);
+    for_each_stencil_cell(c, [&](int, double dx, double dy, double w) {
       xx += w * dx * dx;
       xy += w * dx * dy;
       yy += w * dy * dy;
-    }
+    });
     const double det = xx * yy - xy * xy;
     lsq_inverse_[c] = {yy / det, -xy / det, xx / det};
   }
@@ -408,17 +404,13 @@ void Discretisation::gradient_of(int c, const std::vector<Primitive>& w) {
       by[v] += weight * dy * dq;
     }
   }
-  for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
-    const int nb = stencil_cells_[k];
-    const double dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
-    const double dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
-    const double weight = 1.0 / (dx * dx + dy * dy);
+  for_each_stencil_cell(c, [&](int nb, double dx, double dy, double weight) {
     for (int v = 0; v < 4; ++v) {
       const double dq = component(w[nb], v) - component(w[c], v);
       bx[v] += weight * dx * dq;
       by[v] += weight * dy * dq;
     }
-  }
+  });
   const auto& m = lsq_inverse_[c];
   for (int v = 0; v < 4; ++v) {
     grad_x_[v][c] = m[0] * bx[v] + m[1] * by[v];
@@ -827,14 +819,10 @@ void Discretisation::turbulence_residual_evaluate() {
       bx += weight * d[0] * (other - nu_tilde_[c]);
       by += weight * d[1] * (other - nu_tilde_[c]);
     }
-    for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
-      const int nb = stencil_cells_[k];
-      const double dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
-      const double dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
-      const double weight = 1.0 / (dx * dx + dy * dy);
+    for_each_stencil_cell(c, [&](int nb, double dx, double dy, double weight) {
       bx += weight * dx * (nu_tilde_[nb] - nu_tilde_[c]);
       by += weight * dy * (nu_tilde_[nb] - nu_tilde_[c]);
-    }
+    });
     const auto& m = lsq_inverse_[c];
     nu_grad_x_[c] = m[0] * bx + m[1] * by;
     nu_grad_y_[c] = m[1] * bx + m[2] * by;

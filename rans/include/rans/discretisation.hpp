@@ -181,6 +181,17 @@ class Discretisation {
 
  private:
   void build_gradient_stencil();
+  /// Calls f(cell, dx, dy, weight) for each cell of c's gradient stencil beyond its face
+  /// neighbours: the centre-to-centre offset and the inverse-distance-squared weight.
+  template <class F>
+  void for_each_stencil_cell(int c, F&& f) const {
+    for (int k = stencil_start_[c]; k < stencil_start_[c + 1]; ++k) {
+      const int nb = stencil_cells_[k];
+      const double dx = mesh_.cell_x()[nb] - mesh_.cell_x()[c];
+      const double dy = mesh_.cell_y()[nb] - mesh_.cell_y()[c];
+      f(nb, dx, dy, 1.0 / (dx * dx + dy * dy));
+    }
+  }
   void compute_least_squares_geometry();
   /// Ghost state behind a boundary face for interior state w.
   Primitive ghost(int face, const Primitive& w) const;
