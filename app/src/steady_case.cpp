@@ -160,7 +160,7 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
              "residual_drop_orders", "freeze_limiter_after_orders", "freeze_limiter_on_stall",
              "max_cfl_reductions", "linear_tolerance", "linear_max_iterations", "start_ramp_length",
              "first_order_iterations", "max_relative_change", "preconditioner", "coarse_levels",
-             "gradient_stencil"});
+             "gradient_stencil", "upstream_check_distance"});
   auto& s = c.solver;
   c.spatial.second_order = solver.boolean("second_order").value_or(true);
   c.spatial.limiter_k = solver.number_or("limiter_k", c.spatial.limiter_k, kPositive, "");
@@ -192,6 +192,10 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
       "first_order_iterations", s.first_order_iterations, {0.0, 1e7}, "iterations"));
   s.max_relative_change =
       solver.number_or("max_relative_change", s.max_relative_change, kPositive, "");
+  // On by default in case files, 3 reference lengths (docs/flow-solver.md, "Failure").
+  s.upstream_check_distance =
+      solver.number_or("upstream_check_distance", 3.0, kNonNegative, "reference lengths (0: off)") *
+      c.reference.length;
   // The multilevel preconditioner unless the case asks for the block ILU alone: on the canopy
   // meshes it reaches 8 orders on every level, where the ILU's iterations stall on the fine one
   // (cases/canopy-m03-sa), for about 13 % more memory.

@@ -2,6 +2,7 @@
 
 #include "admissibility.hpp"
 #include "turbulence_update.hpp"
+#include "upstream_check.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -35,6 +36,7 @@ std::optional<std::string> SteadyOptions::validate() const {
   if (max_cfl_reductions < 0) return "max_cfl_reductions must be >= 0";
   if (freeze_limiter_on_stall < 0) return "freeze_limiter_on_stall must be >= 0";
   if (first_order_iterations < 0) return "first_order_iterations must be >= 0";
+  if (!(upstream_check_distance >= 0.0)) return "upstream_check_distance must be >= 0";
   if (coarse_correction && (coarse.levels < 1 || coarse.coarse_cycles < 1)) {
     return "the multilevel preconditioner needs coarse levels >= 1 and cycles >= 1";
   }
@@ -71,6 +73,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   BlockVector r, dq, dt;
   std::vector<double> wave_sums;
   double cfl = options.cfl_start;
+  const UpstreamCheck upstream(disc, options.upstream_check_distance);
   double peak_rms = 0.0;
   double lowest_rms = std::numeric_limits<double>::infinity();
   int lowest_at = 0;
@@ -229,6 +232,16 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
     }
     if (options.coarse_correction && summary.coarse_rows.empty()) {
       summary.coarse_rows = two_level.level_rows();
+    }
+    if (const auto departure = upstream.first_departure(trial, disc); departure.cell >= 0) {
+      // The state keeps the previous iteration's values, where the mode was smaller.
+      summary.status = SolveStatus::diverged;
+      summary.message = "diverged at iteration " + std::to_string(it) + ": " +
+                        cell_position(mesh, departure.cell) + ", ahead of the walls, has " +
+                        departure.what +
+                        " of the free stream's (a numerical mode growing there; on triangles "
+                        "gradient_stencil = \"vertices\" removes the compact stencil's)";
+      return summary;
     }
     std::swap(state, trial);
     summary.history.push_back(

@@ -271,6 +271,14 @@ gradient_stencil = "vertices"
   // Without the key the compact face-neighbour gradients.
   CHECK(app::parse_steady_case(ilu, "wake.toml", ".").spatial.gradient_stencil ==
         rans::GradientStencil::faces);
+  // The free stream ahead of the walls is checked from 3 reference lengths unless set (0: off).
+  CHECK(c.solver.upstream_check_distance == 3.0);
+  std::string scaled = text;
+  scaled.replace(scaled.find("wake_length"), 0, "reference_length = 2.0\n");
+  scaled.replace(scaled.find("first_order"), 0, "upstream_check_distance = 5\n");
+  CHECK(app::parse_steady_case(scaled, "wake.toml", ".").solver.upstream_check_distance == 10.0);
+  CHECK_THAT(message("first_order", "upstream_check_distance = -1\nfirst_order"),
+             Contains("upstream_check_distance"));
 }
 
 TEST_CASE("Campaign cases give one-line errors for bad runs") {

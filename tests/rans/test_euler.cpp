@@ -4,6 +4,7 @@
 
 #include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
+#include "rans/structured_meshes.hpp"
 #include "support/box_mesh.hpp"
 #include "support/wedge_mesh.hpp"
 
@@ -171,4 +172,49 @@ TEST_CASE("A ramped start with first-order iterations reaches the same wedge sol
     }
   }
   CHECK_THAT(sum / count * 1.4, WithinRel(1.7066, 0.01));
+}
+
+TEST_CASE("A density change far ahead of the walls stops the steady run with its cell named") {
+  // The check of SteadyOptions::upstream_check_distance: nothing but weak acoustic waves reaches
+  // far ahead of the bodies, so a density 40 % off the free stream's there is a numerical mode
+  // (the capsule mesh's, docs/flow-solver.md "Failure"). Planted here in one cell of the flat
+  // plate's inflow region (Euler, M 0.5), 0.25 plate lengths ahead of the wall.
+  rans::FlatPlateGeometry g;
+  g.nx_front = 8;
+  g.nx_plate = 16;
+  g.ny = 12;
+  const rans::Mesh mesh = rans::flat_plate_mesh(g);
+  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
+  rans::FlowState state = disc.uniform_state();
+  int planted = -1;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    if (mesh.cell_x()[c] < -0.25 && mesh.cell_y()[c] > 0.3 && mesh.cell_y()[c] < 0.6) planted = c;
+  }
+  REQUIRE(planted >= 0);
+  // Denser at the same pressure and velocity: admissible, and far from any steady state.
+  rans::Primitive w = disc.freestream();
+  w.rho *= 1.4;
+  const rans::Conserved q = disc.gas().conserved(w);
+  for (int k = 0; k < rans::kFlowVariables; ++k) state.q[k][planted] = q[k];
+  const rans::FlowState start = state;
+  rans::SteadyOptions options;
+  options.cfl_start = 1.0;
+  options.max_iterations = 3;
+  options.upstream_check_distance = 0.2;
+  auto summary = rans::solve_steady(disc, state, options);
+  INFO(summary.message);
+  CHECK(summary.status == rans::SolveStatus::diverged);
+  CHECK(summary.message.find("diverged at iteration 1: cell " + std::to_string(planted)) == 0);
+  CHECK(summary.message.find("ahead of the walls, has density 1.") != std::string::npos);
+  // The state returned is the one before the failing update.
+  CHECK(state.q[0][planted] == start.q[0][planted]);
+
+  // Without the check, or with cells ahead only beyond the domain, the run goes on.
+  for (const double distance : {0.0, 0.5}) {
+    state = start;
+    options.upstream_check_distance = distance;
+    summary = rans::solve_steady(disc, state, options);
+    INFO("distance " << distance << ": " << summary.message);
+    CHECK(summary.status == rans::SolveStatus::max_iterations);
+  }
 }

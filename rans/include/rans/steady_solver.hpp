@@ -39,6 +39,12 @@ struct SteadyOptions {
   /// fraction per iteration (positivity and robustness in strong transients).
   double max_relative_change = 0.5;
   GmresOptions linear;
+  /// Stop as diverged when a cell more than this distance (mesh units) ahead of every wall, along
+  /// the free stream, leaves the free stream's density by 20 % (0: no check). Nothing reaches
+  /// there from the bodies but acoustic waves of a per cent or two: such a change is a numerical
+  /// mode (the compact gradient stencil's on irregular triangles), caught
+  /// long before it makes a state inadmissible, while the loads still look plausible.
+  double upstream_check_distance = 0.0;
   /// Precondition the mean flow's Krylov solver with the multilevel preconditioner
   /// (rans/coarse_correction.hpp) instead of the block ILU(0) alone.
   bool coarse_correction = false;

@@ -1,0 +1,73 @@
+#pragma once
+// The flow ahead of the bodies must stay the free stream: a check that flags a numerical mode
+// growing there (the compact gradient stencil's on irregular free-stream triangles,
+// docs/flow-solver.md "Gradient stencil") long before it makes a state inadmissible, while the
+// loads still look plausible. Private to rans.
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "rans/discretisation.hpp"
+
+namespace rans {
+
+class UpstreamCheck {
+ public:
+  /// Largest relative density change that the cells ahead may show. The starts of healthy runs
+  /// came to 1.2-1.9 % there (canopy, canopy + capsule at M 0.3, the Euler cylinder; exactly 0
+  /// ahead of the M 2 canopy's bow shock), the capsule mesh's growing mode to 24 % ten iterations
+  /// after 11 % (docs/flow-solver.md, "Failure"). nu~ is not checked: a healthy start's swung
+  /// there by e^26 for some 60 iterations and came back.
+  static constexpr double kDensityChange = 0.2;
+
+  /// The cells whose centroids lie more than `distance` ahead of every wall face (along the
+  /// free stream's direction). None without walls, without a free-stream velocity or for
+  /// distance <= 0.
+  UpstreamCheck(const Discretisation& disc, double distance) {
+    const Mesh& mesh = disc.mesh();
+    const Primitive& w = disc.freestream();
+    const double speed = std::hypot(w.u, w.v);
+    if (!(distance > 0.0) || !(speed > 0.0)) return;
+    const double ex = w.u / speed, ey = w.v / speed;
+    double first_wall = std::numeric_limits<double>::infinity();
+    for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+      if (mesh.patches()[mesh.face_patch()[f]].kind != PatchKind::wall) continue;
+      first_wall = std::min(first_wall, mesh.face_x()[f] * ex + mesh.face_y()[f] * ey);
+    }
+    if (!std::isfinite(first_wall)) return;
+    for (int c = 0; c < mesh.cell_count(); ++c) {
+      if (mesh.cell_x()[c] * ex + mesh.cell_y()[c] * ey < first_wall - distance) {
+        cells_.push_back(c);
+      }
+    }
+  }
+
+  int cell_count() const { return static_cast<int>(cells_.size()); }
+
+  /// The first checked cell whose density has left the free stream's by more than
+  /// kDensityChange, as "density 1.49" (over the free stream's); cell -1 when none has.
+  struct Departure {
+    int cell = -1;
+    std::string what;
+  };
+  Departure first_departure(const FlowState& s, const Discretisation& disc) const {
+    const double rho_inf = disc.freestream().rho;
+    for (const int c : cells_) {
+      const double density = s.q[0][c] / rho_inf;
+      if (!(std::abs(density - 1.0) <= kDensityChange)) {
+        char text[48];
+        std::snprintf(text, sizeof text, "density %.3g", density);
+        return {c, text};
+      }
+    }
+    return {};
+  }
+
+ private:
+  std::vector<int> cells_;
+};
+
+}  // namespace rans
