@@ -232,6 +232,8 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     u.dual_time.sub_iteration_drop_orders = unsteady.number_or(
         "sub_iteration_drop_orders", u.dual_time.sub_iteration_drop_orders, kPositive, "");
     u.dual_time.cfl = unsteady.number_or("cfl", u.dual_time.cfl, kPositive, "");
+    // The steady iterations' check of the free stream ahead of the walls, in every step too.
+    u.dual_time.upstream_check_distance = c.solver.upstream_check_distance;
     if (const auto inner =
             unsteady.choice("inner_solver", {"defect-correction", "newton-krylov"})) {
       u.dual_time.inner = *rans::inner_solver_from_string(*inner);

@@ -2,6 +2,7 @@
 
 #include "admissibility.hpp"
 #include "turbulence_update.hpp"
+#include "upstream_check.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -25,6 +26,7 @@ std::optional<std::string> DualTimeOptions::validate() const {
   if (!(cfl > 0.0)) return "cfl must be > 0";
   if (!(max_relative_change > 0.0)) return "max_relative_change must be > 0";
   if (limiter_updates < 0) return "limiter_updates must be >= 0";
+  if (!(upstream_check_distance >= 0.0)) return "upstream_check_distance must be >= 0";
   if (newton_linear.restart < 1 || newton_linear.max_iterations < 1) {
     return "the Newton-Krylov solve needs at least one Krylov iteration";
   }
@@ -35,6 +37,7 @@ DualTimeIntegrator::DualTimeIntegrator(Discretisation& discretisation, DualTimeO
     : disc_(discretisation), options_(options), matrix_(discretisation.make_matrix()) {
   if (auto p = options_.validate()) throw std::invalid_argument(*p);
   if (disc_.turbulent()) turbulence_ = std::make_shared<TurbulenceUpdate>(disc_);
+  upstream_ = std::make_shared<const UpstreamCheck>(disc_, options_.upstream_check_distance);
 }
 
 void DualTimeIntegrator::start(const FlowState& state, double t0) {
@@ -299,6 +302,15 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
       return report;  // the integrator keeps the last completed step
     }
     report.sub_iterations = sub;
+  }
+  if (const auto departure = upstream_->first_departure(iterate, disc_); departure.cell >= 0) {
+    report.admissible = false;
+    report.message = "step " + std::to_string(report.step) + ": " +
+                     cell_position(mesh, departure.cell) + ", ahead of the walls, has " +
+                     departure.what +
+                     " of the far field's (a numerical mode growing there; on triangles "
+                     "gradient_stencil = \"vertices\" removes the compact stencil's)";
+    return report;  // the integrator keeps the last completed step
   }
   previous_ = std::move(current_);
   current_ = std::move(iterate);

@@ -24,7 +24,8 @@ class UpstreamCheck {
   static constexpr double kDensityChange = 0.2;
 
   /// The cells whose centroids lie more than `distance` ahead of every wall face (along the
-  /// free stream's direction). None without walls, without a free-stream velocity or for
+  /// free stream's direction), at the mesh's present position (a moving body stays well within
+  /// a distance of a few lengths). None without walls, without a free-stream velocity or for
   /// distance <= 0.
   UpstreamCheck(const Discretisation& disc, double distance) {
     const Mesh& mesh = disc.mesh();
@@ -47,16 +48,17 @@ class UpstreamCheck {
 
   int cell_count() const { return static_cast<int>(cells_.size()); }
 
-  /// The first checked cell whose density has left the free stream's by more than
-  /// kDensityChange, as "density 1.49" (over the free stream's); cell -1 when none has.
+  /// The first checked cell whose density has left the far field's there (the free stream, or
+  /// the imposed far-field state: a descent's atmosphere) by more than kDensityChange, as
+  /// "density 1.49" (over the far field's); cell -1 when none has.
   struct Departure {
     int cell = -1;
     std::string what;
   };
   Departure first_departure(const FlowState& s, const Discretisation& disc) const {
-    const double rho_inf = disc.freestream().rho;
+    const Mesh& mesh = disc.mesh();
     for (const int c : cells_) {
-      const double density = s.q[0][c] / rho_inf;
+      const double density = s.q[0][c] / disc.farfield_at(mesh.cell_x()[c], mesh.cell_y()[c]).rho;
       if (!(std::abs(density - 1.0) <= kDensityChange)) {
         char text[48];
         std::snprintf(text, sizeof text, "density %.3g", density);

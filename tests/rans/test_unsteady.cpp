@@ -244,3 +244,57 @@ TEST_CASE("A sub-iteration's update is shortened in a cell until rho and p stay 
   CHECK(s.q[1][1] == Approx(0.5 + 3.0 * 5.0 / 12.0).epsilon(1e-15));
   CHECK(s.q[0][1] == 1.0);
 }
+
+TEST_CASE("A step with a density change far ahead of the walls fails, against the far field") {
+  // DualTimeOptions::upstream_check_distance (as the steady solver's check): one cell of the
+  // flat plate's inflow region, 0.25 plate lengths ahead of the wall, 40 % denser than the far
+  // field; a far field imposed at another density (a descent's atmosphere) is the reference.
+  rans::FlatPlateGeometry g;
+  g.nx_front = 8;
+  g.nx_plate = 16;
+  g.ny = 12;
+  const rans::Mesh mesh = rans::flat_plate_mesh(g);
+  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
+  int planted = -1;
+  for (int c = 0; c < mesh.cell_count(); ++c) {
+    if (mesh.cell_x()[c] < -0.25 && mesh.cell_y()[c] > 0.3 && mesh.cell_y()[c] < 0.6) planted = c;
+  }
+  REQUIRE(planted >= 0);
+  auto state_at = [&](double far_rho, double cell_rho) {
+    rans::Primitive w = disc.freestream();
+    w.rho = far_rho;
+    rans::FlowState s = disc.uniform_state();
+    for (int c = 0; c < mesh.cell_count(); ++c) s.set(c, disc.gas().conserved(w));
+    w.rho = cell_rho;
+    s.set(planted, disc.gas().conserved(w));
+    return s;
+  };
+  rans::DualTimeOptions o;
+  o.time_step = 0.01;
+  o.sub_iterations = 2;
+  o.upstream_check_distance = 0.2;
+  {
+    rans::DualTimeIntegrator integrator(disc, o);
+    const rans::FlowState start = state_at(1.0, 1.4);
+    integrator.start(start);
+    const rans::StepReport report = integrator.step();
+    INFO(report.message);
+    CHECK_FALSE(report.admissible);
+    CHECK(report.message.find("step 1: cell " + std::to_string(planted)) == 0);
+    CHECK(report.message.find("has density 1.") != std::string::npos);
+    CHECK(integrator.steps() == 0);  // the last completed step stays
+    CHECK(integrator.state().q[0][planted] == start.q[0][planted]);
+  }
+  // The same cell at the imposed far field's density passes, and without the check anything.
+  rans::Primitive far = disc.freestream();
+  far.rho = 1.4;
+  disc.set_farfield_state([far](double, double) { return far; });
+  for (const double distance : {0.2, 0.0}) {
+    o.upstream_check_distance = distance;
+    rans::DualTimeIntegrator integrator(disc, o);
+    integrator.start(state_at(1.4, distance > 0.0 ? 1.4 : 2.0));
+    const rans::StepReport report = integrator.step();
+    INFO("distance " << distance << ": " << report.message);
+    CHECK(report.admissible);
+  }
+}

@@ -105,6 +105,10 @@ class Discretisation {
   /// face midpoint (inflow profiles; manufactured solutions).
   using BoundaryState = std::function<Primitive(double x, double y)>;
   void set_farfield_state(BoundaryState state) { farfield_state_ = std::move(state); }
+  /// The far-field state at a point: the imposed one, or the free stream.
+  Primitive farfield_at(double x, double y) const {
+    return farfield_state_ ? farfield_state_(x, y) : freestream_state_;
+  }
   /// Velocity of the wall patches (nondimensional, on a_inf) as a function of the patch and the
   /// face midpoint; no-slip walls move with it (moving grids; rotating bodies). Zero when unset.
   using WallVelocity = std::function<std::array<double, 2>(int patch, double x, double y)>;

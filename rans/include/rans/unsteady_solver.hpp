@@ -53,6 +53,10 @@ struct DualTimeOptions {
   InnerSolver inner = InnerSolver::defect_correction;
   /// The Krylov solve of a Newton-Krylov sub-iteration (its products cost a residual each).
   GmresOptions newton_linear{30, 30, 1e-2, true};
+  /// A step whose state has a cell more than this distance ahead of every wall (along the free
+  /// stream) at a density 20 % off the far field's there fails, as SteadyOptions's check
+  /// (0: no check).
+  double upstream_check_distance = 0.0;
   std::optional<std::string> validate() const;
 };
 
@@ -86,6 +90,7 @@ struct StepReport {
 };
 
 class TurbulenceUpdate;  // private to rans (src/turbulence_update.hpp)
+class UpstreamCheck;     // private to rans (src/upstream_check.hpp)
 
 class DualTimeIntegrator {
  public:
@@ -143,7 +148,8 @@ class DualTimeIntegrator {
   void newton_product(const FlowState& iterate, double a0, double q_rms, ConstVectorRef x,
                       VectorRef y);
   std::vector<double> wave_sums_;
-  std::shared_ptr<TurbulenceUpdate> turbulence_;  ///< segregated model update (SA only)
+  std::shared_ptr<TurbulenceUpdate> turbulence_;   ///< segregated model update (SA only)
+  std::shared_ptr<const UpstreamCheck> upstream_;  ///< the free stream ahead of the walls
   /// Builds the grid fluxes from the node positions of levels n-1, n and n+1 (the mesh's).
   void update_grid_motion(double a0, double a2);
   // Moving mesh: node positions and cell areas of levels n and n-1.
