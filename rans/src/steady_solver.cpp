@@ -2,7 +2,7 @@
 
 #include "admissibility.hpp"
 #include "turbulence_update.hpp"
-#include "upstream_check.hpp"
+#include "rans/upstream_check.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -5,6 +5,7 @@
 #include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
 #include "rans/structured_meshes.hpp"
+#include "rans/upstream_check.hpp"
 #include "support/box_mesh.hpp"
 #include "support/wedge_mesh.hpp"
 
@@ -217,4 +218,46 @@ TEST_CASE("A density change far ahead of the walls stops the steady run with its
     INFO("distance " << distance << ": " << summary.message);
     CHECK(summary.status == rans::SolveStatus::max_iterations);
   }
+}
+
+TEST_CASE("The upstream check begins beyond a supersonic bow shock's standoff") {
+  // Billig (J. Spacecraft Rockets 4, 1967): standoff 0.386 R exp(4.67 / M^2) for cylinder-nosed
+  // bodies; 1.2406 R at M 2, 9.89 R at M 1.2, none subsonic.
+  CHECK(rans::bow_shock_standoff(0.8, 1.0) == 0.0);
+  CHECK_THAT(rans::bow_shock_standoff(2.0, 1.0), WithinRel(1.2406, 1e-4));
+  CHECK_THAT(rans::bow_shock_standoff(1.2, 0.5), WithinRel(4.944, 1e-3));
+  // The flat plate (from x = 0 to 2) at 10 degrees: its wall faces' midpoints set where the
+  // walls begin along the stream and their half-extent across it.
+  rans::FlatPlateGeometry g;
+  g.nx_front = 8;
+  g.nx_plate = 16;
+  g.ny = 12;
+  const rans::Mesh mesh = rans::flat_plate_mesh(g);
+  const double alpha = 10.0 * std::numbers::pi / 180.0;
+  const double ex = std::cos(alpha), ey = std::sin(alpha);
+  double first = 1e9, low = 1e9, high = -1e9;
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    if (mesh.patches()[mesh.face_patch()[f]].kind != rans::PatchKind::wall) continue;
+    first = std::min(first, mesh.face_x()[f] * ex + mesh.face_y()[f] * ey);
+    low = std::min(low, mesh.face_y()[f] * ex - mesh.face_x()[f] * ey);
+    high = std::max(high, mesh.face_y()[f] * ex - mesh.face_x()[f] * ey);
+  }
+  CHECK(high - low > 0.25);  // about 2 sin 10 deg = 0.347, less the end faces' halves
+  for (const double mach : {0.5, 2.0}) {
+    rans::Discretisation disc(mesh, {mach, alpha, {}}, {});
+    const rans::UpstreamCheck check(disc, 0.1);
+    INFO("M " << mach);
+    CHECK_THAT(check.distance(),
+               WithinRel(0.1 + rans::bow_shock_standoff(mach, 0.5 * (high - low)), 1e-12));
+    int ahead = 0;
+    for (int c = 0; c < mesh.cell_count(); ++c) {
+      if (mesh.cell_x()[c] * ex + mesh.cell_y()[c] * ey < first - check.distance()) ++ahead;
+    }
+    CHECK(static_cast<int>(check.cells().size()) == ahead);
+    if (mach < 1.0) CHECK(ahead > 0);
+    if (mach > 1.0) CHECK(ahead == 0);  // the standoff reaches past the domain's inflow
+  }
+  // No cells for a zero distance.
+  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
+  CHECK(rans::UpstreamCheck(disc, 0.0).cells().empty());
 }

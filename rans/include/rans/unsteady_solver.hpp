@@ -90,7 +90,7 @@ struct StepReport {
 };
 
 class TurbulenceUpdate;  // private to rans (src/turbulence_update.hpp)
-class UpstreamCheck;     // private to rans (src/upstream_check.hpp)
+class UpstreamCheck;     // rans/upstream_check.hpp
 
 class DualTimeIntegrator {
  public:
