@@ -1,8 +1,8 @@
 #include "rans/unsteady_solver.hpp"
 
 #include "admissibility.hpp"
-#include "turbulence_update.hpp"
 #include "rans/upstream_check.hpp"
+#include "turbulence_update.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -37,7 +37,10 @@ DualTimeIntegrator::DualTimeIntegrator(Discretisation& discretisation, DualTimeO
     : disc_(discretisation), options_(options), matrix_(discretisation.make_matrix()) {
   if (auto p = options_.validate()) throw std::invalid_argument(*p);
   if (disc_.turbulent()) turbulence_ = std::make_shared<TurbulenceUpdate>(disc_);
-  upstream_ = std::make_shared<const UpstreamCheck>(disc_, options_.upstream_check_distance);
+  // Not in a supersonic free stream: a descent's flow slows in the mesh frame, and its bow
+  // shock's standoff grows past the one the region was set by (4.9 D at M 1.2).
+  upstream_ = std::make_shared<const UpstreamCheck>(
+      disc_, freestream_mach(disc_) < 1.0 ? options_.upstream_check_distance : 0.0);
 }
 
 void DualTimeIntegrator::start(const FlowState& state, double t0) {

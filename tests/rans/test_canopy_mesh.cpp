@@ -192,6 +192,8 @@ TEST_CASE(
   options.max_iterations = 150;
   options.residual_drop_orders = 8.0;
   options.coarse_correction = true;
+  // The check of the free stream ahead of the walls (as in case files) does not fire on it.
+  options.upstream_check_distance = 3.0;
   const auto summary = rans::solve_steady(disc, state, options);
   INFO(summary.message);
   REQUIRE(summary.status != rans::SolveStatus::diverged);

@@ -297,4 +297,16 @@ TEST_CASE("A step with a density change far ahead of the walls fails, against th
     INFO("distance " << distance << ": " << report.message);
     CHECK(report.admissible);
   }
+  // Nor in a supersonic free stream (a descent's bow shock moves upstream as it slows).
+  rans::Discretisation supersonic(mesh, {2.0, 0.0, {}}, {});
+  o.upstream_check_distance = 0.2;
+  rans::DualTimeIntegrator integrator(supersonic, o);
+  rans::FlowState start = supersonic.uniform_state();
+  rans::Primitive w = supersonic.freestream();
+  w.rho *= 1.4;
+  start.set(planted, supersonic.gas().conserved(w));
+  integrator.start(start);
+  const rans::StepReport report = integrator.step();
+  INFO(report.message);
+  CHECK(report.admissible);
 }

@@ -55,7 +55,8 @@ struct DualTimeOptions {
   GmresOptions newton_linear{30, 30, 1e-2, true};
   /// A step whose state has a cell more than this distance ahead of every wall (along the free
   /// stream) at a density 20 % off the far field's there fails, as SteadyOptions's check
-  /// (0: no check).
+  /// (0: no check). Subsonic free streams only: a supersonic descent slows in the mesh frame and
+  /// its bow shock moves upstream.
   double upstream_check_distance = 0.0;
   std::optional<std::string> validate() const;
 };

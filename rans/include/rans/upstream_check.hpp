@@ -25,6 +25,12 @@ inline double bow_shock_standoff(double mach, double half_height) {
   return 0.386 * half_height * std::exp(4.67 / (mach * mach));
 }
 
+/// The free stream's Mach number.
+inline double freestream_mach(const Discretisation& disc) {
+  const Primitive& w = disc.freestream();
+  return std::hypot(w.u, w.v) / std::sqrt(disc.gas().gamma * w.p / w.rho);
+}
+
 class UpstreamCheck {
  public:
   /// Largest relative density change that the cells ahead may show. The starts of healthy runs
@@ -57,8 +63,7 @@ class UpstreamCheck {
       high = std::max(high, across);
     }
     if (!std::isfinite(first_wall)) return;
-    const double mach = speed / std::sqrt(disc.gas().gamma * w.p / w.rho);
-    distance_ = distance + bow_shock_standoff(mach, 0.5 * (high - low));
+    distance_ = distance + bow_shock_standoff(freestream_mach(disc), 0.5 * (high - low));
     for (int c = 0; c < mesh.cell_count(); ++c) {
       if (mesh.cell_x()[c] * ex + mesh.cell_y()[c] * ey < first_wall - distance_) {
         cells_.push_back(c);
