@@ -7,6 +7,7 @@
 #include "rans/structured_meshes.hpp"
 #include "rans/upstream_check.hpp"
 #include "support/box_mesh.hpp"
+#include "support/inflow_cell.hpp"
 #include "support/wedge_mesh.hpp"
 
 using Catch::Matchers::WithinAbs;
@@ -180,17 +181,10 @@ TEST_CASE("A density change far ahead of the walls stops the steady run with its
   // far ahead of the bodies, so a density 40 % off the free stream's there is a numerical mode
   // (the capsule mesh's, docs/flow-solver.md "Failure"). Planted here in one cell of the flat
   // plate's inflow region (Euler, M 0.5), 0.25 plate lengths ahead of the wall.
-  rans::FlatPlateGeometry g;
-  g.nx_front = 8;
-  g.nx_plate = 16;
-  g.ny = 12;
-  const rans::Mesh mesh = rans::flat_plate_mesh(g);
+  const rans::Mesh mesh = support::small_flat_plate_mesh();
   rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
   rans::FlowState state = disc.uniform_state();
-  int planted = -1;
-  for (int c = 0; c < mesh.cell_count(); ++c) {
-    if (mesh.cell_x()[c] < -0.25 && mesh.cell_y()[c] > 0.3 && mesh.cell_y()[c] < 0.6) planted = c;
-  }
+  const int planted = support::inflow_cell(mesh);
   REQUIRE(planted >= 0);
   // Denser at the same pressure and velocity: admissible, and far from any steady state.
   rans::Primitive w = disc.freestream();
@@ -228,11 +222,7 @@ TEST_CASE("The upstream check begins beyond a supersonic bow shock's standoff") 
   CHECK_THAT(rans::bow_shock_standoff(1.2, 0.5), WithinRel(4.944, 1e-3));
   // The flat plate (from x = 0 to 2) at 10 degrees: its wall faces' midpoints set where the
   // walls begin along the stream and their half-extent across it.
-  rans::FlatPlateGeometry g;
-  g.nx_front = 8;
-  g.nx_plate = 16;
-  g.ny = 12;
-  const rans::Mesh mesh = rans::flat_plate_mesh(g);
+  const rans::Mesh mesh = support::small_flat_plate_mesh();
   const double alpha = 10.0 * std::numbers::pi / 180.0;
   const double ex = std::cos(alpha), ey = std::sin(alpha);
   double first = 1e9, low = 1e9, high = -1e9;

@@ -6,6 +6,7 @@
 #include "rans/unsteady_solver.hpp"
 #include "support/analysis.hpp"
 #include "support/box_mesh.hpp"
+#include "support/inflow_cell.hpp"
 
 using Catch::Matchers::WithinAbs;
 
@@ -249,16 +250,9 @@ TEST_CASE("A step with a density change far ahead of the walls fails, against th
   // DualTimeOptions::upstream_check_distance (as the steady solver's check): one cell of the
   // flat plate's inflow region, 0.25 plate lengths ahead of the wall, 40 % denser than the far
   // field; a far field imposed at another density (a descent's atmosphere) is the reference.
-  rans::FlatPlateGeometry g;
-  g.nx_front = 8;
-  g.nx_plate = 16;
-  g.ny = 12;
-  const rans::Mesh mesh = rans::flat_plate_mesh(g);
+  const rans::Mesh mesh = support::small_flat_plate_mesh();
   rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
-  int planted = -1;
-  for (int c = 0; c < mesh.cell_count(); ++c) {
-    if (mesh.cell_x()[c] < -0.25 && mesh.cell_y()[c] > 0.3 && mesh.cell_y()[c] < 0.6) planted = c;
-  }
+  const int planted = support::inflow_cell(mesh);
   REQUIRE(planted >= 0);
   auto state_at = [&](double far_rho, double cell_rho) {
     rans::Primitive w = disc.freestream();
