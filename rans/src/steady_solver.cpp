@@ -1,8 +1,8 @@
 #include "rans/steady_solver.hpp"
 
 #include "admissibility.hpp"
-#include "turbulence_update.hpp"
 #include "rans/upstream_check.hpp"
+#include "turbulence_update.hpp"
 
 #include <algorithm>
 #include <chrono>
