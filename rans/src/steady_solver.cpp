@@ -237,10 +237,8 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       // The state keeps the previous iteration's values, where the mode was smaller.
       summary.status = SolveStatus::diverged;
       summary.message = "diverged at iteration " + std::to_string(it) + ": " +
-                        cell_position(mesh, departure.cell) + ", ahead of the walls, has " +
-                        departure.what +
-                        " of the free stream's (a numerical mode growing there; on triangles "
-                        "gradient_stencil = \"vertices\" removes the compact stencil's)";
+                        cell_position(mesh, departure.cell) + ", ahead of the walls, " +
+                        departure.what;
       return summary;
     }
     std::swap(state, trial);

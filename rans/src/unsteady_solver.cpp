@@ -1,7 +1,6 @@
 #include "rans/unsteady_solver.hpp"
 
 #include "admissibility.hpp"
-#include "rans/upstream_check.hpp"
 #include "turbulence_update.hpp"
 
 #include <cmath>
@@ -39,8 +38,8 @@ DualTimeIntegrator::DualTimeIntegrator(Discretisation& discretisation, DualTimeO
   if (disc_.turbulent()) turbulence_ = std::make_shared<TurbulenceUpdate>(disc_);
   // Not in a supersonic free stream: a descent's flow slows in the mesh frame, and its bow
   // shock's standoff grows past the one the region was set by (4.9 D at M 1.2).
-  upstream_ = std::make_shared<const UpstreamCheck>(
-      disc_, freestream_mach(disc_) < 1.0 ? options_.upstream_check_distance : 0.0);
+  upstream_ =
+      UpstreamCheck(disc_, freestream_mach(disc_) < 1.0 ? options_.upstream_check_distance : 0.0);
 }
 
 void DualTimeIntegrator::start(const FlowState& state, double t0) {
@@ -306,13 +305,11 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
     }
     report.sub_iterations = sub;
   }
-  if (const auto departure = upstream_->first_departure(iterate, disc_); departure.cell >= 0) {
+  if (const auto departure = upstream_.first_departure(iterate, disc_); departure.cell >= 0) {
     report.admissible = false;
     report.message = "step " + std::to_string(report.step) + ": " +
-                     cell_position(mesh, departure.cell) + ", ahead of the walls, has " +
-                     departure.what +
-                     " of the far field's (a numerical mode growing there; on triangles "
-                     "gradient_stencil = \"vertices\" removes the compact stencil's)";
+                     cell_position(mesh, departure.cell) + ", ahead of the walls, " +
+                     departure.what;
     return report;  // the integrator keeps the last completed step
   }
   previous_ = std::move(current_);

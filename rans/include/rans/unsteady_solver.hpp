@@ -20,6 +20,7 @@
 
 #include "rans/block_sparse.hpp"
 #include "rans/discretisation.hpp"
+#include "rans/upstream_check.hpp"
 
 namespace rans {
 
@@ -91,7 +92,6 @@ struct StepReport {
 };
 
 class TurbulenceUpdate;  // private to rans (src/turbulence_update.hpp)
-class UpstreamCheck;     // rans/upstream_check.hpp
 
 class DualTimeIntegrator {
  public:
@@ -149,8 +149,8 @@ class DualTimeIntegrator {
   void newton_product(const FlowState& iterate, double a0, double q_rms, ConstVectorRef x,
                       VectorRef y);
   std::vector<double> wave_sums_;
-  std::shared_ptr<TurbulenceUpdate> turbulence_;   ///< segregated model update (SA only)
-  std::shared_ptr<const UpstreamCheck> upstream_;  ///< the free stream ahead of the walls
+  std::shared_ptr<TurbulenceUpdate> turbulence_;  ///< segregated model update (SA only)
+  UpstreamCheck upstream_;                        ///< the free stream ahead of the walls
   /// Builds the grid fluxes from the node positions of levels n-1, n and n+1 (the mesh's).
   void update_grid_motion(double a0, double a2);
   // Moving mesh: node positions and cell areas of levels n and n-1.

@@ -33,6 +33,7 @@ inline double freestream_mach(const Discretisation& disc) {
 
 class UpstreamCheck {
  public:
+  UpstreamCheck() = default;  ///< checks no cell
   /// Largest relative density change that the cells ahead may show. The starts of healthy runs
   /// came to 1.2-1.9 % there (canopy, canopy + capsule at M 0.3, the Euler cylinder; exactly 0
   /// ahead of the M 2 canopy's bow shock), the capsule mesh's growing mode to 24 % ten iterations
@@ -77,8 +78,9 @@ class UpstreamCheck {
   double distance() const { return distance_; }
 
   /// The first checked cell whose density has left the far field's there (the free stream, or
-  /// the imposed far-field state: a descent's atmosphere) by more than kDensityChange, as
-  /// "density 1.49" (over the far field's); cell -1 when none has.
+  /// the imposed far-field state: a descent's atmosphere) by more than kDensityChange, and the
+  /// end of the message that reports it ("has density 1.49 of the far field's (...)"); cell -1
+  /// when none has.
   struct Departure {
     int cell = -1;
     std::string what;
@@ -89,8 +91,10 @@ class UpstreamCheck {
       const double density = s.q[0][c] / disc.farfield_at(mesh.cell_x()[c], mesh.cell_y()[c]).rho;
       if (!(std::abs(density - 1.0) <= kDensityChange)) {
         char text[48];
-        std::snprintf(text, sizeof text, "density %.3g", density);
-        return {c, text};
+        std::snprintf(text, sizeof text, "has density %.3g of the far field's", density);
+        return {c, std::string(text) +
+                       " (a numerical mode growing there; on triangles gradient_stencil = "
+                       "\"vertices\" removes the compact stencil's)"};
       }
     }
     return {};
