@@ -310,16 +310,16 @@ void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
         [&](int i) {
           Eigen::Vector4d s = b.segment<4>(4 * i);
           for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
-            s.noalias() -= a.block(o.source[e]).cast<double>() * x.segment<4>(4 * cols[e]);
+            subtract_product(a.block(o.source[e]), x.data() + 4 * cols[e], s);
           }
-          x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
+          x.segment<4>(4 * i) = product(inverse_diagonal_[i], s);
         },
         [&](int i) {
           Eigen::Vector4d s = Eigen::Vector4d::Zero();
           for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
-            s.noalias() += a.block(o.source[e]).cast<double>() * x.segment<4>(4 * cols[e]);
+            add_product(a.block(o.source[e]), x.data() + 4 * cols[e], s);
           }
-          x.segment<4>(4 * i) -= inverse_diagonal_[i].cast<double>() * s;
+          x.segment<4>(4 * i) -= product(inverse_diagonal_[i], s);
         });
     return;
   }
@@ -328,16 +328,16 @@ void BlockIlu0::solve(ConstVectorRef b, VectorRef x) const {
       [&](int i) {  // unit lower triangle
         Eigen::Vector4d s = b.segment<4>(4 * i);
         for (int e = start[i]; e < start[i] + o.lower_count[i]; ++e) {
-          s.noalias() -= lu_[e].cast<double>() * x.segment<4>(4 * cols[e]);
+          subtract_product(lu_[e], x.data() + 4 * cols[e], s);
         }
         x.segment<4>(4 * i) = s;
       },
       [&](int i) {  // upper triangle
         Eigen::Vector4d s = x.segment<4>(4 * i);
         for (int e = start[i] + o.lower_count[i] + 1; e < start[i + 1]; ++e) {
-          s.noalias() -= lu_[e].cast<double>() * x.segment<4>(4 * cols[e]);
+          subtract_product(lu_[e], x.data() + 4 * cols[e], s);
         }
-        x.segment<4>(4 * i) = inverse_diagonal_[i].cast<double>() * s;
+        x.segment<4>(4 * i) = product(inverse_diagonal_[i], s);
       });
 }
 

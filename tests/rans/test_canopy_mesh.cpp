@@ -189,7 +189,13 @@ TEST_CASE(
   rans::SteadyOptions options;
   options.cfl_start = 5.0;
   options.cfl_max = 1e3;
+#ifdef PARAROM_SANITIZE_BUILD
+  // Memory safety on this mesh in a few iterations (150 took 400 s in that build); the Release
+  // build checks the stencil's stability.
+  options.max_iterations = 20;
+#else
   options.max_iterations = 150;
+#endif
   options.residual_drop_orders = 8.0;
   options.coarse_correction = true;
   // The check of the free stream ahead of the walls (as in case files) does not fire on it.

@@ -19,6 +19,29 @@ using Block = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
 /// without horizontal sums (the row-major product was 15 % slower in the Krylov solver).
 using StoredBlock = Eigen::Matrix<float, 4, 4, Eigen::ColMajor>;
 using BlockVector = Eigen::VectorXd;  ///< 4 entries per row, row-major
+
+/// s += A x, for a stored block A and the 4 entries at x, in double precision: the columns of A
+/// scaled by x's entries. Written out because GCC 12 left Eigen's product of a cast block as an
+/// out-of-line call per coefficient in the triangular solves (7 % of a canopy iteration), and
+/// this function out of line too unless told.
+[[gnu::always_inline]] inline void add_product(const StoredBlock& a, const double* x,
+                                               Eigen::Vector4d& s) {
+  s.noalias() += a.col(0).cast<double>() * x[0] + a.col(1).cast<double>() * x[1] +
+                 a.col(2).cast<double>() * x[2] + a.col(3).cast<double>() * x[3];
+}
+/// s -= A x, as add_product.
+[[gnu::always_inline]] inline void subtract_product(const StoredBlock& a, const double* x,
+                                                    Eigen::Vector4d& s) {
+  s.noalias() -= a.col(0).cast<double>() * x[0] + a.col(1).cast<double>() * x[1] +
+                 a.col(2).cast<double>() * x[2] + a.col(3).cast<double>() * x[3];
+}
+/// A s, as add_product.
+[[gnu::always_inline]] inline Eigen::Vector4d product(const StoredBlock& a,
+                                                      const Eigen::Vector4d& s) {
+  Eigen::Vector4d r = Eigen::Vector4d::Zero();
+  add_product(a, s.data(), r);
+  return r;
+}
 /// Vector arguments of the matrix, preconditioner and Krylov operators: any contiguous vector
 /// (a BlockVector, or a column of the Krylov basis) without a copy. Outputs must have their size.
 using ConstVectorRef = Eigen::Ref<const Eigen::VectorXd>;
@@ -61,7 +84,7 @@ class BlockMatrix {
   Eigen::Vector4d row_product(int i, ConstVectorRef x) const {
     Eigen::Vector4d sum = Eigen::Vector4d::Zero();
     for (int k = pattern_.row_start[i]; k < pattern_.row_start[i + 1]; ++k) {
-      sum.noalias() += blocks_[k].cast<double>() * x.segment<4>(4 * pattern_.columns[k]);
+      add_product(blocks_[k], x.data() + 4 * pattern_.columns[k], sum);
     }
     return sum;
   }
