@@ -55,8 +55,10 @@ rans::Mesh canopy_mesh() {
 // What this machine gives a perfectly parallel loop on `threads` threads against one: a
 // compute-bound one (a division per element, no memory traffic) and a memory stream (a triad over
 // three 64 MB arrays). The solver's speed-up is bounded by these, not by 2.0, on a shared VM.
+// And the one-thread stream's bandwidth: this shared VM's speed drifts by 1.5x over hours, and
+// the solver is mostly memory-bound, so rounds are comparable only with it.
 struct MachineScaling {
-  double compute = 0.0, stream = 0.0;
+  double compute = 0.0, stream = 0.0, stream_gb_s = 0.0;
 };
 
 MachineScaling machine_scaling(int threads) {
@@ -86,8 +88,12 @@ MachineScaling machine_scaling(int threads) {
     }
   };
   MachineScaling s;
-  s.compute = seconds([&] { compute(1); }) / seconds([&] { compute(threads); });
-  s.stream = seconds([&] { stream(1); }) / seconds([&] { stream(threads); });
+  const double one_stream = seconds([&] { stream(1); });
+  s.stream_gb_s = 10.0 * 3.0 * static_cast<double>(n) * sizeof(double) / one_stream / 1e9;
+  if (threads > 1) {
+    s.compute = seconds([&] { compute(1); }) / seconds([&] { compute(threads); });
+    s.stream = one_stream / seconds([&] { stream(threads); });
+  }
   return s;
 }
 
@@ -197,13 +203,15 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
     for (int r : summary.coarse_rows) rows += (rows.empty() ? "" : " / ") + std::to_string(r);
     fmt::print(out, "  coarse levels of the preconditioner: {} rows\n", rows);
   }
+  const MachineScaling m = machine_scaling(threads);
+  fmt::print(out, "  this machine now: one thread streams {:.1f} GB/s (a triad)", m.stream_gb_s);
   if (threads > 1) {
-    const MachineScaling m = machine_scaling(threads);
     fmt::print(out,
-               "  this machine on {} threads: a compute-bound loop {:.2f}x, a memory stream "
-               "{:.2f}x as fast as on one\n",
+               "; on {} threads a compute-bound loop is {:.2f}x, a memory stream {:.2f}x as "
+               "fast as on one",
                threads, m.compute, m.stream);
   }
+  fmt::print(out, "\n");
   if (o.skip_convergence) return 0;
   // Convergence: iterations and time to a 3-order drop from the uniform start.
   rans::Discretisation disc(mesh, conditions, spatial);
@@ -226,8 +234,16 @@ int run_bench_rans(const BenchRansOptions& o, std::ostream& out) {
   const auto drop = rans::solve_steady(disc, state, options, history);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  fmt::print(out, "  3-order residual drop: {} after {} iterations, {:.2f} s\n",
-             rans::to_string(drop.status), drop.iterations, seconds);
+  // The cost per iteration over the whole drop too: the Krylov counts of the first iterations
+  // above depend on the path (on two threads, whose ILU is ordered by partition, they differ
+  // from one thread's), and the drop's runs end at the same residual.
+  fmt::print(
+      out,
+      "  3-order residual drop: {} after {} iterations, {:.2f} s ({:.3f} us per cell per "
+      "iteration, {:.1f} GMRES iterations per iteration)\n",
+      rans::to_string(drop.status), drop.iterations, seconds,
+      seconds * 1e6 / (static_cast<double>(mesh.cell_count()) * std::max(drop.iterations, 1)),
+      static_cast<double>(drop.timing.linear_iterations) / std::max(drop.iterations, 1));
   return 0;
 }
 
