@@ -134,7 +134,7 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
     for (int i = range_start[r]; i < range_start[r + 1]; ++i) {
       if (!separator[i]) rows.push_back(i);
     }
-    if (false && r > 0) std::reverse(rows.begin() + static_cast<std::ptrdiff_t>(first), rows.end());
+    if (r > 0) std::reverse(rows.begin() + static_cast<std::ptrdiff_t>(first), rows.end());
     start.push_back(static_cast<int>(rows.size()));
   }
   for (int i = 0; i < n; ++i) {
