@@ -8,21 +8,13 @@
 
 #include "datasets/checkpoint.hpp"
 #include "datasets/dataset_file.hpp"
+#include "support/scratch_directory.hpp"
 
 namespace fs = std::filesystem;
 using datasets::RunRecord;
 using datasets::RunStatus;
 
 namespace {
-
-/// A fresh, empty folder for one test.
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("pararom-test-" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 datasets::Provenance provenance() {
   datasets::Provenance p;
@@ -54,7 +46,8 @@ RunRecord sample_run(const std::string& id, RunStatus status) {
 }  // namespace
 
 TEST_CASE("A dataset round-trips runs, metadata, units and provenance exactly") {
-  const fs::path file = scratch("roundtrip") / "campaign.h5";
+  const support::ScratchDirectory dir("dataset-roundtrip");
+  const fs::path file = dir / "campaign.h5";
   datasets::CaseAttributes attributes;
   attributes.numbers["canopy_diameter_m"] = 4.4;
   attributes.texts["formulation"] = "paper";
@@ -88,7 +81,8 @@ TEST_CASE("A dataset round-trips runs, metadata, units and provenance exactly") 
 }
 
 TEST_CASE("A complete run is never overwritten; an incomplete one is replaced") {
-  const fs::path file = scratch("overwrite") / "campaign.h5";
+  const support::ScratchDirectory dir("dataset-overwrite");
+  const fs::path file = dir / "campaign.h5";
   datasets::create_file(file, provenance(), {});
   datasets::write_run(file, sample_run("a", RunStatus::running));
   datasets::write_run(file, sample_run("a", RunStatus::complete));
@@ -100,7 +94,8 @@ TEST_CASE("A complete run is never overwritten; an incomplete one is replaced") 
 }
 
 TEST_CASE("A writer killed in the middle of a run leaves the file as it was") {
-  const fs::path file = scratch("killed") / "campaign.h5";
+  const support::ScratchDirectory dir("dataset-killed");
+  const fs::path file = dir / "campaign.h5";
   datasets::create_file(file, provenance(), {});
   datasets::write_run(file, sample_run("done", RunStatus::complete));
 
@@ -128,14 +123,15 @@ TEST_CASE("A writer killed in the middle of a run leaves the file as it was") {
 }
 
 TEST_CASE("A run that is still running does not read as complete") {
-  const fs::path file = scratch("running") / "campaign.h5";
+  const support::ScratchDirectory dir("dataset-running");
+  const fs::path file = dir / "campaign.h5";
   datasets::create_file(file, provenance(), {});
   datasets::write_run(file, sample_run("r", RunStatus::running));
   CHECK(datasets::read_file(file).find("r")->status == RunStatus::running);
 }
 
 TEST_CASE("A truncated or foreign file gets a one-line FormatError naming the file") {
-  const fs::path dir = scratch("truncated");
+  const support::ScratchDirectory dir("dataset-truncated");
   const fs::path file = dir / "campaign.h5";
   datasets::create_file(file, provenance(), {});
   datasets::write_run(file, sample_run("a", RunStatus::complete));
@@ -157,7 +153,8 @@ TEST_CASE("A truncated or foreign file gets a one-line FormatError naming the fi
 }
 
 TEST_CASE("Run records with bad names, kinds or roles are refused before writing") {
-  const fs::path file = scratch("badrun") / "campaign.h5";
+  const support::ScratchDirectory dir("dataset-badrun");
+  const fs::path file = dir / "campaign.h5";
   datasets::create_file(file, provenance(), {});
   auto run = sample_run("a/b", RunStatus::complete);
   CHECK_THROWS_AS(datasets::write_run(file, run), datasets::FormatError);
@@ -174,9 +171,7 @@ TEST_CASE("Run records with bad names, kinds or roles are refused before writing
 }
 
 TEST_CASE("Checkpoints read back exactly and a damaged one gets a clear error") {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("pararom-checkpoint-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const support::ScratchDirectory dir("checkpoint");
   datasets::Checkpoint c;
   c.arrays["q0"] = {1.0, 2.5, -3.25e-300, 4.0 / 3.0};
   std::vector<double> big(10000);
@@ -196,5 +191,4 @@ TEST_CASE("Checkpoints read back exactly and a damaged one gets a clear error") 
   std::filesystem::resize_file(file, std::filesystem::file_size(file) / 2);
   CHECK_THROWS_WITH(datasets::read_checkpoint(file), Catch::Contains(file.string()));
   CHECK_THROWS_AS(datasets::read_checkpoint(dir / "missing.h5"), datasets::FormatError);
-  std::filesystem::remove_all(dir);
 }

@@ -11,6 +11,7 @@
 #include "rans/gmsh_io.hpp"
 #include "rans/structured_meshes.hpp"
 #include "support/box_mesh.hpp"
+#include "support/scratch_directory.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -18,14 +19,6 @@ using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
 namespace {
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("pararom-mesh-" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 // A 4 x 4 square around a circle of radius 0.5 (gmsh built-in kernel), meshed in 2D with the
 // given names on the outer square and the circle, written in MSH `version`.
@@ -143,7 +136,7 @@ TEST_CASE("An inverted or degenerate cell and an unnamed boundary edge are mesh 
 }
 
 TEST_CASE("gmsh meshes in format 2.2 and 4.1 read into the same finite-volume mesh") {
-  const fs::path dir = scratch("formats");
+  const support::ScratchDirectory dir("mesh-formats");
   write_cylinder_mesh(dir / "v22.msh", 2.2, "farfield", "wall");
   write_cylinder_mesh(dir / "v41.msh", 4.1, "farfield", "wall");
   const auto a = rans::read_gmsh(dir / "v22.msh");
@@ -191,7 +184,7 @@ TEST_CASE("Stretched boundary-layer cells are numbered consecutively along wall-
 TEST_CASE("Reading a gmsh mesh leaves OpenMP's thread count as it was") {
   // gmsh sets the thread count from its own option (1 by default) and the solver ran on one
   // thread after reading a mesh until the session restored it.
-  const fs::path dir = scratch("threads");
+  const support::ScratchDirectory dir("mesh-threads");
   write_cylinder_mesh(dir / "mesh.msh", 4.1, "farfield", "wall");
   const int before = omp_get_max_threads();
   omp_set_num_threads(3);
@@ -201,7 +194,7 @@ TEST_CASE("Reading a gmsh mesh leaves OpenMP's thread count as it was") {
 }
 
 TEST_CASE("A gmsh mesh with unknown, missing or 3D content gets a one-line error") {
-  const fs::path dir = scratch("bad");
+  const support::ScratchDirectory dir("mesh-bad");
   write_cylinder_mesh(dir / "inlet.msh", 4.1, "inlet", "wall");
   CHECK_THAT(mesh_error(dir / "inlet.msh"), Contains("'inlet'"));
   write_cylinder_mesh(dir / "nowall.msh", 4.1, "farfield", "", false);

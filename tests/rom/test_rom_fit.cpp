@@ -9,6 +9,7 @@
 #include "rom/model_file.hpp"
 #include "rom/synthetic.hpp"
 #include "rom/validation.hpp"
+#include "support/scratch_directory.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,19 +24,14 @@ constexpr bool kFullFits = false;
 constexpr bool kFullFits = true;
 #endif
 
-fs::path temp_file(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "pararom-rom-tests";
-  fs::create_directories(dir);
-  return dir / name;
-}
-
 }  // namespace
 
 TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy synthetic runs") {
   if (!kFullFits) return;
   rom::SyntheticOptions options;  // Jones' a = 0.165, 0.335, b = 0.0455, 0.3; C_Nq 0.35
   options.noise = 0.002;          // ~5 % of the c_n amplitude of a 5-degree sine
-  const auto file = temp_file("jones.h5");
+  const support::ScratchDirectory scratch("rom-jones");
+  const auto file = scratch / "jones.h5";
   rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
   const auto dataset = datasets::read_file(file);
   const auto set = rom::fit_models(dataset, file.string(), {});
@@ -76,7 +72,7 @@ TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy syn
   REQUIRE(p.axial.terms() >= 1);
 
   // The model file keeps everything the models need.
-  const auto model_path = temp_file("jones-model.h5");
+  const auto model_path = scratch / "jones-model.h5";
   write_model_file(model_path, set);
   const auto back = rom::read_model_file(model_path);
   REQUIRE(back.indicial);
@@ -103,7 +99,8 @@ TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy syn
 
 TEST_CASE("A dataset without held-out runs or without fittable runs gets a clear error") {
   rom::SyntheticOptions options;
-  const auto file = temp_file("roles.h5");
+  const support::ScratchDirectory scratch("rom-roles");
+  const auto file = scratch / "roles.h5";
   rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
   auto dataset = datasets::read_file(file);
   auto no_heldout = dataset;
@@ -131,7 +128,8 @@ TEST_CASE("The indicial fit finds the same function from step runs alone and fro
   // Noise 0.0005: one step and one ramp carry less information than the whole campaign.
   rom::SyntheticOptions options;
   options.noise = 0.0005;
-  const auto file = temp_file("steps.h5");
+  const support::ScratchDirectory scratch("rom-steps");
+  const auto file = scratch / "steps.h5";
   rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
   const auto data = rom::split_dataset(datasets::read_file(file));
   const rom::QuasiSteadyTable table(data.steady_train, {});
@@ -161,7 +159,8 @@ TEST_CASE("Parameters fitted per Mach number and interpolated predict a held-out
   options.machs = {0.3, 0.7};
   options.heldout_machs = {0.5};
   options.mach_drift = 1.0;  // b scaled by 1.4 at M 0.7
-  const auto file = temp_file("mach.h5");
+  const support::ScratchDirectory scratch("rom-mach");
+  const auto file = scratch / "mach.h5";
   rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
   const auto dataset = datasets::read_file(file);
   rom::FitOptions fit_options;
@@ -388,7 +387,8 @@ TEST_CASE(
   rom::SyntheticOptions options;
   options.outlier_fraction = 0.02;
   options.outlier_size = 0.05;  // 25 standard deviations of the noise
-  const auto file = temp_file("outliers.h5");
+  const support::ScratchDirectory scratch("rom-outliers");
+  const auto file = scratch / "outliers.h5";
   rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
   const auto data = rom::split_dataset(datasets::read_file(file));
   const rom::QuasiSteadyTable table(data.steady_train, {});
