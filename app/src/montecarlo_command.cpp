@@ -514,6 +514,13 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
   dynamics::SampleModel sample_model;
   if (c.disperse_rom_parameters) {
     if (!set.indicial) throw CaseError(model_file.string() + ": has no indicial fit to disperse");
+    if (const auto undetermined = rom::undetermined_parameters(*set.indicial);
+        !undetermined.empty()) {
+      throw CaseError(model_file.string() +
+                      ": rom_parameters = \"covariance\" cannot disperse parameters that the "
+                      "training runs do not determine (" +
+                      undetermined + "); use \"fitted\", or train on runs that determine them");
+    }
     sample_model = [&set](dynamics::SampleRandom& random) {
       return std::make_shared<const rom::IndicialModel>(
           set.quasi_steady,

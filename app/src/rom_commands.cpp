@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -42,6 +43,10 @@ rom::ValidationThresholds thresholds_for(const std::string& case_text,
 
 std::string plus_minus(const rom::CoefficientFit& f, std::size_t i) {
   const std::size_t n = f.parameters.size();
+  if (std::find(f.undetermined.begin(), f.undetermined.end(), f.parameter_names[i]) !=
+      f.undetermined.end()) {
+    return fmt::format("{:.4g} (not determined by the training runs)", f.parameters[i]);
+  }
   if (f.covariance.size() != n * n) return fmt::format("{:.4g}", f.parameters[i]);
   return fmt::format("{:.4g} ± {:.2g}", f.parameters[i], std::sqrt(f.covariance[i * n + i]));
 }

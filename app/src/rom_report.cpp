@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -381,13 +382,17 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
       for (const auto* f : {&m.normal, &m.axial}) {
         const std::size_t n = f->parameters.size();
         for (std::size_t i = 0; i < n; ++i) {
-          const double sd =
-              f->covariance.size() == n * n ? std::sqrt(f->covariance[i * n + i]) : NAN;
+          const bool undetermined = std::find(f->undetermined.begin(), f->undetermined.end(),
+                                              f->parameter_names[i]) != f->undetermined.end();
+          const std::string sd = undetermined ? std::string("not determined by the training runs")
+                                 : f->covariance.size() == n * n
+                                     ? fmt::format("{:.2g}", std::sqrt(f->covariance[i * n + i]))
+                                     : std::string("—");
           fmt::print(h,
-                     "<tr><td>{:.3f}</td><td>{}</td><td>{}</td><td>{:.5g}</td><td>{:.2g}</td>"
+                     "<tr{}><td>{:.3f}</td><td>{}</td><td>{}</td><td>{:.5g}</td><td>{}</td>"
                      "</tr>\n",
-                     m.mach, f == &m.normal ? "c_n" : "c_a", f->parameter_names[i],
-                     f->parameters[i], sd);
+                     undetermined ? " class='fail'" : "", m.mach, f == &m.normal ? "c_n" : "c_a",
+                     f->parameter_names[i], f->parameters[i], sd);
         }
         fmt::print(h,
                    "<tr class='info'><td colspan='5'>{} fit: RMS residual {:.3g} over {} "

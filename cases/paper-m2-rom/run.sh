@@ -5,6 +5,9 @@
 # RANS descent of ../paper-m2-descent exists (DESCENT=..., default its run.sh's output), the ROMs
 # flown along it in closed loop (Eq. 1 with translation). About 25 minutes on 2 cores.
 # PARAROM, OUT and DESCENT may be set.
+# `run.sh amplitudes`: the sines of 5 and 10 deg of amplitudes.toml instead, and their first
+# harmonics against the self-excited fluctuation (harmonics.py: Debian's /usr/bin/python3 with
+# python3-h5py, which scripts/setup.sh installs). About 12 minutes on 2 cores.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -12,6 +15,12 @@ PARAROM=${PARAROM:-$root/build/release/app/pararom}
 out=${OUT:-$root/out/paper-m2-rom}
 descent=${DESCENT:-$root/out/paper-m2-descent/undamped/dataset.h5}
 mkdir -p "$out"
+if [ "${1:-}" = amplitudes ]; then
+  "$PARAROM" generate "$here/amplitudes.toml" -o "$out/amplitudes"
+  /usr/bin/python3 "$here/harmonics.py" "$out/amplitudes/dataset.h5"
+  "$PARAROM" fit "$out/amplitudes/dataset.h5" -o "$out/amplitudes-models.h5"
+  exit 0
+fi
 "$PARAROM" generate "$here/campaign.toml" -o "$out/campaign"
 "$PARAROM" fit "$out/campaign/dataset.h5" -o "$out/models.h5"
 # validate exits non-zero when a model fails its thresholds: the report is written all the same.

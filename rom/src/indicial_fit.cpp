@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -226,23 +227,27 @@ std::vector<double> residuals_at(const LoadResidual& functor, int count,
   return r;
 }
 
-// Covariance of the internal parameters (J^T J)^-1 sigma^2, empty when rank-deficient beyond
-// repair.
-std::vector<double> internal_covariance(const LoadResidual& functor, std::vector<double> p,
+// Covariance of the internal parameters, sigma^2 (J'J)^+, from the Jacobian of the residual at
+// p (with the fit's loss function, as Ceres' covariance would).
+ParameterCovariance internal_covariance(const LoadResidual& functor, std::vector<double> p,
                                         double sigma2) {
   ceres::Problem problem;
   add_runs(problem, functor, p, nullptr);
-  ceres::Covariance::Options options;
-  options.algorithm_type = ceres::DENSE_SVD;
-  options.null_space_rank = -1;
-  options.min_reciprocal_condition_number = 1e-14;
-  ceres::Covariance covariance(options);
-  std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
-  if (!covariance.Compute(blocks, &problem)) return {};
-  std::vector<double> c(p.size() * p.size());
-  if (!covariance.GetCovarianceBlock(p.data(), p.data(), c.data())) return {};
-  for (double& v : c) v *= sigma2;
-  return c;
+  ceres::CRSMatrix jacobian;
+  if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jacobian)) {
+    return {};
+  }
+  const int n = static_cast<int>(p.size());
+  std::vector<double> normal(static_cast<std::size_t>(n) * n, 0.0);
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    for (int a = jacobian.rows[row]; a < jacobian.rows[row + 1]; ++a) {
+      for (int b = jacobian.rows[row]; b < jacobian.rows[row + 1]; ++b) {
+        normal[static_cast<std::size_t>(jacobian.cols[a]) * n + jacobian.cols[b]] +=
+            jacobian.values[a] * jacobian.values[b];
+      }
+    }
+  }
+  return least_squares_covariance(normal, n, sigma2);
 }
 
 // Internal (a, g, ...) to physical (a, b, ...) parameters, and the Jacobian of that map.
@@ -355,13 +360,19 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
   const int size = st.parameter_count();
   const double sigma2 = g.rss / std::max(count - size, 1);
   const auto c = internal_covariance(functor, best.p, sigma2);
-  if (!c.empty()) {
+  if (!c.covariance.empty()) {
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
-        internal(c.data(), size, size);
+        internal(c.covariance.data(), size, size);
     const Eigen::MatrixXd phys = jacobian * internal * jacobian.transpose();
     g.fit.covariance.resize(size * size);
     for (int i = 0; i < size; ++i) {
       for (int j = 0; j < size; ++j) g.fit.covariance[i * size + j] = phys(i, j);
+    }
+    // A physical parameter made from an undetermined internal one is undetermined.
+    for (int i = 0; i < size; ++i) {
+      bool undetermined = false;
+      for (int j = 0; j < size; ++j) undetermined |= c.undetermined[j] && jacobian(i, j) != 0.0;
+      if (undetermined) g.fit.undetermined.push_back(g.fit.parameter_names[i]);
     }
   }
   return g;
@@ -516,6 +527,56 @@ bool admissible(const ExponentialSum& e) {
 }
 
 }  // namespace
+
+ParameterCovariance least_squares_covariance(const std::vector<double>& normal_matrix, int n,
+                                             double sigma2) {
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+      normal(normal_matrix.data(), n, n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  ParameterCovariance out;
+  out.covariance.assign(static_cast<std::size_t>(n) * n, 0.0);
+  out.undetermined.assign(n, false);
+  if (eigen.info() != Eigen::Success || n == 0) {
+    out.undetermined.assign(n, true);
+    return out;
+  }
+  const double largest = eigen.eigenvalues().cwiseAbs().maxCoeff();
+  Eigen::VectorXd null_weight = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 0; k < n; ++k) {
+    const double lambda = eigen.eigenvalues()(k);
+    const auto e = eigen.eigenvectors().col(k);
+    if (largest > 0.0 && lambda >= 1e-14 * largest) {
+      inverse += e * e.transpose() / lambda;
+    } else {
+      null_weight += e.cwiseAbs2();
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    out.undetermined[i] = null_weight(i) > 0.01;  // a component above 0.1
+    for (int j = 0; j < n; ++j) {
+      out.covariance[static_cast<std::size_t>(i) * n + j] = sigma2 * inverse(i, j);
+    }
+  }
+  return out;
+}
+
+std::string undetermined_parameters(const IndicialFit& fit) {
+  std::string out;
+  for (const MachFit& m : fit.per_mach) {
+    for (const bool normal : {true, false}) {
+      const CoefficientFit& c = normal ? m.normal : m.axial;
+      if (c.undetermined.empty()) continue;
+      std::string names;
+      for (const auto& name : c.undetermined) names += (names.empty() ? "" : ", ") + name;
+      char mach[32];
+      std::snprintf(mach, sizeof mach, "%.3g", m.mach);
+      out += (out.empty() ? "" : "; ") + std::string(normal ? "c_n" : "c_a") + " at M " + mach +
+             ": " + names;
+    }
+  }
+  return out;
+}
 
 std::vector<IndicialParameters> sample_indicial_parameters(
     const IndicialFit& fit, const std::function<double()>& standard_normal) {

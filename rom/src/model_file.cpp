@@ -71,6 +71,7 @@ datasets::Document coefficient_document(const CoefficientFit& f) {
   d.arrays["parameters"] = f.parameters;
   if (!f.covariance.empty()) d.arrays["covariance"] = f.covariance;
   d.texts["parameter_names"] = join(f.parameter_names);
+  if (!f.undetermined.empty()) d.texts["undetermined"] = join(f.undetermined);
   d.numbers["samples"] = f.samples;
   d.numbers["rms_residual"] = f.rms_residual;
   d.numbers["converged"] = f.converged ? 1.0 : 0.0;
@@ -91,6 +92,7 @@ CoefficientFit coefficient_from(const datasets::Document& d) {
   f.parameters = d.arrays.at("parameters");
   if (d.arrays.count("covariance") != 0) f.covariance = d.arrays.at("covariance");
   f.parameter_names = split_lines(d.text_or("parameter_names", ""));
+  f.undetermined = split_lines(d.text_or("undetermined", ""));
   f.samples = static_cast<int>(d.number_or("samples", 0));
   f.rms_residual = d.number_or("rms_residual", 0.0);
   f.converged = d.number_or("converged", 0.0) != 0.0;

@@ -8,6 +8,10 @@
 #include "app/commands.hpp"
 #include "app/signal.hpp"
 #include "app/steady_case.hpp"
+#include "datasets/dataset_file.hpp"
+#include "rom/model_file.hpp"
+#include "rom/synthetic.hpp"
+#include "support/scratch_directory.hpp"
 
 using Catch::Matchers::Contains;
 
@@ -429,4 +433,32 @@ TEST_CASE("Monte-Carlo cases parse their dispersions, and bad ones are one-line 
              Contains("dispersed twice"));
   CHECK_THAT(message("samples = 400", "samples = 0"), Contains("samples"));
   CHECK_THAT(message("model = \"indicial\"", "model = \"neural\""), Contains("model"));
+}
+
+TEST_CASE("A Monte-Carlo study refuses to disperse ROM parameters the training runs leave open") {
+  // A normal force that does not change with the angle leaves the c_n lag's a1, b1 undetermined
+  // (tests/rom/test_rom_fit.cpp); drawing them from the pseudo-inverse's zero variance would
+  // pretend they are known exactly.
+  rom::SyntheticOptions options;
+  options.c_n_alpha = 0.0;
+  options.c_n_cubic = 0.0;
+  options.noise = 0.0;
+  const support::ScratchDirectory scratch("app-undetermined");
+  rom::write_synthetic_dataset(scratch / "flat.h5", options, datasets::make_provenance({}));
+  rom::FitOptions fit;
+  fit.indicial.try_rate_lag = false;
+  fit.indicial.max_normal_terms = 1;
+  fit.indicial.max_axial_terms = 1;
+  rom::write_model_file(scratch / "model.h5",
+                        rom::fit_models(datasets::read_file(scratch / "flat.h5"), "flat.h5", fit));
+  std::ifstream in(std::string(PARAROM_SOURCE_DIR) + "/tests/app/data/montecarlo.toml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string family = "model = \"indicial\"";
+  REQUIRE(text.find(family) != std::string::npos);
+  text.replace(text.find(family), family.size(), family + "\nrom_parameters = \"covariance\"");
+  std::ofstream(scratch / "study.toml") << text;
+  std::ostringstream out;
+  CHECK_THROWS_WITH(app::run_montecarlo(scratch / "model.h5", scratch / "study.toml",
+                                        scratch / "out", 4, "0/1", "test", out),
+                    Contains("training runs do not determine (c_n at M 0.3: a1, b1)"));
 }

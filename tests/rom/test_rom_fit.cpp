@@ -417,3 +417,55 @@ TEST_CASE(
   };
   CHECK(a_error(robust) < 0.5 * a_error(plain));
 }
+
+TEST_CASE("The parameters' covariance is the normal matrix's pseudo-inverse, null space named") {
+  // Closed forms: diag(4, 1, 0) -> sigma2 diag(1/4, 1, 0) with the third parameter undetermined;
+  // [[1, 1], [1, 1]] (only the sum determined) -> sigma2 e e' / 2, e = (1, 1)/sqrt 2, both
+  // undetermined; a well-conditioned matrix -> sigma2 times its inverse, none undetermined.
+  const double sigma2 = 0.04;
+  const auto diagonal = rom::least_squares_covariance({4, 0, 0, 0, 1, 0, 0, 0, 0}, 3, sigma2);
+  const std::vector<double> expected = {0.01, 0, 0, 0, 0.04, 0, 0, 0, 0};
+  for (int i = 0; i < 9; ++i) CHECK(diagonal.covariance[i] == Approx(expected[i]).margin(1e-15));
+  CHECK(diagonal.undetermined == std::vector<bool>{false, false, true});
+  const auto sum = rom::least_squares_covariance({1, 1, 1, 1}, 2, sigma2);
+  for (double v : sum.covariance) CHECK(v == Approx(0.25 * sigma2).epsilon(1e-12));
+  CHECK(sum.undetermined == std::vector<bool>{true, true});
+  // [[2, 1], [1, 3]]^-1 = [[3, -1], [-1, 2]] / 5
+  const auto full = rom::least_squares_covariance({2, 1, 1, 3}, 2, sigma2);
+  const std::vector<double> inverse = {0.6, -0.2, -0.2, 0.4};
+  for (int i = 0; i < 4; ++i)
+    CHECK(full.covariance[i] == Approx(sigma2 * inverse[i]).epsilon(1e-12));
+  CHECK(full.undetermined == std::vector<bool>{false, false});
+}
+
+TEST_CASE("A lag the training runs cannot see is reported undetermined, not as exact") {
+  // The normal force does not change with the angle (C_N,qs = 0): the lag's a, b change no
+  // residual and Ceres' pseudo-inverse gave them a standard deviation of exactly 0 (M 2 canopy,
+  // cases/paper-m2-rom). The rate and acceleration derivatives are still seen.
+  rom::SyntheticOptions options;
+  options.c_n_alpha = 0.0;
+  options.c_n_cubic = 0.0;
+  options.noise = 0.0;  // a steady table of exact zeros (noise would give it slopes)
+  const support::ScratchDirectory scratch("rom-flat");
+  const auto file = scratch / "flat.h5";
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  const auto data = rom::split_dataset(datasets::read_file(file));
+  const rom::QuasiSteadyTable table(data.steady_train, {});
+  rom::IndicialFitOptions o;
+  o.try_rate_lag = false;
+  o.max_normal_terms = 1;
+  o.max_axial_terms = 1;
+  const auto fit = rom::fit_indicial(data.train, table, o);
+  const auto& normal = fit.per_mach.at(0).normal;
+  INFO("undetermined: " << rom::undetermined_parameters(fit));
+  CHECK(normal.undetermined == std::vector<std::string>{"a1", "b1"});
+  CHECK(fit.per_mach.at(0).axial.undetermined.empty());  // c_a changes with the angle
+  CHECK(rom::undetermined_parameters(fit) == "c_n at M 0.3: a1, b1");
+  // The model file keeps the list.
+  rom::ModelSet set;
+  set.indicial = fit;
+  set.quasi_steady = table;
+  rom::write_model_file(scratch / "model.h5", set);
+  CHECK(rom::read_model_file(scratch / "model.h5").indicial->per_mach.at(0).normal.undetermined ==
+        normal.undetermined);
+}

@@ -46,8 +46,12 @@ struct TermCandidate {
 struct CoefficientFit {
   std::vector<std::string> parameter_names;  ///< a1, b1, ..., C_Nq, c1, d1
   std::vector<double> parameters;
-  /// Row-major covariance of `parameters` (empty when Ceres could not compute it).
+  /// Row-major covariance of `parameters`: sigma^2 (J'J)^+ (see least_squares_covariance).
   std::vector<double> covariance;
+  /// The parameters the training runs do not determine: the residual does not change along
+  /// them (a lag's constants when the quasi-steady load does not change with the angle, say).
+  /// Their entries in `covariance` are the pseudo-inverse's zeros and mean nothing.
+  std::vector<std::string> undetermined;
   int samples = 0;
   double rms_residual = 0.0;
   std::vector<std::pair<std::string, double>> run_rms;  ///< per training run
@@ -73,6 +77,21 @@ struct IndicialFit {
 /// or a training Mach outside the table's slices by more than the tolerance.
 IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteadyTable& table,
                          const IndicialFitOptions& options);
+
+/// The covariance of least-squares parameters, sigma2 (J'J)^+, from the n x n normal matrix
+/// J'J (row-major): the pseudo-inverse over the eigenvalues of at least 1e-14 times the
+/// largest (Ceres' DENSE_SVD rule), and which parameters have a component above 0.1 along the
+/// eigenvectors dropped (the data do not determine them).
+struct ParameterCovariance {
+  std::vector<double> covariance;  ///< row-major, n x n
+  std::vector<bool> undetermined;  ///< per parameter
+};
+ParameterCovariance least_squares_covariance(const std::vector<double>& normal_matrix, int n,
+                                             double sigma2);
+
+/// "c_n at M 2: a1, b1" for each fit of `fit` with undetermined parameters, "; " between them;
+/// empty when every parameter is determined.
+std::string undetermined_parameters(const IndicialFit& fit);
 
 /// One draw of the indicial parameters of every Mach from their fitted covariance: each
 /// coefficient's parameters x = x_hat + L z with L L' its covariance (negative eigenvalues of a
