@@ -15,16 +15,6 @@ using namespace toml_reader;
 
 namespace {
 
-bool valid_id(const std::string& id) {
-  if (id.empty() || id.size() > 200) return false;
-  for (char ch : id) {
-    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.')) {
-      return false;
-    }
-  }
-  return true;
-}
-
 CampaignRun read_run(const toml::table& t, int index, const std::string& source) {
   TableReader r(&t, "runs #" + std::to_string(index + 1), source,
                 {"id",
@@ -55,7 +45,7 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
   CampaignRun run;
   const auto id = r.text("id");
   if (!id) r.missing("id", "a run id of letters, digits, '-', '_' or '.'");
-  if (!valid_id(*id)) r.problem("id", "use 1-200 letters, digits, '-', '_' or '.'");
+  if (!valid_file_name(*id)) r.problem("id", kFileNameRule);
   run.id = *id;
   const auto kind = r.choice("kind", {"steady", "forced", "free"});
   if (!kind) r.missing("kind", "\"steady\", \"forced\" or \"free\"");
@@ -83,8 +73,8 @@ CampaignRun read_run(const toml::table& t, int index, const std::string& source)
   }
   run.time_step_convective =
       r.number_or("time_step_convective", 0.0, kPositive, "dt U / D, this run's own step");
-  run.snapshot_every = static_cast<int>(
-      r.number_or("snapshot_every", 0.0, {0.0, 1e7}, "steps between flow snapshots (0: none)"));
+  run.snapshot_every = static_cast<int>(r.number_or("snapshot_every", 0.0, integers(0.0, 1e7),
+                                                    "steps between flow snapshots (0: none)"));
   auto& m = run.motion;
   if (run.kind == "forced") {
     const auto motion = r.choice("motion", {"sinusoid", "step", "ramp", "chirp", "3211"});
@@ -205,8 +195,8 @@ CampaignCase parse_campaign_case(std::string_view text, const std::string& sourc
   c.fabric_modulus_pa = sys.number_or("fabric_modulus_pa", c.fabric_modulus_pa, kPositive, "Pa");
   c.poisson_ratio = sys.number_or("poisson_ratio", c.poisson_ratio, {0.0, 0.5, false, true}, "");
   c.fabric_thickness_m = sys.number_or("fabric_thickness_m", c.fabric_thickness_m, kPositive, "m");
-  c.checkpoint_every =
-      static_cast<int>(sys.number_or("checkpoint_every", c.checkpoint_every, {1.0, 1e7}, "steps"));
+  c.checkpoint_every = static_cast<int>(
+      sys.number_or("checkpoint_every", c.checkpoint_every, integers(1.0, 1e7), "steps"));
 
   TableReader damping =
       table(root, "damping", source_name, false, {"a1_per_s", "rayleigh_beta_s", "damping_ratio"});

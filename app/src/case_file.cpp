@@ -8,11 +8,13 @@
 #include <toml++/toml.h>
 #include <algorithm>
 #include <cassert>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <vector>
 
 namespace app {
@@ -127,7 +129,7 @@ void read_simulate(TableReader& t, SimulateCase& c) {
   const auto method = t.choice("method", {"adams", "bdf"});
   o.method = method.value_or("adams") == "bdf" ? dynamics::IntegrationMethod::bdf
                                                : dynamics::IntegrationMethod::adams;
-  o.max_steps = static_cast<long>(t.number_or("max_steps", 200000, {1.0, 1e9}, ""));
+  o.max_steps = static_cast<long>(t.number_or("max_steps", 200000, integers(1.0, 1e9), ""));
 }
 
 }  // namespace
@@ -144,6 +146,8 @@ SimulateCase parse_descent(const toml::table& root, std::string_view text,
   TableReader meta = table(root, "case", source_name, true, {"name", "description", "formulation"});
   const auto name = meta.text("name");
   if (!name || name->empty()) meta.missing("name", "a non-empty string");
+  if (!valid_file_name(*name))
+    meta.problem("name", std::string(kFileNameRule) + " (it names the output folder)");
   c.name = *name;
   c.description = meta.text("description").value_or("");
   const auto formulation = meta.choice("formulation", {"paper", "consistent"});
@@ -268,7 +272,8 @@ MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& s
   TableReader t = table(root, "montecarlo", source_name, true,
                         {"samples", "seed", "model", "success_theta_deg", "confidence",
                          "success_levels", "rom_parameters"});
-  mc.options.samples = static_cast<long>(t.required_number("samples", {1.0, 1e8}, "descents"));
+  mc.options.samples =
+      static_cast<long>(t.required_number("samples", integers(1.0, 1e8), "descents"));
   mc.options.seed = static_cast<std::uint64_t>(t.number_or("seed", 1.0, {0.0, 9.0e15}, ""));
   mc.model_family = t.choice("model", {"indicial", "quasi-steady", "frequency-domain", "arx"})
                         .value_or("indicial");
@@ -320,7 +325,18 @@ MonteCarloCase load_montecarlo_case(const std::filesystem::path& file) {
   return parse_montecarlo_case(toml_reader::read_text(file), file.string());
 }
 
+bool valid_file_name(const std::string& name) {
+  if (name.empty() || name.size() > 200 || name.front() == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.';
+  });
+}
+
 std::string toml_reader::read_text(const std::filesystem::path& file) {
+  std::error_code ignored;
+  if (std::filesystem::is_directory(file, ignored)) {
+    throw CaseError(fmt::format("{}: is a folder, not a case file", file.string()));
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw CaseError(fmt::format("{}: cannot open the case file", file.string()));
   std::ostringstream text;

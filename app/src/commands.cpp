@@ -15,6 +15,7 @@
 #include "app/trajectory_output.hpp"
 #include "datasets/dataset_file.hpp"
 #include "dynamics/analytic_aero_model.hpp"
+#include "report_tools.hpp"
 
 namespace app {
 namespace fs = std::filesystem;
@@ -86,6 +87,7 @@ double first_period_s(const dynamics::TrajectoryHistory& h) {
 
 int simulate_case(const SimulateCase& c, const fs::path& output_dir,
                   const std::string& command_line, std::ostream& out) {
+  create_output_folder(output_dir);
   fmt::print(out, "pararom simulate: case '{}' ({} formulation, {} atmosphere, analytic model)\n",
              c.name, dynamics::to_string(c.model.formulation),
              dynamics::to_string(c.model.atmosphere.model));
@@ -118,7 +120,7 @@ int simulate_case(const SimulateCase& c, const fs::path& output_dir,
   }
   fmt::print(out, "  wrote {} (run 'trajectory') and {}\n", h5.string(), csv.string());
   if (result.termination == dynamics::Termination::failed) {
-    fmt::print(out, "pararom simulate: the trajectory failed: {}\n", result.message);
+    report_failure(out, "pararom simulate: the trajectory failed: " + result.message);
     return 1;
   }
   return 0;

@@ -32,6 +32,7 @@
 #include "rans/loads.hpp"
 #include "rans/steady_solver.hpp"
 #include "rans/vtk_output.hpp"
+#include "report_tools.hpp"
 
 namespace app {
 namespace fs = std::filesystem;
@@ -173,15 +174,18 @@ class Campaign {
 
   // Returns 0 when every run of the shard is complete, 1 when some failed.
   int run(int shard, int shards) {
-    fs::create_directories(dir_ / "checkpoints");
+    create_output_folder(dir_ / "checkpoints");
     dataset_ = shards > 1 ? dir_ / fmt::format("dataset-shard-{}-of-{}.h5", shard, shards)
                           : dir_ / "dataset.h5";
-    prepare_dataset();
+    const bool resumed = check_existing_dataset();
     // Shards running at once (MPI ranks, job arrays) each generate their own copy of the mesh
     // (the generator is reproducible: the copies are the same file).
     base_mesh_ = build_case_mesh(
         c_.flow, dir_, mesh_name_, "generate", out_,
         shards > 1 ? fmt::format("mesh-shard-{}-of-{}.msh", shard, shards) : "mesh.msh");
+    // The dataset only once the mesh is there: a bad mesh leaves nothing that would block the
+    // corrected case's run ("written from a different case file").
+    if (!resumed) create_dataset();
     const auto stats = base_mesh_.statistics();
     fmt::print(
         out_,
@@ -232,7 +236,13 @@ class Campaign {
         out_,
         "pararom generate: {} runs complete, {} skipped (complete before), {} failed; dataset {}\n",
         done, skipped, failed, dataset_.string());
-    return failed > 0 ? 1 : 0;
+    if (failed > 0) {
+      report_failure(out_, fmt::format("pararom generate: {} of the runs failed (their reasons "
+                                       "above; recorded in {})",
+                                       failed, dataset_.string()));
+      return 1;
+    }
+    return 0;
   }
 
  private:
@@ -240,16 +250,19 @@ class Campaign {
     return dir_ / "checkpoints" / (id + ".h5");
   }
 
-  void prepare_dataset() {
-    if (fs::exists(dataset_)) {
-      const auto d = datasets::read_file(dataset_);
-      if (d.provenance.case_text != c_.text) {
-        throw CaseError(dataset_.string() +
-                        " was written from a different case file; remove it or give another "
-                        "--output folder");
-      }
-      return;
+  // Whether the dataset exists (a resumed campaign); CaseError when another case wrote it.
+  bool check_existing_dataset() const {
+    if (!fs::exists(dataset_)) return false;
+    const auto d = datasets::read_file(dataset_);
+    if (d.provenance.case_text != c_.text) {
+      throw CaseError(dataset_.string() +
+                      " was written from a different case file; remove it or give another "
+                      "--output folder");
     }
+    return true;
+  }
+
+  void create_dataset() {
     datasets::CaseAttributes a;
     a.texts["name"] = c_.flow.name;
     a.texts["flow_model"] = c_.flow.flow_model;

@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -46,6 +47,11 @@ class MpiSession {
 };
 
 }  // namespace
+
+// Bounds of the command line's counts: the case files' bound on samples, and more threads than
+// any machine this runs on (OpenMP crashed creating 100 000).
+constexpr long kMaxSamples = 100'000'000;
+constexpr int kMaxThreads = 1024;
 
 int main(int argc, char** argv) {
   std::string command_line;
@@ -108,7 +114,7 @@ int main(int argc, char** argv) {
                    "run the pipeline on this campaign case instead of the built-in one");
   long demo_samples = 0;
   demo->add_option("-n,--samples", demo_samples, "Monte-Carlo descents (default: 2000)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1L, kMaxSamples));
 
   auto* bench = cli.add_subcommand("bench", "Benchmarks (not tests): timings on this machine");
   bench->require_subcommand(1);
@@ -138,7 +144,8 @@ int main(int argc, char** argv) {
   bench_rans->add_option("-r,--repeats", bench_rans_options.repeats, "repeats (median reported)")
       ->capture_default_str();
   bench_rans->add_option("--threads", bench_rans_options.threads, "OpenMP threads (0: default)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, kMaxThreads));
   bench_rans
       ->add_option("--linear-tolerance", bench_rans_options.linear_tolerance,
                    "GMRES relative tolerance")
@@ -191,7 +198,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   bench_coupled->add_option("--threads", coupled_threads, "OpenMP threads (0: default)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, kMaxThreads));
   std::string coupled_inner = "defect-correction";
   bench_coupled
       ->add_option("--inner", coupled_inner,
@@ -257,9 +265,10 @@ int main(int argc, char** argv) {
   montecarlo->add_option("-o,--output", mc_output, "output folder (default: out/<case name>)");
   montecarlo->add_option("-n,--samples", mc_samples, "descents (0: the case's)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0L, kMaxSamples));
   montecarlo->add_option("--threads", mc_threads, "OpenMP threads (0: default)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, kMaxThreads));
   montecarlo
       ->add_option("--shard", mc_shard,
                    "i/N: fly only samples i, i+N, ... into montecarlo-shard-i-of-N.h5")
@@ -277,7 +286,14 @@ int main(int argc, char** argv) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    if (e.get_exit_code() == 0) return cli.exit(e);  // --help, --version
+    // One line and the exit code of bad input, as for a bad case file.
+    std::string what = e.what();
+    if (argc > 1 && argv[1][0] != '-' && cli.get_subcommands().empty()) {
+      what = fmt::format("unknown command '{}'", argv[1]);
+    }
+    std::cerr << "pararom: error: " << what << " (pararom --help lists the commands and options)\n";
+    return 2;
   }
 
   try {
@@ -367,6 +383,12 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const datasets::FormatError& e) {
     std::cerr << "pararom: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A file or folder of the output that cannot be written: its path and the reason.
+    std::cerr << "pararom: error: "
+              << (e.path1().empty() ? std::string("a file") : e.path1().string())
+              << ": cannot write there (" << e.code().message() << ")\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "pararom: error: " << e.what() << '\n';

@@ -225,7 +225,7 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   const fs::path h5 = dir / (stem + ".h5");
   datasets::write_document(h5, "pararom-montecarlo", doc);
   {
-    std::ofstream csv(dir / (stem + ".csv"));
+    std::ostringstream csv;
     csv << "sample,termination,success,max_abs_theta_deg,final_speed_m_s,"
            "time_to_end_altitude_s";
     for (const auto& d : c.dispersions) csv << "," << d.input;
@@ -241,6 +241,7 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
       for (char& ch : reason) ch = ch == ',' || ch == '\n' ? ';' : ch;
       csv << "," << reason << "\n";
     }
+    write_text_file(dir / (stem + ".csv"), csv.str());
   }
 
   // Terminal, JSON and Markdown.
@@ -339,21 +340,23 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   } else {
     md += "\nNo plots: gnuplot (Debian package gnuplot-nox) is missing.\n";
   }
-  std::ofstream(dir / "report.md") << md;
-  {
-    std::ofstream h(dir / "report.html");
-    h << "<!doctype html><html><head><meta charset=\"utf-8\"><title>pararom Monte Carlo: "
-      << html_escape(c.descent.name) << "</title></head><body style=\"font-family:sans-serif\">";
-    h << "<pre style=\"white-space:pre-wrap\">" << html_escape(md) << "</pre>\n" << html_plots;
-    h << "</body></html>\n";
-  }
-  std::ofstream(dir / "summary.json") << fmt::format(
-      "{{\"case\": \"{}\", \"model_family\": \"{}\", \"samples\": {}, \"flown\": {}, "
-      "\"failed\": {}, \"successes\": {}, \"success_theta_deg\": {}, \"confidence\": {}, "
-      "\"success_lower_bound\": {}, \"wall_time_s\": {:.4f}, \"outcomes\": {{{}}}, "
-      "\"levels\": [{}]}}\n",
-      c.descent.name, c.model_family, c.options.samples, n, failed, successes, limit_deg,
-      c.confidence, json_number(lower), wall_s, json_outcomes, json_levels);
+  write_text_file(dir / "report.md", md);
+  write_text_file(dir / "report.html",
+                  "<!doctype html><html><head><meta charset=\"utf-8\"><title>pararom Monte "
+                  "Carlo: " +
+                      html_escape(c.descent.name) +
+                      "</title></head><body style=\"font-family:sans-serif\"><pre "
+                      "style=\"white-space:pre-wrap\">" +
+                      html_escape(md) + "</pre>\n" + html_plots + "</body></html>\n");
+  write_text_file(
+      dir / "summary.json",
+      fmt::format(
+          "{{\"case\": \"{}\", \"model_family\": \"{}\", \"samples\": {}, \"flown\": {}, "
+          "\"failed\": {}, \"successes\": {}, \"success_theta_deg\": {}, \"confidence\": {}, "
+          "\"success_lower_bound\": {}, \"wall_time_s\": {:.4f}, \"outcomes\": {{{}}}, "
+          "\"levels\": [{}]}}\n",
+          c.descent.name, c.model_family, c.options.samples, n, failed, successes, limit_deg,
+          c.confidence, json_number(lower), wall_s, json_outcomes, json_levels));
   fmt::print(out, "  wrote {}, {}.csv, summary.json, report.md, report.html in {}\n",
              h5.filename().string(), stem, dir.string());
 }
@@ -496,7 +499,7 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
                                 "it has", available));
   }
   const fs::path dir = output_dir_arg.empty() ? fs::path("out") / c.descent.name : output_dir_arg;
-  fs::create_directories(dir);
+  create_output_folder(dir);
   dynamics::TrajectoryOptions flight = c.descent.trajectory;
   flight.output_interval_s = 0.0;  // no histories: summaries only
   fmt::print(out,

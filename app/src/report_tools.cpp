@@ -4,7 +4,11 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <iterator>
+#include <system_error>
+
+#include "app/case_file.hpp"
 
 namespace app {
 namespace fs = std::filesystem;
@@ -63,6 +67,43 @@ bool have_gnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") 
 bool gnuplot(const fs::path& script, const fs::path& png) {
   const std::string command = fmt::format("gnuplot '{}' > /dev/null 2>&1", script.string());
   return std::system(command.c_str()) == 0 && fs::exists(png);
+}
+
+void write_text_file(const fs::path& file, const std::string& text) {
+  const fs::path temporary = file.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+      throw CaseError(fmt::format("{}: cannot write the file", file.string()));
+    }
+  }
+  std::error_code error;
+  fs::rename(temporary, file, error);
+  if (error) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw CaseError(fmt::format("{}: cannot write the file ({})", file.string(), error.message()));
+  }
+}
+
+void report_failure(std::ostream& out, const std::string& line) {
+  out << line << '\n';
+  out.flush();
+  if (&out == &std::cout) std::cerr << line << '\n';
+}
+
+void create_output_folder(const fs::path& dir) {
+  if (dir.empty()) return;
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error || !fs::is_directory(dir)) {
+    throw CaseError(fmt::format("{}: cannot create the output folder ({})", dir.string(),
+                                error ? error.message() : "a file of that name exists"));
+  }
 }
 
 std::string quote(const std::string& s) {

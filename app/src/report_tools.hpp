@@ -3,6 +3,7 @@
 // running gnuplot (a Debian package; the reports say so when it is missing).
 
 #include <filesystem>
+#include <ostream>
 #include <string>
 
 namespace app {
@@ -15,5 +16,14 @@ bool have_gnuplot();
 bool gnuplot(const std::filesystem::path& script, const std::filesystem::path& png);
 /// The text with quotes and backslashes blanked, for gnuplot titles.
 std::string quote(const std::string& s);
+/// Writes `text` into `file` through a temporary beside it, renamed when complete: CaseError
+/// naming the file when it cannot be written (the old file is then left as it was).
+void write_text_file(const std::filesystem::path& file, const std::string& text);
+/// A numerical failure's one-line reason (exit 1): on `out` with the rest of the run's report,
+/// and on stderr too when `out` is stdout, so that scripts reading stderr see it.
+void report_failure(std::ostream& out, const std::string& line);
+/// Creates a command's output folder (and its parents) before the command computes anything:
+/// CaseError naming it and the reason when it cannot be.
+void create_output_folder(const std::filesystem::path& dir);
 
 }  // namespace app

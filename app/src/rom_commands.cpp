@@ -12,6 +12,7 @@
 #include "app/build_info.hpp"
 #include "app/case_file.hpp"
 #include "app/commands.hpp"
+#include "report_tools.hpp"
 #include "rom/model_file.hpp"
 #include "rom/synthetic.hpp"
 #include "rom/validation.hpp"
@@ -74,7 +75,16 @@ int run_synthetic(const fs::path& output, const rom::SyntheticOptions& options,
 int run_fit(const fs::path& dataset_file, const fs::path& model_file,
             const std::vector<std::string>& indicial_motions, const std::string& command_line,
             std::ostream& out) {
+  // The model file must not replace the dataset it is fitted to.
+  std::error_code same_error;
+  if (fs::exists(model_file) && fs::equivalent(dataset_file, model_file, same_error)) {
+    throw CaseError(
+        fmt::format("{}: the model file would replace the dataset it is fitted to; "
+                    "give another -o",
+                    model_file.string()));
+  }
   const auto dataset = datasets::read_file(dataset_file);
+  if (model_file.has_parent_path()) create_output_folder(model_file.parent_path());
   rom::ModelSet set;
   try {
     rom::FitOptions options;
@@ -84,7 +94,6 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
     throw CaseError(fmt::format("{}: {}", dataset_file.string(), e.what()));
   }
   set.provenance = provenance_of("", dataset_file.string(), command_line);
-  if (model_file.has_parent_path()) fs::create_directories(model_file.parent_path());
   rom::write_model_file(model_file, set);
 
   fmt::print(out, "fit: {} training runs, {} held out (not seen by the fitters), {} skipped\n",
@@ -147,6 +156,7 @@ int run_validate(const fs::path& model_file, const fs::path& dataset_file,
   const auto set = rom::read_model_file(model_file);
   const auto dataset = datasets::read_file(dataset_file);
   const auto thresholds = thresholds_for(dataset.provenance.case_text, thresholds_file);
+  create_output_folder(output_dir);
   rom::ValidationReport report;
   try {
     report = rom::validate_models(set, dataset, thresholds);

@@ -206,7 +206,7 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
 
   // metrics.csv: one row per metric, for scripts.
   {
-    std::ofstream csv(dir / "metrics.csv");
+    std::ostringstream csv;
     csv << "model,run,mode,metric,value,threshold,pass\n";
     for (const auto& c : report.comparisons) {
       for (const auto& m : c.metrics) {
@@ -214,6 +214,7 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
                    m.value, m.threshold, m.pass ? 1 : 0);
       }
     }
+    write_text_file(dir / "metrics.csv", csv.str());
   }
 
   // The Markdown summary.
@@ -247,10 +248,7 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
              thresholds.required_models.empty()
                  ? std::string("all")
                  : fmt::format("{}", fmt::join(thresholds.required_models, ", ")));
-  {
-    std::ofstream out(dir / "report.md");
-    out << md.str();
-  }
+  write_text_file(dir / "report.md", md.str());
 
   // The HTML page.
   std::ostringstream h;
@@ -445,7 +443,7 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
   }
   fmt::print(h, "<p>This report: <code>{}</code></p></body></html>\n", html_escape(command_line));
   const fs::path html = dir / "report.html";
-  std::ofstream(html) << h.str();
+  write_text_file(html, h.str());
   return html;
 }
 

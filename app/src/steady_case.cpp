@@ -82,6 +82,8 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
   TableReader meta = table(root, "case", source_name, true, {"name", "description"});
   const auto name = meta.text("name");
   if (!name || name->empty()) meta.missing("name", "a non-empty string");
+  if (!valid_file_name(*name))
+    meta.problem("name", std::string(kFileNameRule) + " (it names the output folder)");
   c.name = *name;
   c.description = meta.text("description").value_or("");
 
@@ -111,9 +113,11 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     c.canopy = read_canopy_options(mesh);
   } else {
     rans::FlatPlateGeometry g;
-    g.nx_front = static_cast<int>(mesh.number_or("nx_front", g.nx_front, {1.0, 1e5}, "cells"));
-    g.nx_plate = static_cast<int>(mesh.number_or("nx_plate", g.nx_plate, {2.0, 1e5}, "cells"));
-    g.ny = static_cast<int>(mesh.number_or("ny", g.ny, {2.0, 1e5}, "cells"));
+    g.nx_front =
+        static_cast<int>(mesh.number_or("nx_front", g.nx_front, integers(1.0, 1e5), "cells"));
+    g.nx_plate =
+        static_cast<int>(mesh.number_or("nx_plate", g.nx_plate, integers(2.0, 1e5), "cells"));
+    g.ny = static_cast<int>(mesh.number_or("ny", g.ny, integers(2.0, 1e5), "cells"));
     g.x_stretching = mesh.number_or("x_stretching", g.x_stretching, {0.0, 30.0}, "");
     g.y_stretching = mesh.number_or("y_stretching", g.y_stretching, {0.0, 30.0}, "");
     c.flat_plate = g;
@@ -174,22 +178,23 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
   s.cfl_max = solver.number_or("cfl_max", s.cfl_max, kPositive, "");
   if (s.cfl_max < s.cfl_start) solver.problem("cfl_max", "must be >= cfl_start");
   s.cfl_growth = solver.number_or("cfl_growth", s.cfl_growth, {1.0, 10.0}, "");
-  s.max_iterations =
-      static_cast<int>(solver.number_or("max_iterations", s.max_iterations, {1.0, 1e7}, ""));
+  s.max_iterations = static_cast<int>(
+      solver.number_or("max_iterations", s.max_iterations, integers(1.0, 1e7), ""));
   s.residual_drop_orders = solver.number_or("residual_drop_orders", s.residual_drop_orders,
                                             {0.0, 16.0, true, false}, "");
   s.freeze_limiter_after_orders = solver.number_or("freeze_limiter_after_orders",
                                                    s.freeze_limiter_after_orders, {0.0, 16.0}, "");
-  s.freeze_limiter_on_stall = static_cast<int>(solver.number_or(
-      "freeze_limiter_on_stall", s.freeze_limiter_on_stall, {0.0, 1e6}, "iterations (0: never)"));
+  s.freeze_limiter_on_stall =
+      static_cast<int>(solver.number_or("freeze_limiter_on_stall", s.freeze_limiter_on_stall,
+                                        integers(0.0, 1e6), "iterations (0: never)"));
   s.max_cfl_reductions = static_cast<int>(
-      solver.number_or("max_cfl_reductions", s.max_cfl_reductions, {0.0, 20.0}, ""));
+      solver.number_or("max_cfl_reductions", s.max_cfl_reductions, integers(0.0, 20.0), ""));
   s.linear.relative_tolerance =
       solver.number_or("linear_tolerance", s.linear.relative_tolerance, {0.0, 1.0, true, true}, "");
-  s.linear.max_iterations = static_cast<int>(
-      solver.number_or("linear_max_iterations", s.linear.max_iterations, {1.0, 1000.0}, ""));
+  s.linear.max_iterations = static_cast<int>(solver.number_or(
+      "linear_max_iterations", s.linear.max_iterations, integers(1.0, 1000.0), ""));
   s.first_order_iterations = static_cast<int>(solver.number_or(
-      "first_order_iterations", s.first_order_iterations, {0.0, 1e7}, "iterations"));
+      "first_order_iterations", s.first_order_iterations, integers(0.0, 1e7), "iterations"));
   s.max_relative_change =
       solver.number_or("max_relative_change", s.max_relative_change, kPositive, "");
   // On by default in case files, 3 reference lengths (docs/flow-solver.md, "Failure").
@@ -204,7 +209,7 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     s.coarse_correction = *preconditioner == "multilevel";
   }
   s.coarse.levels = static_cast<int>(
-      solver.number_or("coarse_levels", s.coarse.levels, {1.0, 8.0}, "(multilevel only)"));
+      solver.number_or("coarse_levels", s.coarse.levels, integers(1.0, 8.0), "(multilevel only)"));
   if (solver.has("coarse_levels") && !s.coarse_correction) {
     solver.problem("coarse_levels", "only with preconditioner = \"multilevel\"");
   }
@@ -223,12 +228,13 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
         unsteady.required_number("time_step_convective", kPositive, "dt U / reference_length");
     // Solver time unit: mesh unit / a_inf; dt = (dt U / L) L / U with U = M a_inf.
     u.dual_time.time_step = u.time_step_convective * c.reference.length / c.freestream.mach;
-    u.steps = campaign ? 1 : static_cast<int>(unsteady.required_number("steps", {1.0, 1e7}, ""));
+    u.steps =
+        campaign ? 1 : static_cast<int>(unsteady.required_number("steps", integers(1.0, 1e7), ""));
     if (campaign && unsteady.has("steps")) {
       unsteady.problem("steps", "not for campaigns: each run gives its duration");
     }
-    u.dual_time.sub_iterations = static_cast<int>(
-        unsteady.number_or("sub_iterations", u.dual_time.sub_iterations, {1.0, 1000.0}, ""));
+    u.dual_time.sub_iterations = static_cast<int>(unsteady.number_or(
+        "sub_iterations", u.dual_time.sub_iterations, integers(1.0, 1000.0), ""));
     u.dual_time.sub_iteration_drop_orders = unsteady.number_or(
         "sub_iteration_drop_orders", u.dual_time.sub_iteration_drop_orders, kPositive, "");
     u.dual_time.cfl = unsteady.number_or("cfl", u.dual_time.cfl, kPositive, "");
@@ -240,16 +246,16 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     }
     u.dual_time.newton_linear.max_iterations = static_cast<int>(
         unsteady.number_or("newton_krylov_iterations", u.dual_time.newton_linear.max_iterations,
-                           {1.0, 1000.0}, "Krylov iterations per sub-iteration"));
+                           integers(1.0, 1000.0), "Krylov iterations per sub-iteration"));
     u.dual_time.newton_linear.restart = u.dual_time.newton_linear.max_iterations;
     u.dual_time.limiter_updates = static_cast<int>(
-        unsteady.number_or("limiter_updates", u.dual_time.limiter_updates, {0.0, 1000.0},
+        unsteady.number_or("limiter_updates", u.dual_time.limiter_updates, integers(0.0, 1000.0),
                            "sub-iterations that recompute the limiter (0: all)"));
     if (campaign && unsteady.has("average_from_step")) {
       unsteady.problem("average_from_step", "not for campaigns");
     }
-    u.average_from_step =
-        static_cast<int>(unsteady.number_or("average_from_step", 1.0, {1.0, 1e7}, "step number"));
+    u.average_from_step = static_cast<int>(
+        unsteady.number_or("average_from_step", 1.0, integers(1.0, 1e7), "step number"));
     if (u.average_from_step > u.steps) unsteady.problem("average_from_step", "must be <= steps");
     if (unsteady.has("start_alpha_deg")) {
       if (campaign) unsteady.problem("start_alpha_deg", "not for campaigns");
@@ -269,6 +275,8 @@ MeshCase parse_mesh_case(std::string_view text, const std::string& source_name) 
   TableReader meta = table(root, "case", source_name, true, {"name", "description"});
   const auto name = meta.text("name");
   if (!name || name->empty()) meta.missing("name", "a non-empty string");
+  if (!valid_file_name(*name))
+    meta.problem("name", std::string(kFileNameRule) + " (it names the output folder)");
   c.name = *name;
   TableReader mesh = table(root, "mesh", source_name, true, [] {
     std::vector<std::string_view> keys = {"generator", "reynolds"};

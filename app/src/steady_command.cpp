@@ -17,6 +17,7 @@
 #include "rans/gmsh_io.hpp"
 #include "rans/structured_meshes.hpp"
 #include "rans/vtk_output.hpp"
+#include "report_tools.hpp"
 
 namespace app {
 namespace fs = std::filesystem;
@@ -80,6 +81,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
                const std::string& command_line, std::ostream& out) {
   const SteadyCase c = load_steady_case(case_file);
   const fs::path output_dir = output_dir_arg.empty() ? fs::path("out") / c.name : output_dir_arg;
+  create_output_folder(output_dir);
   std::string mesh_name;
   rans::Mesh mesh = build_case_mesh(c, output_dir, mesh_name, "steady", out);
   const auto stats = mesh.statistics();
@@ -395,12 +397,14 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
              output_dir.string(), no_picture ? "" : ", mach.png");
   if (no_picture) fmt::print(out, "  no mach.png: {}\n", *no_picture);
   if (summary.status == rans::SolveStatus::diverged) {
-    fmt::print(out, "pararom steady: {} (the last good state is in flow.vtk)\n", summary.message);
+    report_failure(out, fmt::format("pararom steady: {} (the last good state is in flow.vtk)",
+                                    summary.message));
     return 1;
   }
   if (summary.status != rans::SolveStatus::converged && !c.unsteady) {
-    fmt::print(out, "pararom steady: not converged to {} orders within {} iterations\n",
-               c.solver.residual_drop_orders, c.solver.max_iterations);
+    report_failure(out,
+                   fmt::format("pararom steady: not converged to {} orders within {} iterations",
+                               c.solver.residual_drop_orders, c.solver.max_iterations));
     return 1;
   }
   return 0;

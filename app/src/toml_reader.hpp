@@ -28,8 +28,10 @@ struct Range {
   double high = INFINITY;
   bool low_open = false;
   bool high_open = false;
+  bool integer = false;  ///< whole numbers only (a count: 2.5 iterations is an error)
   bool contains(double v) const {
     if (!std::isfinite(v)) return false;
+    if (integer && v != std::floor(v)) return false;
     if (low_open ? !(v > low) : !(v >= low)) return false;
     if (high_open ? !(v < high) : !(v <= high)) return false;
     return true;
@@ -41,9 +43,14 @@ struct Range {
       if (!s.empty()) s += " and ";
       s += fmt::format("{} {}", high_open ? "<" : "<=", high);
     }
-    return s.empty() ? "a finite number" : "a number " + s;
+    const char* what = integer ? "an integer" : "a number";
+    return s.empty() ? std::string(integer ? "an integer" : "a finite number")
+                     : std::string(what) + " " + s;
   }
 };
+
+/// The closed range [low, high] of whole numbers.
+constexpr Range integers(double low, double high) { return {low, high, false, false, true}; }
 
 constexpr Range kPositive{0.0, INFINITY, true, false};
 constexpr Range kNonNegative{0.0, INFINITY, false, false};

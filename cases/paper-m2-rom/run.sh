@@ -4,7 +4,7 @@
 # pararom fit on the training runs and pararom validate against the held-out sine; then, when the
 # RANS descent of ../paper-m2-descent exists (DESCENT=..., default its run.sh's output), the ROMs
 # flown along it in closed loop (Eq. 1 with translation). About 25 minutes on 2 cores.
-# PARAROM, OUT and DESCENT may be set.
+# PARAROM, OUT, DESCENT and DESCENT_DAMPED may be set.
 # `run.sh amplitudes`: the sines of 5 and 10 deg of amplitudes.toml instead, and their first
 # harmonics against the self-excited fluctuation (harmonics.py: Debian's /usr/bin/python3 with
 # python3-h5py, which scripts/setup.sh installs). About 12 minutes on 2 cores.
@@ -32,4 +32,11 @@ if [ -f "$descent" ]; then
     echo "run.sh: the ROMs fail their thresholds on the descent (see $out/descent-validation)"
 else
   echo "run.sh: no RANS descent at $descent (bash cases/paper-m2-descent/run.sh makes it)"
+fi
+# The descent with structural damping, which ../paper-m2-descent/run.sh writes beside it.
+damped=${DESCENT_DAMPED:-$(dirname "$(dirname "$descent")")/damped/dataset.h5}
+if [ -f "$damped" ]; then
+  echo "== ROMs against the damped RANS descent $damped"
+  "$PARAROM" validate "$out/models.h5" "$damped" -o "$out/damped-validation" ||
+    echo "run.sh: the ROMs fail their thresholds on the damped descent (see $out/damped-validation)"
 fi

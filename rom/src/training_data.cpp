@@ -74,9 +74,18 @@ std::vector<double> derivative(const std::vector<double>& y, const std::vector<d
   return out;
 }
 
+// A run's series, empty when absent; a non-finite value is a damaged dataset (a fit on it gave
+// NaN residuals and a model of its starting values).
 std::vector<double> series_or_empty(const datasets::RunRecord& run, const char* name) {
   const auto* s = run.find(name);
-  return s == nullptr ? std::vector<double>() : s->values;
+  if (s == nullptr) return {};
+  for (std::size_t i = 0; i < s->values.size(); ++i) {
+    if (!std::isfinite(s->values[i])) {
+      throw std::invalid_argument("run " + run.id + ": series " + name +
+                                  " has a non-finite value (sample " + std::to_string(i) + ")");
+    }
+  }
+  return s->values;
 }
 
 RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Dataset& dataset) {
@@ -246,6 +255,10 @@ SplitDataset split_dataset(const datasets::Dataset& dataset) {
       p.c_a = run.numbers.at("c_a");
       p.c_n = run.numbers.at("c_n");
       p.c_m = number_or(run.numbers, "c_m", 0.0);
+      if (!std::isfinite(p.c_a) || !std::isfinite(p.c_n) || !std::isfinite(p.c_m) ||
+          !std::isfinite(p.alpha_rad)) {
+        throw std::invalid_argument("run " + run.id + ": a steady load or angle is not finite");
+      }
       (train ? out.steady_train : out.steady_heldout).push_back(p);
     } else if (run.kind == "forced" || run.kind == "free") {
       (train ? out.train : out.heldout).push_back(unsteady_signals(run, dataset));

@@ -121,6 +121,17 @@ TEST_CASE("A dataset without held-out runs or without fittable runs gets a clear
     if (r.kind == "free") r.role = "train";
   }
   CHECK_THROWS_WITH(rom::fit_models(only_free, "x", {}), Catch::Contains("nothing a model can be"));
+  // A NaN in a training run's loads: a damaged dataset, named (the fit ran on NaN residuals).
+  auto damaged = dataset;
+  for (auto& r : damaged.runs) {
+    if (r.kind != "forced" || r.role != "train") continue;
+    for (auto& s : r.series) {
+      if (s.name == "c_n") s.values[s.values.size() / 2] = std::nan("");
+    }
+    CHECK_THROWS_WITH(rom::fit_models(damaged, "x", {}),
+                      Catch::Contains("run " + r.id + ": series c_n has a non-finite value"));
+    break;
+  }
   CHECK_THROWS_AS(rom::read_model_file(file), datasets::FormatError);  // a dataset, not a model
 }
 

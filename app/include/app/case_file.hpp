@@ -21,6 +21,13 @@ class CaseError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Whether `name` can name a file or folder of the output (a case's name, a run's id): 1-200
+/// letters, digits, '-', '_' or '.', not beginning with '.' (no path separators, no "..").
+bool valid_file_name(const std::string& name);
+/// The rule of valid_file_name, for messages.
+inline constexpr const char* kFileNameRule =
+    "use 1-200 letters, digits, '-', '_' or '.', not beginning with '.'";
+
 /// A trajectory case: the system and its flight, an aerodynamic model, integration settings.
 struct SimulateCase {
   std::string name;
