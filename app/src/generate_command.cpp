@@ -944,6 +944,14 @@ int run_merge(const fs::path& output, const std::vector<fs::path>& shards, std::
   if (fs::exists(output)) {
     throw CaseError(output.string() + " exists already; merge writes a new file");
   }
+  for (size_t i = 0; i < shards.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      std::error_code ignored;
+      if (shards[i] == shards[j] || fs::equivalent(shards[i], shards[j], ignored)) {
+        throw CaseError("merge: " + shards[i].string() + " is given twice");
+      }
+    }
+  }
   const size_t runs = merge_shards(output, shards);
   fmt::print(out, "pararom merge: {} runs from {} shards into {}\n", runs, shards.size(),
              output.string());

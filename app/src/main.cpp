@@ -224,7 +224,9 @@ int main(int argc, char** argv) {
   synthetic->add_option("output", synthetic_output, "dataset file to write")->required();
   synthetic->add_option("--noise", synthetic_options.noise, "noise on the loads (std. dev.)")
       ->capture_default_str();
-  synthetic->add_option("--seed", synthetic_options.seed, "random seed")->capture_default_str();
+  synthetic->add_option("--seed", synthetic_options.seed, "random seed")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   synthetic->add_option("--mach", synthetic_options.machs, "training Mach numbers")
       ->capture_default_str();
   bool synthetic_stable = false;

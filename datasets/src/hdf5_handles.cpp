@@ -68,7 +68,9 @@ Handle open_file(const std::string& path, bool writable) {
   if (is_hdf5 <= 0) throw Error{"not a readable HDF5 file (truncated or of another format)"};
   return Handle(
       check_id(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT),
-               "cannot open HDF5 file"),
+               // The signature is there but the file's structure cannot be read: most often a
+               // file cut short (a copy or a write that did not finish).
+               "cannot open the HDF5 file: its structure is damaged (truncated?)"),
       H5Fclose);
 }
 

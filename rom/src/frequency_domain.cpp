@@ -44,8 +44,13 @@ std::vector<HarmonicPoint> harmonic_points(const std::vector<RunSignals>& runs,
   std::vector<HarmonicPoint> points;
   for (const auto& r : runs) {
     if (r.kind != "forced" || r.motion_kind != "sinusoid" || !(r.reduced_frequency > 0.0)) continue;
-    const auto response = dynamics::analyse_forced_sinusoid(
-        r.s, r.theta, r.c_n, r.reduced_frequency, r.start_time, transient_cycles);
+    dynamics::ForcedResponse response;
+    try {
+      response = dynamics::analyse_forced_sinusoid(r.s, r.theta, r.c_n, r.reduced_frequency,
+                                                   r.start_time, transient_cycles);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("run " + r.id + ": " + e.what());  // which run is too short
+    }
     const auto c_a =
         dynamics::first_harmonic(r.s, r.c_a, r.reduced_frequency, response.s_begin, response.s_end);
     HarmonicPoint p;

@@ -398,6 +398,11 @@ std::optional<std::string> IndicialFitOptions::validate() const {
   }
   if (!(mach_tolerance > 0.0)) return "mach_tolerance must be positive";
   if (max_iterations < 1) return "max_iterations must be at least 1";
+  for (const auto& m : motions) {
+    if (m != "step" && m != "ramp" && m != "sinusoid" && m != "chirp" && m != "3211") {
+      return "unknown motion '" + m + "' (the motions: step, ramp, sinusoid, chirp, 3211)";
+    }
+  }
   return std::nullopt;
 }
 

@@ -78,13 +78,17 @@ void add_series(datasets::RunRecord& r, const std::vector<double>& s,
 
 std::optional<std::string> SyntheticOptions::validate() const {
   if (machs.empty()) return "machs: at least one Mach number";
-  for (std::size_t i = 1; i < machs.size(); ++i) {
-    if (!(machs[i] > machs[i - 1])) return "machs must increase";
+  for (std::size_t i = 0; i < machs.size(); ++i) {
+    if (!(machs[i] > 0.0) || !std::isfinite(machs[i])) return "Mach numbers must be > 0";
+    if (i > 0 && !(machs[i] > machs[i - 1])) return "machs must increase";
+  }
+  for (const double m : heldout_machs) {
+    if (!(m > 0.0) || !std::isfinite(m)) return "held-out Mach numbers must be > 0";
   }
   for (const auto* phi : {&normal, &axial}) {
     if (const auto p = phi->validate()) return "indicial function: " + *p;
   }
-  if (noise < 0.0) return "noise must be >= 0";
+  if (!(noise >= 0.0) || !std::isfinite(noise)) return "noise must be a finite number >= 0";
   if (!(time_step > 0.0)) return "time_step must be positive";
   if (!(free_duration > 0.0)) return "free_duration must be positive";
   return std::nullopt;

@@ -268,8 +268,8 @@ elseif(CHECK STREQUAL "generate")
   endif()
   run_pararom(merge "${sharded}/twice.h5" "${sharded}/dataset-shard-0-of-2.h5"
               "${sharded}/dataset-shard-0-of-2.h5")
-  if(NOT code EQUAL 2 OR NOT err MATCHES "is in both")
-    message(FATAL_ERROR "a run present twice must be refused: ${code} ${err}")
+  if(NOT code EQUAL 2 OR NOT err MATCHES "dataset-shard-0-of-2.h5 is given twice")
+    message(FATAL_ERROR "a shard given twice must be refused: ${code} ${err}")
   endif()
 elseif(CHECK STREQUAL "generate_failure")
   # A free run whose coupling iteration drives the pose to infinity (stiffness and forcing of

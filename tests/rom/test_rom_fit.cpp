@@ -121,6 +121,16 @@ TEST_CASE("A dataset without held-out runs or without fittable runs gets a clear
     if (r.kind == "free") r.role = "train";
   }
   CHECK_THROWS_WITH(rom::fit_models(only_free, "x", {}), Catch::Contains("nothing a model can be"));
+  // Options that name nothing: a motion that does not exist, a Mach number that cannot be.
+  rom::IndicialFitOptions zigzag;
+  zigzag.motions = {"sinusoid", "zigzag"};
+  CHECK_THAT(zigzag.validate().value_or(""), Catch::Contains("unknown motion 'zigzag'"));
+  rom::SyntheticOptions negative;
+  negative.machs = {-2.0};
+  CHECK(negative.validate().value_or("") == "Mach numbers must be > 0");
+  negative.machs = {0.3};
+  negative.noise = std::nan("");
+  CHECK_THAT(negative.validate().value_or(""), Catch::Contains("noise"));
   // A NaN in a training run's loads: a damaged dataset, named (the fit ran on NaN residuals).
   auto damaged = dataset;
   for (auto& r : damaged.runs) {
