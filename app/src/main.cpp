@@ -387,10 +387,11 @@ int main(int argc, char** argv) {
     std::cerr << "pararom: error: " << e.what() << '\n';
     return 2;
   } catch (const std::filesystem::filesystem_error& e) {
-    // A file or folder of the output that cannot be written: its path and the reason.
-    std::cerr << "pararom: error: "
-              << (e.path1().empty() ? std::string("a file") : e.path1().string())
-              << ": cannot write there (" << e.code().message() << ")\n";
+    // A file or folder that cannot be read or written: the operation, the reason and the paths
+    // (the library's one line, without its "filesystem error: " prefix).
+    std::string what = e.what();
+    if (const auto colon = what.find("filesystem error: "); colon == 0) what.erase(0, 18);
+    std::cerr << "pararom: error: " << what << '\n';
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "pararom: error: " << e.what() << '\n';

@@ -2,10 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
-#include <stdexcept>
+#include <algorithm>
+#include <sstream>
 
 #include "datasets/dataset_file.hpp"
+#include "report_tools.hpp"
 
 namespace app {
 
@@ -83,28 +84,23 @@ datasets::CaseAttributes case_attributes(const SimulateCase& c) {
 }
 
 void write_csv(const std::filesystem::path& file, const datasets::RunRecord& record) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(file.string() + ": cannot write");
-    size_t rows = 0;
+  std::ostringstream out;
+  size_t rows = 0;
+  for (size_t i = 0; i < record.series.size(); ++i) {
+    const auto& s = record.series[i];
+    out << (i ? "," : "") << s.name << '[' << s.units << ']';
+    rows = std::max(rows, s.values.size());
+  }
+  out << '\n';
+  for (size_t r = 0; r < rows; ++r) {
     for (size_t i = 0; i < record.series.size(); ++i) {
-      const auto& s = record.series[i];
-      out << (i ? "," : "") << s.name << '[' << s.units << ']';
-      rows = std::max(rows, s.values.size());
+      const auto& v = record.series[i].values;
+      out << (i ? "," : "");
+      if (r < v.size()) out << fmt::format("{:.10g}", v[r]);
     }
     out << '\n';
-    for (size_t r = 0; r < rows; ++r) {
-      for (size_t i = 0; i < record.series.size(); ++i) {
-        const auto& v = record.series[i].values;
-        out << (i ? "," : "");
-        if (r < v.size()) out << fmt::format("{:.10g}", v[r]);
-      }
-      out << '\n';
-    }
-    if (!out.flush()) throw std::runtime_error(file.string() + ": write failed");
   }
-  std::filesystem::rename(tmp, file);
+  write_text_file(file, out.str());  // through a temporary: a failed write leaves no half file
 }
 
 }  // namespace app
