@@ -227,8 +227,8 @@ std::vector<double> residuals_at(const LoadResidual& functor, int count,
   return r;
 }
 
-// Covariance of the internal parameters, sigma^2 (J'J)^+, from the Jacobian of the residual at
-// p (with the fit's loss function, as Ceres' covariance would).
+// Covariance of the internal parameters, sigma^2 (J'J)^+, from the Jacobian of the plain
+// least-squares residual at p (no robust loss, as the Ceres covariance computed here before).
 ParameterCovariance internal_covariance(const LoadResidual& functor, std::vector<double> p,
                                         double sigma2) {
   ceres::Problem problem;
