@@ -206,7 +206,13 @@ TEST_CASE("RANS with SA-neg converges at second order on triangles with either g
   // neighbours (on 12, 24, 48: 1.89 / 1.97 and 1.97 / 1.97). (On the quads the node neighbours gave
   // nu~ 1.60, which is why a quadrilateral keeps its face neighbours with
   // GradientStencil::vertices.)
+#ifdef PARAROM_SANITIZE_BUILD
+  // Memory safety with the node neighbours alone (290 s for both there): the face-neighbour
+  // code is the quadrilaterals' of the test above. The Release build checks both orders.
+  const auto stencil = rans::GradientStencil::vertices;
+#else
   const auto stencil = GENERATE(rans::GradientStencil::faces, rans::GradientStencil::vertices);
+#endif
   const std::vector<double> h = {1.0 / 8, 1.0 / 16, 1.0 / 32};
   std::vector<double> rho, nu_tilde;
   for (double size : h) {
