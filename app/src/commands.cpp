@@ -117,6 +117,15 @@ int simulate_case(const SimulateCase& c, const fs::path& output_dir,
         "  final: altitude {:.1f} m, speed {:.2f} m/s (Mach {:.3f}), lateral drift {:.2f} m\n",
         result.max_abs_theta_rad / kDegree, first_period_s(h), h.altitude_m.back(),
         h.speed_m_s.back(), h.mach.back(), h.z_m.back());
+    // Beyond its breakpoints the c_a table holds its end values: say so when the flight goes
+    // there (a speed or an atmosphere outside the table is a case the table does not cover).
+    const auto [low, high] = std::minmax_element(h.mach.begin(), h.mach.end());
+    if (c.aero.mach.size() > 1 && (*low < c.aero.mach.front() || *high > c.aero.mach.back())) {
+      fmt::print(out,
+                 "  note: the flight's Mach {:.3f} to {:.3f} leaves the c_a table's {:.3f} to "
+                 "{:.3f}; c_a is held at the table's end value there\n",
+                 *low, *high, c.aero.mach.front(), c.aero.mach.back());
+    }
   }
   fmt::print(out, "  wrote {} (run 'trajectory') and {}\n", h5.string(), csv.string());
   if (result.termination == dynamics::Termination::failed) {

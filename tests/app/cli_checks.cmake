@@ -114,6 +114,13 @@ elseif(CHECK STREQUAL "bad_case")
   if(NOT code EQUAL 2 OR NOT err MATCHES "name = \"../escape\": use 1-200 letters")
     message(FATAL_ERROR "a case name with '..' exited ${code}: ${err}")
   endif()
+  # A flight beyond the c_a table's Mach range is flown, and the output says so.
+  string(REGEX REPLACE "\nspeed_m_s = [0-9.]+" "\nspeed_m_s = 1000.0" fast "${text}")
+  file(WRITE "${WORK_DIR}/fast.toml" "${fast}")
+  run_pararom(simulate "${WORK_DIR}/fast.toml" -o "${WORK_DIR}/fast")
+  if(NOT code EQUAL 0 OR NOT out MATCHES "leaves the c_a table's 0.000 to [0-9.]+; c_a is held")
+    message(FATAL_ERROR "a flight beyond the c_a table exited ${code} without the note: ${out}")
+  endif()
   # A campaign whose mesh cannot be read leaves no dataset behind, so the corrected case runs.
   file(READ "${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" text)
   string(REPLACE "../../../cases/cylinder-euler/cylinder.msh" "${WORK_DIR}/no-such.msh" text
