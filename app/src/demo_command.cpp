@@ -257,7 +257,7 @@ const char* demo_montecarlo_text() { return kDemoMonteCarlo; }
 int run_demo(const fs::path& output_dir, const fs::path& campaign_file, long samples,
              const std::string& command_line, std::ostream& out) {
   const auto begin = Clock::now();
-  fs::create_directories(output_dir);
+  create_output_folder(output_dir);
   fs::path campaign = campaign_file;
   if (campaign.empty()) {
     campaign = output_dir / "campaign.toml";

@@ -467,7 +467,7 @@ int run_montecarlo_merge(const fs::path& output_dir, const std::vector<fs::path>
     throw CaseError(
         fmt::format("merge: {} samples of {}", all.results.size(), all.c.options.samples));
   }
-  fs::create_directories(output_dir);
+  create_output_folder(output_dir);
   fmt::print(out,
              "pararom montecarlo merge: {} shards, {} samples (wall time: the slowest shard)\n",
              parts.size(), all.results.size());

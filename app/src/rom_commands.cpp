@@ -44,8 +44,7 @@ rom::ValidationThresholds thresholds_for(const std::string& case_text,
 
 std::string plus_minus(const rom::CoefficientFit& f, std::size_t i) {
   const std::size_t n = f.parameters.size();
-  if (std::find(f.undetermined.begin(), f.undetermined.end(), f.parameter_names[i]) !=
-      f.undetermined.end()) {
+  if (f.is_undetermined(f.parameter_names[i])) {
     return fmt::format("{:.4g} (not determined by the training runs)", f.parameters[i]);
   }
   if (f.covariance.size() != n * n) return fmt::format("{:.4g}", f.parameters[i]);
@@ -57,7 +56,7 @@ std::string plus_minus(const rom::CoefficientFit& f, std::size_t i) {
 int run_synthetic(const fs::path& output, const rom::SyntheticOptions& options,
                   const std::string& command_line, std::ostream& out) {
   if (const auto problem = options.validate()) throw CaseError("synthetic: " + *problem);
-  if (output.has_parent_path()) fs::create_directories(output.parent_path());
+  if (output.has_parent_path()) create_output_folder(output.parent_path());
   const std::string case_text = fmt::format(
       "# A synthetic dataset with known answers (pararom synthetic): a nonlinear indicial\n"
       "# model with R. T. Jones' two-exponential function, noise {} on the loads, seed {}.\n"
@@ -173,7 +172,6 @@ int run_validate(const fs::path& model_file, const fs::path& dataset_file,
       }
     }
   }
-  fs::create_directories(output_dir);
   for (const auto& c : report.comparisons) {
     std::string metrics;
     for (const auto& m : c.metrics) {

@@ -380,8 +380,7 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
       for (const auto* f : {&m.normal, &m.axial}) {
         const std::size_t n = f->parameters.size();
         for (std::size_t i = 0; i < n; ++i) {
-          const bool undetermined = std::find(f->undetermined.begin(), f->undetermined.end(),
-                                              f->parameter_names[i]) != f->undetermined.end();
+          const bool undetermined = f->is_undetermined(f->parameter_names[i]);
           const std::string sd = undetermined ? std::string("not determined by the training runs")
                                  : f->covariance.size() == n * n
                                      ? fmt::format("{:.2g}", std::sqrt(f->covariance[i * n + i]))

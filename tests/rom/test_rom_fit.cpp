@@ -24,6 +24,23 @@ constexpr bool kFullFits = false;
 constexpr bool kFullFits = true;
 #endif
 
+// The synthetic campaign of `options` through its HDF5 file: its runs split by role and the
+// quasi-steady table of its steady training runs.
+struct SyntheticTraining {
+  rom::SplitDataset data;
+  rom::QuasiSteadyTable table;
+};
+
+SyntheticTraining synthetic_training(const rom::SyntheticOptions& options,
+                                     const std::string& name) {
+  const support::ScratchDirectory scratch("rom-" + name);
+  const auto file = scratch / (name + ".h5");
+  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
+  auto data = rom::split_dataset(datasets::read_file(file));
+  rom::QuasiSteadyTable table(data.steady_train, {});
+  return {std::move(data), std::move(table)};
+}
+
 }  // namespace
 
 TEST_CASE("The indicial fit recovers R. T. Jones' Wagner function from noisy synthetic runs") {
@@ -149,11 +166,7 @@ TEST_CASE("The indicial fit finds the same function from step runs alone and fro
   // Noise 0.0005: one step and one ramp carry less information than the whole campaign.
   rom::SyntheticOptions options;
   options.noise = 0.0005;
-  const support::ScratchDirectory scratch("rom-steps");
-  const auto file = scratch / "steps.h5";
-  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
-  const auto data = rom::split_dataset(datasets::read_file(file));
-  const rom::QuasiSteadyTable table(data.steady_train, {});
+  const auto [data, table] = synthetic_training(options, "steps");
   for (const auto& motions :
        {std::vector<std::string>{"step", "ramp"}, std::vector<std::string>{"sinusoid", "chirp"}}) {
     rom::IndicialFitOptions o;
@@ -408,11 +421,7 @@ TEST_CASE(
   rom::SyntheticOptions options;
   options.outlier_fraction = 0.02;
   options.outlier_size = 0.05;  // 25 standard deviations of the noise
-  const support::ScratchDirectory scratch("rom-outliers");
-  const auto file = scratch / "outliers.h5";
-  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
-  const auto data = rom::split_dataset(datasets::read_file(file));
-  const rom::QuasiSteadyTable table(data.steady_train, {});
+  const auto [data, table] = synthetic_training(options, "outliers");
   rom::IndicialFitOptions o;
   o.try_rate_lag = false;
   o.max_normal_terms = 2;
@@ -467,11 +476,8 @@ TEST_CASE("A lag the training runs cannot see is reported undetermined, not as e
   options.c_n_alpha = 0.0;
   options.c_n_cubic = 0.0;
   options.noise = 0.0;  // a steady table of exact zeros (noise would give it slopes)
-  const support::ScratchDirectory scratch("rom-flat");
-  const auto file = scratch / "flat.h5";
-  rom::write_synthetic_dataset(file, options, datasets::make_provenance({}));
-  const auto data = rom::split_dataset(datasets::read_file(file));
-  const rom::QuasiSteadyTable table(data.steady_train, {});
+  const auto [data, table] = synthetic_training(options, "flat");
+  const support::ScratchDirectory scratch("rom-flat-model");
   rom::IndicialFitOptions o;
   o.try_rate_lag = false;
   o.max_normal_terms = 1;

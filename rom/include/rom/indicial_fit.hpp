@@ -6,6 +6,7 @@
 // number of terms chosen by the Bayesian information criterion over all Mach numbers; the
 // parameter covariance from Ceres (scaled by the residual variance, delta method to a, b).
 
+#include <algorithm>
 #include <functional>
 #include <optional>
 #include <string>
@@ -52,6 +53,9 @@ struct CoefficientFit {
   /// them (a lag's constants when the quasi-steady load does not change with the angle, say).
   /// Their entries in `covariance` are the pseudo-inverse's zeros and mean nothing.
   std::vector<std::string> undetermined;
+  bool is_undetermined(const std::string& name) const {
+    return std::find(undetermined.begin(), undetermined.end(), name) != undetermined.end();
+  }
   int samples = 0;
   double rms_residual = 0.0;
   std::vector<std::pair<std::string, double>> run_rms;  ///< per training run
