@@ -61,10 +61,10 @@ struct LoadResidual {
   template <typename T>
   T quasi_steady(const T& alpha) const {
     const double a = scalar(alpha);
-    const auto v = table->at(a, mach);
-    const auto d = table->slope(a, mach);
+    const CurvePoint q =
+        table->evaluate(structure.normal ? Coefficient::c_n : Coefficient::c_a, a, mach);
     // value + slope (x - x0): exact for doubles, first order (all a Jet carries) for Jets.
-    return structure.normal ? T(v.c_n) + d.c_n * (alpha - T(a)) : T(v.c_a) + d.c_a * (alpha - T(a));
+    return T(q.value) + q.slope * (alpha - T(a));
   }
 
   template <typename T>
@@ -94,17 +94,27 @@ struct LoadResidual {
       T w[kMaxTerms], v[kMaxTerms];
       for (int i = 0; i < n; ++i) w[i] = T(run->alpha[0]);
       for (int j = 0; j < m; ++j) v[j] = T(run->rate[0]);
+      // The lags' step factors, recomputed only when the step changes by more than round-off
+      // (runs are sampled at a constant step; s_k - s_(k-1) differs in its last digits, and a
+      // relative 1e-9 in h changes a factor by about as much).
+      detail::LagFactors<T> fw[kMaxTerms], fv[kMaxTerms];
+      double factors_h = std::numeric_limits<double>::quiet_NaN();
       const auto& target = structure.normal ? run->c_n : run->c_a;
       const double scale = run_weight(run);
       const std::vector<double>* robust = sample_weights_of(run);
       for (std::size_t k = 0; k < run->s.size(); ++k) {
         if (k > 0) {
           const double h = run->s[k] - run->s[k - 1];
+          if (!(std::abs(h - factors_h) <= 1e-9 * h)) {
+            for (int i = 0; i < n; ++i) fw[i] = detail::lag_factors(h, b[i]);
+            for (int j = 0; j < m; ++j) fv[j] = detail::lag_factors(h, d[j]);
+            factors_h = h;
+          }
           for (int i = 0; i < n; ++i) {
-            w[i] = detail::lag_step(w[i], run->alpha[k - 1], run->alpha[k], h, b[i]);
+            w[i] = detail::lag_step(w[i], run->alpha[k - 1], run->alpha[k], fw[i]);
           }
           for (int j = 0; j < m; ++j) {
-            v[j] = detail::lag_step(v[j], run->rate[k - 1], run->rate[k], h, d[j]);
+            v[j] = detail::lag_step(v[j], run->rate[k - 1], run->rate[k], fv[j]);
           }
         }
         T alpha_e = (T(1.0) - a_sum) * run->alpha[k];

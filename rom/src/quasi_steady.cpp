@@ -79,6 +79,20 @@ double MonotoneCurve::slope(double x) const {
          (-6 * t2 + 6 * t) / h * y_[i + 1] + (3 * t2 - 2 * t) * d_[i + 1];
 }
 
+CurvePoint MonotoneCurve::evaluate(double x) const {
+  if (x_.empty()) return {};
+  if (x_.size() == 1) return {y_[0], 0.0};
+  if (x <= x_.front()) return {y_.front() + d_.front() * (x - x_.front()), d_.front()};
+  if (x >= x_.back()) return {y_.back() + d_.back() * (x - x_.back()), d_.back()};
+  const int i = interval(x);
+  const double h = x_[i + 1] - x_[i], t = (x - x_[i]) / h;
+  const double t2 = t * t, t3 = t2 * t;
+  return {(2 * t3 - 3 * t2 + 1) * y_[i] + (t3 - 2 * t2 + t) * h * d_[i] +
+              (-2 * t3 + 3 * t2) * y_[i + 1] + (t3 - t2) * h * d_[i + 1],
+          (6 * t2 - 6 * t) / h * y_[i] + (3 * t2 - 4 * t + 1) * d_[i] +
+              (-6 * t2 + 6 * t) / h * y_[i + 1] + (3 * t2 - 2 * t) * d_[i + 1]};
+}
+
 QuasiSteadyTable::QuasiSteadyTable(const std::vector<SteadyPoint>& points,
                                    const QuasiSteadyOptions& options) {
   if (points.empty()) throw std::invalid_argument("no steady runs for a quasi-steady table");
@@ -132,17 +146,27 @@ QuasiSteadyTable::QuasiSteadyTable(const std::vector<SteadyPoint>& points,
 QuasiSteadyTable::QuasiSteadyTable(std::vector<QuasiSteadySlice> slices, bool mirrored)
     : slices_(std::move(slices)), mirrored_(mirrored) {}
 
+namespace {
+dynamics::AeroCoefficients mix(const dynamics::AeroCoefficients& lo,
+                               const dynamics::AeroCoefficients& hi, double w) {
+  return {(1 - w) * lo.c_a + w * hi.c_a, (1 - w) * lo.c_n + w * hi.c_n,
+          (1 - w) * lo.c_m + w * hi.c_m};
+}
+CurvePoint mix(const CurvePoint& lo, const CurvePoint& hi, double w) {
+  return {(1 - w) * lo.value + w * hi.value, (1 - w) * lo.slope + w * hi.slope};
+}
+}  // namespace
+
 template <typename F>
-dynamics::AeroCoefficients QuasiSteadyTable::blend(double mach, F&& evaluate) const {
-  if (slices_.empty()) return {};
+auto QuasiSteadyTable::blend(double mach, F&& evaluate) const {
+  using Result = decltype(evaluate(slices_.front()));
+  if (slices_.empty()) return Result{};
   if (slices_.size() == 1 || mach <= slices_.front().mach) return evaluate(slices_.front());
   if (mach >= slices_.back().mach) return evaluate(slices_.back());
   std::size_t i = 1;
   while (slices_[i].mach < mach) ++i;
   const double w = (mach - slices_[i - 1].mach) / (slices_[i].mach - slices_[i - 1].mach);
-  const auto lo = evaluate(slices_[i - 1]), hi = evaluate(slices_[i]);
-  return {(1 - w) * lo.c_a + w * hi.c_a, (1 - w) * lo.c_n + w * hi.c_n,
-          (1 - w) * lo.c_m + w * hi.c_m};
+  return mix(evaluate(slices_[i - 1]), evaluate(slices_[i]), w);
 }
 
 dynamics::AeroCoefficients QuasiSteadyTable::at(double alpha_rad, double mach) const {
@@ -156,6 +180,16 @@ dynamics::AeroCoefficients QuasiSteadyTable::slope(double alpha_rad, double mach
   return blend(mach, [alpha_rad](const QuasiSteadySlice& s) {
     return dynamics::AeroCoefficients{s.c_a.slope(alpha_rad), s.c_n.slope(alpha_rad),
                                       s.c_m.slope(alpha_rad)};
+  });
+}
+
+CurvePoint QuasiSteadyTable::evaluate(Coefficient coefficient, double alpha_rad,
+                                      double mach) const {
+  return blend(mach, [coefficient, alpha_rad](const QuasiSteadySlice& s) {
+    const MonotoneCurve& curve = coefficient == Coefficient::c_a   ? s.c_a
+                                 : coefficient == Coefficient::c_n ? s.c_n
+                                                                   : s.c_m;
+    return curve.evaluate(alpha_rad);
   });
 }
 

@@ -58,6 +58,35 @@ TEST_CASE("The monotone interpolant keeps lines exact, adds no overshoot and con
   CHECK(worst < 1e-5);
 }
 
+TEST_CASE("A table's one-search value and slope are its value and slope, in and between slices") {
+  // The fitter's per-sample evaluation (rom::QuasiSteadyTable::evaluate) must be the same
+  // numbers as at() and slope(), bit for bit: inside, outside (held slope) and across Mach.
+  std::vector<rom::SteadyPoint> points;
+  for (double mach : {0.3, 0.6}) {
+    for (int i = 0; i <= 10; ++i) {
+      const double a = 2.0 * i * kDeg;
+      points.push_back(
+          {"p", mach, a, 1.2 + mach * a * a, (0.4 + mach) * std::sin(a), -0.1 * a * a * a});
+    }
+  }
+  const rom::QuasiSteadyTable table(points, {});
+  for (double mach : {0.2, 0.3, 0.45, 0.6, 0.9}) {
+    for (double a_deg : {-25.0, -13.3, -0.5, 0.0, 3.7, 19.99, 20.0, 31.0}) {
+      const double a = a_deg * kDeg;
+      const auto v = table.at(a, mach), d = table.slope(a, mach);
+      const auto n = table.evaluate(rom::Coefficient::c_n, a, mach);
+      const auto x = table.evaluate(rom::Coefficient::c_a, a, mach);
+      const auto m = table.evaluate(rom::Coefficient::c_m, a, mach);
+      CHECK(n.value == v.c_n);
+      CHECK(n.slope == d.c_n);
+      CHECK(x.value == v.c_a);
+      CHECK(x.slope == d.c_a);
+      CHECK(m.value == v.c_m);
+      CHECK(m.slope == d.c_m);
+    }
+  }
+}
+
 TEST_CASE("The lag states realise Duhamel's convolution of the indicial function") {
   // R. T. Jones' approximation of Wagner's function (NACA Report 681, 1940).
   const rom::ExponentialSum phi{{0.165, 0.335}, {0.0455, 0.3}};

@@ -13,6 +13,11 @@ namespace rom {
 
 /// A monotonicity-preserving piecewise-cubic Hermite interpolant (Fritsch-Carlson slopes), C1,
 /// extended linearly with its end slopes outside the breakpoints.
+/// A curve's value and slope at one abscissa.
+struct CurvePoint {
+  double value = 0.0, slope = 0.0;
+};
+
 class MonotoneCurve {
  public:
   MonotoneCurve() = default;
@@ -20,6 +25,8 @@ class MonotoneCurve {
   MonotoneCurve(std::vector<double> x, std::vector<double> y);
   double value(double x) const;
   double slope(double x) const;
+  /// Both, with one search of the breakpoints.
+  CurvePoint evaluate(double x) const;
   const std::vector<double>& x() const { return x_; }
   const std::vector<double>& y() const { return y_; }
 
@@ -40,6 +47,8 @@ struct QuasiSteadySlice {
   double mach = 0.0;
   MonotoneCurve c_a, c_n, c_m;
 };
+
+enum class Coefficient { c_a, c_n, c_m };
 
 struct QuasiSteadyOptions {
   /// Mirror one-sided sweeps (all alpha >= 0) by the symmetry of the body: c_a even, c_n and c_m
@@ -66,12 +75,14 @@ class QuasiSteadyTable {
   dynamics::AeroCoefficients at(double alpha_rad, double mach) const;
   /// d(c)/d(alpha) there.
   dynamics::AeroCoefficients slope(double alpha_rad, double mach) const;
+  /// One coefficient's value and slope there (what the indicial fitter evaluates per sample).
+  CurvePoint evaluate(Coefficient coefficient, double alpha_rad, double mach) const;
   /// The incidence range of the data (after mirroring) and the Mach range.
   double alpha_min() const, alpha_max() const, mach_min() const, mach_max() const;
 
  private:
   template <typename F>
-  dynamics::AeroCoefficients blend(double mach, F&& evaluate) const;
+  auto blend(double mach, F&& evaluate) const;
   std::vector<QuasiSteadySlice> slices_;
   bool mirrored_ = false;
 };
