@@ -105,24 +105,17 @@ TEST_CASE("The first-order Euler discretisation converges at first order (manufa
 
 TEST_CASE(
     "The laminar Navier-Stokes discretisation converges at second order (manufactured solution)") {
-#ifdef PARAROM_SANITIZE_BUILD
-  // The sanitizer build checks memory safety, and the triangle sequence costs minutes there; the
-  // Release build checks both orders.
-  const std::vector<bool> variants = {false};
-#else
-  const std::vector<bool> variants = {false, true};
-#endif
-  for (bool triangles : variants) {
+  for (bool triangles : {false, true}) {
     // Triangles reach the asymptotic range later than quadrilaterals.
-    const std::vector<double> h = triangles ? std::vector<double>{1.0 / 16, 1.0 / 32, 1.0 / 64}
-                                            : std::vector<double>{1.0 / 12, 1.0 / 24, 1.0 / 48};
+    const std::vector<double> h = support::manufactured_grid_sizes(
+        triangles ? std::vector<double>{1.0 / 16, 1.0 / 32, 1.0 / 64}
+                  : std::vector<double>{1.0 / 12, 1.0 / 24, 1.0 / 48});
     std::vector<double> errors;
     for (double size : h) {
       errors.push_back(
           density_error(static_cast<int>(std::lround(1.0 / size)), true, true, triangles));
     }
-    INFO((triangles ? "triangles" : "quads")
-         << ": errors " << errors[0] << " " << errors[1] << " " << errors[2]);
-    CHECK(support::observed_order(h, errors) >= 1.8);
+    INFO((triangles ? "triangles" : "quads") << ": errors " << support::listed(errors));
+    CHECK(support::observed_order(h, errors) >= support::kManufacturedOrder);
   }
 }

@@ -184,19 +184,18 @@ Errors sa_errors(int n, bool triangles = false,
 }  // namespace
 
 TEST_CASE("RANS with SA-neg converges at second order (manufactured solution)") {
-  const std::vector<double> h = {1.0 / 12, 1.0 / 24, 1.0 / 48};
+  const std::vector<double> h = support::manufactured_grid_sizes({1.0 / 12, 1.0 / 24, 1.0 / 48});
   std::vector<double> rho, nu_tilde;
   for (double size : h) {
     const Errors e = sa_errors(static_cast<int>(std::lround(1.0 / size)));
     rho.push_back(e.rho);
     nu_tilde.push_back(e.nu_tilde);
   }
-  INFO("density errors " << rho[0] << " " << rho[1] << " " << rho[2]);
-  INFO("nu~ errors " << nu_tilde[0] << " " << nu_tilde[1] << " " << nu_tilde[2]);
+  INFO("density errors " << support::listed(rho) << ", nu~ errors " << support::listed(nu_tilde));
   INFO("orders " << support::observed_order(h, rho) << " " << support::observed_order(h, nu_tilde));
   // reference/verification.md: observed order >= 1.8 for a second-order scheme.
-  CHECK(support::observed_order(h, rho) >= 1.8);
-  CHECK(support::observed_order(h, nu_tilde) >= 1.8);
+  CHECK(support::observed_order(h, rho) >= support::kManufacturedOrder);
+  CHECK(support::observed_order(h, nu_tilde) >= support::kManufacturedOrder);
 }
 
 TEST_CASE("RANS with SA-neg converges at second order on triangles with either gradient stencil") {
@@ -206,14 +205,8 @@ TEST_CASE("RANS with SA-neg converges at second order on triangles with either g
   // neighbours (on 12, 24, 48: 1.89 / 1.97 and 1.97 / 1.97). (On the quads the node neighbours gave
   // nu~ 1.60, which is why a quadrilateral keeps its face neighbours with
   // GradientStencil::vertices.)
-#ifdef PARAROM_SANITIZE_BUILD
-  // Memory safety with the node neighbours alone (290 s for both there): the face-neighbour
-  // code is the quadrilaterals' of the test above. The Release build checks both orders.
-  const auto stencil = rans::GradientStencil::vertices;
-#else
   const auto stencil = GENERATE(rans::GradientStencil::faces, rans::GradientStencil::vertices);
-#endif
-  const std::vector<double> h = {1.0 / 8, 1.0 / 16, 1.0 / 32};
+  const std::vector<double> h = support::manufactured_grid_sizes({1.0 / 8, 1.0 / 16, 1.0 / 32});
   std::vector<double> rho, nu_tilde;
   for (double size : h) {
     const Errors e = sa_errors(static_cast<int>(std::lround(1.0 / size)), true, stencil);
@@ -221,12 +214,11 @@ TEST_CASE("RANS with SA-neg converges at second order on triangles with either g
     nu_tilde.push_back(e.nu_tilde);
   }
   INFO((stencil == rans::GradientStencil::faces ? "face" : "node") << " neighbours");
-  INFO("density errors " << rho[0] << " " << rho[1] << " " << rho[2]);
-  INFO("nu~ errors " << nu_tilde[0] << " " << nu_tilde[1] << " " << nu_tilde[2]);
+  INFO("density errors " << support::listed(rho) << ", nu~ errors " << support::listed(nu_tilde));
   INFO("orders " << support::observed_order(h, rho) << " " << support::observed_order(h, nu_tilde));
   // reference/verification.md: observed order >= 1.8 for a second-order scheme.
-  CHECK(support::observed_order(h, rho) >= 1.8);
-  CHECK(support::observed_order(h, nu_tilde) >= 1.8);
+  CHECK(support::observed_order(h, rho) >= support::kManufacturedOrder);
+  CHECK(support::observed_order(h, nu_tilde) >= support::kManufacturedOrder);
 }
 
 TEST_CASE(

@@ -68,12 +68,22 @@ TEST_CASE("Dual-time BDF2 is second order in time (self-convergence on an entrop
        << ", limiter K " << variant.limiter_k << ", held after " << variant.limiter_updates);
   const auto mesh = support::box_mesh(32, 32);
   const double t_end = 0.4;
-  // One reference per spatial discretisation.
-  static const auto reference_smooth = run(mesh, 320, t_end);
-  static const auto reference_limited =
-      run(mesh, 320, t_end, {rans::InnerSolver::defect_correction, 5.0, 0});
-  const auto& reference = variant.limiter_k < 100.0 ? reference_limited : reference_smooth;
+#ifdef PARAROM_SANITIZE_BUILD
+  // Memory safety at half the cost (170 s there otherwise): two step sizes and a reference at
+  // 8 times the finer one. Measured in Release 2026-12-20, 10 -> 20 steps gives order 1.79-1.87.
+  const int reference_steps = 160;
+  const std::vector<int> steps = {10, 20};
+  const double required_order = 1.6;
+#else
+  const int reference_steps = 320;
   const std::vector<int> steps = {10, 20, 40};
+  const double required_order = 1.8;
+#endif
+  // One reference per spatial discretisation.
+  static const auto reference_smooth = run(mesh, reference_steps, t_end);
+  static const auto reference_limited =
+      run(mesh, reference_steps, t_end, {rans::InnerSolver::defect_correction, 5.0, 0});
+  const auto& reference = variant.limiter_k < 100.0 ? reference_limited : reference_smooth;
   std::vector<double> dts, errors;
   for (int n : steps) {
     const auto rho = run(mesh, n, t_end, variant);
@@ -83,10 +93,9 @@ TEST_CASE("Dual-time BDF2 is second order in time (self-convergence on an entrop
     dts.push_back(t_end / n);
     errors.push_back(std::sqrt(sum / static_cast<double>(rho.size())));
   }
-  INFO("errors " << errors[0] << " " << errors[1] << " " << errors[2] << ", order "
-                 << support::observed_order(dts, errors));
+  INFO("errors " << support::listed(errors) << ", order " << support::observed_order(dts, errors));
   // BDF2 (after one backward-Euler step) has global error O(dt^2).
-  CHECK(support::observed_order(dts, errors) >= 1.8);
+  CHECK(support::observed_order(dts, errors) >= required_order);
 }
 
 TEST_CASE("Dual time keeps a uniform flow uniform") {

@@ -2,9 +2,36 @@
 // Shared helpers for the verification tests: signal analysis with known error behaviour.
 
 #include <cmath>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace support {
+
+// The grid sequences of the second-order manufactured solutions (Euler with SA, laminar
+// Navier-Stokes; quads and triangles). The Release build runs three grids and requires the
+// observed order reference/verification.md asks for (>= 1.8). The sanitizer build checks memory
+// safety, where the finest grid costs minutes (about 50 times the Release build's time): it runs
+// the two coarsest and requires 1.6 between them. Measured in Release 2026-12-20, the two-grid
+// orders on those grids are 1.73 (SA triangles, face neighbours, nu~) to 2.21; 1.6 still fails a
+// first-order error (1.0) or a wrong source term.
+#ifdef PARAROM_SANITIZE_BUILD
+inline constexpr double kManufacturedOrder = 1.6;
+inline std::vector<double> manufactured_grid_sizes(std::vector<double> h) {
+  h.resize(2);
+  return h;
+}
+#else
+inline constexpr double kManufacturedOrder = 1.8;
+inline std::vector<double> manufactured_grid_sizes(std::vector<double> h) { return h; }
+#endif
+
+/// The values on one line, for a test's INFO.
+inline std::string listed(const std::vector<double>& values) {
+  std::ostringstream out;
+  for (std::size_t i = 0; i < values.size(); ++i) out << (i ? " " : "") << values[i];
+  return out.str();
+}
 
 /// Times where a sampled signal crosses zero upwards, by linear interpolation (accurate to
 /// O(h^3) where the signal's curvature vanishes at the crossing, as it does for a pendulum).
