@@ -44,6 +44,7 @@ function(pararom_cli_test name check)
   add_test(NAME cli.${name}
     COMMAND ${CMAKE_COMMAND} -DPARAROM=$<TARGET_FILE:pararom> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli-work -DCHECK=${check}
+            -DSANITIZED=${PARAROM_SANITIZE}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_checks.cmake)
 endfunction()
 pararom_cli_test(simulate_writes_a_trajectory_that_reads_back simulate)

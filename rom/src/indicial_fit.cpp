@@ -170,6 +170,46 @@ std::vector<std::vector<double>> starting_points(const Structure& st) {
   return starts;
 }
 
+// The residual with its parameter count fixed at compile time: Ceres then differentiates it in
+// one pass with Jets of that size, where the dynamic cost function with stride 4 runs the whole
+// recursion once per 4 parameters (2 to 3 passes for the c_n structures).
+template <int N>
+struct FixedSizeResidual {
+  LoadResidual residual;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    const T* blocks[] = {p};
+    return residual(blocks, r);
+  }
+};
+
+template <int N>
+ceres::CostFunction* fixed_size_cost(const LoadResidual& one, int residuals) {
+  return new ceres::AutoDiffCostFunction<FixedSizeResidual<N>, ceres::DYNAMIC, N>(
+      new FixedSizeResidual<N>{one}, residuals);
+}
+
+ceres::CostFunction* cost_function(const LoadResidual& one, int parameters, int residuals) {
+  switch (parameters) {  // Structure::parameter_count() of the structures fitted
+    case 2:
+      return fixed_size_cost<2>(one, residuals);
+    case 4:
+      return fixed_size_cost<4>(one, residuals);
+    case 6:
+      return fixed_size_cost<6>(one, residuals);
+    case 8:
+      return fixed_size_cost<8>(one, residuals);
+    case 10:
+      return fixed_size_cost<10>(one, residuals);
+    default:
+      break;
+  }
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<LoadResidual, 4>(new LoadResidual(one));
+  cost->AddParameterBlock(parameters);
+  cost->SetNumResiduals(residuals);
+  return cost;
+}
+
 // One residual block per run (so that Ceres evaluates the runs in parallel), all on the one
 // parameter block `p`.
 void add_runs(ceres::Problem& problem, const LoadResidual& functor, std::vector<double>& p,
@@ -177,10 +217,9 @@ void add_runs(ceres::Problem& problem, const LoadResidual& functor, std::vector<
   for (const RunSignals* run : functor.runs) {
     LoadResidual one = functor;
     one.runs = {run};
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<LoadResidual, 4>(new LoadResidual(one));
-    cost->AddParameterBlock(static_cast<int>(p.size()));
-    cost->SetNumResiduals(static_cast<int>(run->s.size()));
-    problem.AddResidualBlock(cost, loss, p.data());
+    problem.AddResidualBlock(
+        cost_function(one, static_cast<int>(p.size()), static_cast<int>(run->s.size())), loss,
+        p.data());
   }
 }
 

@@ -1,5 +1,6 @@
 # Runs the pararom program as a user would and checks exit codes, messages and files.
-# Arguments: PARAROM (the program), SOURCE_DIR, WORK_DIR, CHECK (simulate | bad_case | demo).
+# Arguments: PARAROM (the program), SOURCE_DIR, WORK_DIR, CHECK (simulate | bad_case | demo),
+# SANITIZED (ON in the address + undefined sanitizer build).
 file(MAKE_DIRECTORY "${WORK_DIR}")
 
 # Where h5dump is installed, checks that `h5dump ARGS FILE` succeeds and prints PATTERN.
@@ -255,7 +256,12 @@ elseif(CHECK STREQUAL "generate")
       endif()
     endforeach()
   endif()
-  # Shards for job arrays, merged with a check that every run is there once.
+  # Shards for job arrays, merged with a check that every run is there once. The sanitizer
+  # build leaves this campaign out (45 s there): the shards and their merge run under it in
+  # generate_mpi, where each rank writes its shard and rank 0 merges them.
+  if(SANITIZED)
+    return()
+  endif()
   set(sharded "${WORK_DIR}/generate-shards")
   file(REMOVE_RECURSE "${sharded}")
   foreach(i 0 1)

@@ -105,7 +105,14 @@ TEST_CASE("The first-order Euler discretisation converges at first order (manufa
 
 TEST_CASE(
     "The laminar Navier-Stokes discretisation converges at second order (manufactured solution)") {
-  for (bool triangles : {false, true}) {
+#ifdef PARAROM_SANITIZE_BUILD
+  // The triangles' pair costs 100 s there; their viscous fluxes run under the sanitizers in the
+  // SA triangles' manufactured solution (tests/rans/test_spalart_allmaras.cpp).
+  const std::vector<bool> variants = {false};
+#else
+  const std::vector<bool> variants = {false, true};
+#endif
+  for (bool triangles : variants) {
     // Triangles reach the asymptotic range later than quadrilaterals.
     const std::vector<double> h = support::manufactured_grid_sizes(
         triangles ? std::vector<double>{1.0 / 16, 1.0 / 32, 1.0 / 64}
