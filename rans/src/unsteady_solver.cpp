@@ -32,14 +32,20 @@ std::optional<std::string> DualTimeOptions::validate() const {
   return std::nullopt;
 }
 
+namespace {
+// The cells the dual-time steps check for the free stream ahead of the walls, where the mesh is
+// now. Not in a supersonic free stream: a descent's flow slows in the mesh frame, and its bow
+// shock's standoff grows past the one the region was set by (4.9 D at M 1.2).
+UpstreamCheck upstream_region(const Discretisation& disc, const DualTimeOptions& options) {
+  return UpstreamCheck(disc, freestream_mach(disc) < 1.0 ? options.upstream_check_distance : 0.0);
+}
+}  // namespace
+
 DualTimeIntegrator::DualTimeIntegrator(Discretisation& discretisation, DualTimeOptions options)
     : disc_(discretisation), options_(options), matrix_(discretisation.make_matrix()) {
   if (auto p = options_.validate()) throw std::invalid_argument(*p);
   if (disc_.turbulent()) turbulence_ = std::make_shared<TurbulenceUpdate>(disc_);
-  // Not in a supersonic free stream: a descent's flow slows in the mesh frame, and its bow
-  // shock's standoff grows past the one the region was set by (4.9 D at M 1.2).
-  upstream_ =
-      UpstreamCheck(disc_, freestream_mach(disc_) < 1.0 ? options_.upstream_check_distance : 0.0);
+  upstream_ = upstream_region(disc_, options_);
 }
 
 void DualTimeIntegrator::start(const FlowState& state, double t0) {
@@ -305,6 +311,12 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
     }
     report.sub_iterations = sub;
   }
+  // On a moving mesh, the cells ahead of the walls as they are now: the mesh turns with the
+  // body, and a large swing carries cells that lay ahead at the start to the bodies' side, into
+  // flow they disturb (a canopy + capsule swinging to 47 deg brought a cell from more than 3 D
+  // ahead to 1.7 D, where its density fell to 0.66 of the free stream's: cases/
+  // canopy-capsule-m03-rom).
+  if (mesh_) upstream_ = upstream_region(disc_, options_);
   if (const auto departure = upstream_.first_departure(iterate, disc_); departure.cell >= 0) {
     report.admissible = false;
     report.message = "step " + std::to_string(report.step) + ": " +

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 namespace rom {
@@ -231,6 +232,28 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
 SplitDataset split_dataset(const datasets::Dataset& dataset) {
   SplitDataset out;
   for (const auto& run : dataset.runs) {
+    if (run.status == datasets::RunStatus::failed && run.role == "heldout" && run.kind == "free") {
+      // A free response that diverged until the flow solver failed is still the RANS answer up
+      // to there, and the one a ROM most needs to predict: compared over that history.
+      RunSignals r;
+      try {
+        r = unsteady_signals(run, dataset);
+      } catch (const std::invalid_argument& e) {
+        out.skipped.push_back(run.id + ": failed, and its history cannot be read (" + e.what() +
+                              ")");
+        continue;
+      }
+      if (r.s.size() < 3) {
+        out.skipped.push_back(run.id + ": failed before its third sample");
+        continue;
+      }
+      std::ostringstream note;
+      note << "the RANS run failed at s " << r.s.back() << " (" << run.failure_message
+           << "); compared over its history to there";
+      r.ended_early = note.str();
+      out.heldout.push_back(std::move(r));
+      continue;
+    }
     if (run.status != datasets::RunStatus::complete) {
       out.skipped.push_back(run.id + ": " + std::string(datasets::to_string(run.status)));
       continue;

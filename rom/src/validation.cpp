@@ -137,6 +137,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
       c.mode = r.kind == "free" ? "closed loop" : "open loop";
       c.required = required;
       envelope_warnings(set.envelope, r, c);
+      if (!r.ended_early.empty()) c.warnings.push_back(r.ended_early);
       c.s = r.s;
       if (r.kind == "forced") {
         SimulatedLoads loads;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -253,6 +254,45 @@ TEST_CASE("A sub-iteration's update is shortened in a cell until rho and p stay 
   CHECK(s.q[3][0] == Approx(2.625 + 0.02).epsilon(1e-15));
   CHECK(s.q[1][1] == Approx(0.5 + 3.0 * 5.0 / 12.0).epsilon(1e-15));
   CHECK(s.q[0][1] == 1.0);
+}
+
+TEST_CASE("On a moving mesh the cells checked ahead of the walls are those ahead of them now") {
+  // The flat plate's mesh turned by 180 deg about the plate's middle before the start (a rigid
+  // motion, as a swinging body's mesh): the inflow cell, 40 % denser than the far field, now
+  // lies behind the plate, where the check must not look; the cells now ahead are uniform.
+  rans::Mesh mesh = support::small_flat_plate_mesh();
+  rans::Discretisation disc(mesh, {0.5, 0.0, {}}, {});
+  const int planted = support::inflow_cell(mesh);
+  REQUIRE(planted >= 0);
+  rans::DualTimeOptions o;
+  o.time_step = 0.01;
+  o.sub_iterations = 2;
+  o.upstream_check_distance = 0.2;
+  rans::DualTimeIntegrator integrator(disc, o);  // the region selected at the mesh's first place
+  integrator.enable_moving_mesh(mesh);
+  double x_min = 1e300, x_max = -1e300;
+  for (int f = mesh.interior_face_count(); f < mesh.face_count(); ++f) {
+    if (mesh.patches()[mesh.face_patch()[f]].kind != rans::PatchKind::wall) continue;
+    x_min = std::min(x_min, mesh.face_x()[f]);
+    x_max = std::max(x_max, mesh.face_x()[f]);
+  }
+  const double xc = 0.5 * (x_min + x_max);
+  std::vector<double> x = mesh.node_x(), y = mesh.node_y();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = 2.0 * xc - x[i];
+    y[i] = -y[i];
+  }
+  mesh.move_nodes(x, y);
+  REQUIRE(mesh.cell_x()[planted] > x_max);  // behind the plate now
+  rans::FlowState start = disc.uniform_state();
+  rans::Primitive w = disc.freestream();
+  w.rho = 1.4;
+  start.set(planted, disc.gas().conserved(w));
+  integrator.start(start);
+  integrator.move_mesh(x, y);  // held there
+  const rans::StepReport report = integrator.step();
+  INFO(report.message);
+  CHECK(report.admissible);
 }
 
 TEST_CASE("A step with a density change far ahead of the walls fails, against the far field") {

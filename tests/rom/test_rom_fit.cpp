@@ -1,6 +1,7 @@
 // The fitters on synthetic datasets with known answers (rom/synthetic.hpp): the parameters of a
 // known indicial function are recovered from noisy runs, the model file keeps them, and datasets
 // a model cannot be fitted from get a clear error.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -160,6 +161,65 @@ TEST_CASE("A dataset without held-out runs or without fittable runs gets a clear
     break;
   }
   CHECK_THROWS_AS(rom::read_model_file(file), datasets::FormatError);  // a dataset, not a model
+}
+
+TEST_CASE(
+    "A held-out free run that failed is compared over its history, a failed training run "
+    "is left out") {
+  const support::ScratchDirectory scratch("rom-failed-free");
+  const auto file = scratch / "failed.h5";
+  rom::write_synthetic_dataset(file, {}, datasets::make_provenance({}));
+  auto dataset = datasets::read_file(file);
+  std::string free_id, train_id;
+  for (auto& r : dataset.runs) {
+    if (r.kind == "free" && r.role == "heldout" && free_id.empty()) {
+      // As pararom generate records a response that diverged: failed, its history so far.
+      free_id = r.id;
+      r.status = datasets::RunStatus::failed;
+      r.failure_message = "step 41: cell 7 has negative pressure";
+      for (auto& series : r.series) series.values.resize(41);
+    } else if (r.kind == "forced" && r.role == "train" && train_id.empty()) {
+      train_id = r.id;
+      r.status = datasets::RunStatus::failed;
+    }
+  }
+  REQUIRE_FALSE(free_id.empty());
+  REQUIRE_FALSE(train_id.empty());
+  const auto split = rom::split_dataset(dataset);
+  const rom::RunSignals* failed = nullptr;
+  for (const auto& r : split.heldout) {
+    if (r.id == free_id) failed = &r;
+  }
+  REQUIRE(failed != nullptr);
+  CHECK(failed->s.size() == 41);
+  CHECK_THAT(failed->ended_early, Catch::Contains("the RANS run failed at s ") &&
+                                      Catch::Contains("step 41: cell 7 has negative pressure"));
+  for (const auto& r : split.train) CHECK(r.id != train_id);
+  CHECK(std::find(split.skipped.begin(), split.skipped.end(), train_id + ": failed") !=
+        split.skipped.end());
+  // Validated closed loop over those 41 samples, with the failure as the comparison's note.
+  rom::ModelSet models;
+  models.quasi_steady = rom::QuasiSteadyTable(split.steady_train, {});
+  const auto report = rom::validate_models(models, dataset, {});
+  bool compared = false;
+  for (const auto& c : report.comparisons) {
+    if (c.run_id != free_id) continue;
+    compared = true;
+    CHECK(c.mode == "closed loop");
+    CHECK(c.reference.size() == 41);
+    CHECK(c.prediction.size() == 41);
+    CHECK(std::find(c.warnings.begin(), c.warnings.end(), failed->ended_early) != c.warnings.end());
+  }
+  CHECK(compared);
+  // A failed run with less than three samples has nothing to compare.
+  for (auto& r : dataset.runs) {
+    if (r.id == free_id) {
+      for (auto& series : r.series) series.values.resize(2);
+    }
+  }
+  const auto short_split = rom::split_dataset(dataset);
+  CHECK(std::find(short_split.skipped.begin(), short_split.skipped.end(),
+                  free_id + ": failed before its third sample") != short_split.skipped.end());
 }
 
 TEST_CASE("The indicial fit finds the same function from step runs alone and from sines alone") {

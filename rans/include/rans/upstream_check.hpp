@@ -42,8 +42,8 @@ class UpstreamCheck {
   static constexpr double kDensityChange = 0.2;
 
   /// The cells whose centroids lie more than `distance` ahead of every wall face (along the free
-  /// stream's direction), at the mesh's present position (a moving body stays well within a
-  /// distance of a few lengths). In a supersonic free stream the bow shock's standoff
+  /// stream's direction), at the mesh's present position (the dual-time steps on a moving mesh
+  /// select them again at each step). In a supersonic free stream the bow shock's standoff
   /// (bow_shock_standoff, with the walls' half-extent across the stream) is added: the shock
   /// may stand farther ahead than `distance` (M < 1.35 for a cylinder at 3 diameters). None
   /// without walls, without a free-stream velocity or for distance <= 0.
@@ -92,9 +92,10 @@ class UpstreamCheck {
       if (!(std::abs(density - 1.0) <= kDensityChange)) {
         char text[48];
         std::snprintf(text, sizeof text, "has density %.3g of the far field's", density);
+        // Either is possible: docs/flow-solver.md, "Failure".
         return {c, std::string(text) +
-                       " (a numerical mode growing there; on triangles gradient_stencil = "
-                       "\"vertices\" removes the compact stencil's)"};
+                       " (a numerical mode growing there, or the disturbance of a violent "
+                       "motion: docs/flow-solver.md, \"Failure\")"};
       }
     }
     return {};

@@ -34,6 +34,9 @@ struct RunSignals {
   std::vector<double> speed_ratio;
   std::string why_not;
   double a1 = 0.0, a2 = 0.0, a3 = 1.0, theta0_rad = 0.0, rate0 = 0.0;
+  /// A held-out free run whose RANS run failed (a response that diverged until the flow solver
+  /// stopped): where and why. Its history up to the failure is compared, with this as a note.
+  std::string ended_early;
 };
 
 struct SplitDataset {
@@ -43,8 +46,9 @@ struct SplitDataset {
   std::vector<std::string> skipped;
 };
 
-/// Reads the complete runs of a dataset; throws std::invalid_argument with a one-line reason for
-/// a run whose series are inconsistent (lengths differ, no time axis).
+/// Reads the complete runs of a dataset, and the history of held-out free runs that failed
+/// (RunSignals::ended_early); throws std::invalid_argument with a one-line reason for a complete
+/// run whose series are inconsistent (lengths differ, no time axis).
 SplitDataset split_dataset(const datasets::Dataset& dataset);
 
 }  // namespace rom
