@@ -1,0 +1,23 @@
+#!/bin/bash
+# ROMs of the paper's validation configuration (canopy + capsule, M 0.3, Re_D 2e6; campaign.toml):
+# the RANS campaign (training and held-out runs), pararom fit on the training runs, pararom
+# validate against the held-out sine and free response; the sines' harmonics beside the
+# shedding's fluctuation. About 15 minutes on 2 cores.
+# PARAROM and OUT may be set.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+PARAROM=${PARAROM:-$root/build/release/app/pararom}
+out=${OUT:-$root/out/canopy-capsule-m03-rom}
+mkdir -p "$out"
+# A failed run (a diverging free response) is recorded with its reason; fit skips it.
+"$PARAROM" generate "$here/campaign.toml" -o "$out/campaign" ||
+  echo "run.sh: a run of the campaign failed (see above); fitting the complete ones"
+# The sines' first harmonics against the shedding's fluctuation (Debian's /usr/bin/python3 with
+# python3-h5py, which scripts/setup.sh installs).
+/usr/bin/python3 "$root/cases/paper-m2-rom/harmonics.py" "$out/campaign/dataset.h5" |
+  tee "$out/harmonics.txt"
+"$PARAROM" fit "$out/campaign/dataset.h5" -o "$out/models.h5" | tee "$out/fit.txt"
+# validate exits non-zero when a model fails its thresholds: the report is written all the same.
+"$PARAROM" validate "$out/models.h5" "$out/campaign/dataset.h5" -o "$out/validation" ||
+  echo "run.sh: some models fail their validation thresholds (see $out/validation)"
