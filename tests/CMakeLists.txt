@@ -61,3 +61,15 @@ pararom_cli_test(generate_starts_a_flexible_canopy_breathed generate_flexible)
 pararom_cli_test(demo_runs_to_the_end demo)
 pararom_cli_test(synthetic_fit_validate_produce_a_report rom)
 pararom_cli_test(montecarlo_flies_dispersed_descents_with_a_rom montecarlo)
+# The longest checks first (ctest's COST, used until it has measured times of its own): started
+# last, by number, they left one core idle at the end of a fresh sanitizer run (731 s against 661 s in
+# a clone that had timed them).
+set_tests_properties(cli.generate_starts_a_flexible_canopy_breathed
+                     cli.generate_spreads_a_campaign_over_two_mpi_ranks
+                     cli.synthetic_fit_validate_produce_a_report
+                     cli.generate_runs_resumes_and_shards_a_campaign cli.demo_runs_to_the_end
+                     cli.montecarlo_flies_dispersed_descents_with_a_rom PROPERTIES COST 100)
+set_tests_properties(cli.generate_flies_the_trajectory_of_a_free_run
+                     cli.generate_keeps_a_failed_runs_history
+                     cli.time_accurate_run_records_the_load_history
+                     cli.steady_runs_a_user_cylinder_mesh PROPERTIES COST 50)
