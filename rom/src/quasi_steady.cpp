@@ -56,28 +56,9 @@ int MonotoneCurve::interval(double x) const {
   return std::clamp(i, 0, static_cast<int>(x_.size()) - 2);
 }
 
-double MonotoneCurve::value(double x) const {
-  if (x_.empty()) return 0.0;
-  if (x_.size() == 1) return y_[0];
-  if (x <= x_.front()) return y_.front() + d_.front() * (x - x_.front());
-  if (x >= x_.back()) return y_.back() + d_.back() * (x - x_.back());
-  const int i = interval(x);
-  const double h = x_[i + 1] - x_[i], t = (x - x_[i]) / h;
-  const double t2 = t * t, t3 = t2 * t;
-  return (2 * t3 - 3 * t2 + 1) * y_[i] + (t3 - 2 * t2 + t) * h * d_[i] +
-         (-2 * t3 + 3 * t2) * y_[i + 1] + (t3 - t2) * h * d_[i + 1];
-}
+double MonotoneCurve::value(double x) const { return evaluate(x).value; }
 
-double MonotoneCurve::slope(double x) const {
-  if (x_.size() < 2) return 0.0;
-  if (x <= x_.front()) return d_.front();
-  if (x >= x_.back()) return d_.back();
-  const int i = interval(x);
-  const double h = x_[i + 1] - x_[i], t = (x - x_[i]) / h;
-  const double t2 = t * t;
-  return (6 * t2 - 6 * t) / h * y_[i] + (3 * t2 - 4 * t + 1) * d_[i] +
-         (-6 * t2 + 6 * t) / h * y_[i + 1] + (3 * t2 - 2 * t) * d_[i + 1];
-}
+double MonotoneCurve::slope(double x) const { return evaluate(x).slope; }
 
 CurvePoint MonotoneCurve::evaluate(double x) const {
   if (x_.empty()) return {};
