@@ -88,9 +88,23 @@ FrequencyDomainModel::FrequencyDomainModel(std::vector<HarmonicPoint> points, do
     reference_k_ = points_.front().reduced_frequency;
     for (const auto& p : points_) reference_k_ = std::min(reference_k_, p.reduced_frequency);
   }
+  // Sines at the same Mach and k (an amplitude sweep) are one point of the model, their mean: it
+  // has no amplitude dependence, and interpolation in k needs distinct frequencies.
+  int merged = 1;  // points in by_mach_.back().back()
   for (const auto& p : points_) {
-    if (by_mach_.empty() || p.mach - by_mach_.back().front().mach > 1e-3) by_mach_.emplace_back();
+    if (by_mach_.empty() || p.mach - by_mach_.back().front().mach > 1e-3) {
+      by_mach_.emplace_back();
+    } else if (std::abs(p.reduced_frequency - by_mach_.back().back().reduced_frequency) <=
+               1e-9 * p.reduced_frequency) {
+      HarmonicPoint& mean = by_mach_.back().back();
+      ++merged;
+      const double amplitude = mean.amplitude_rad + (p.amplitude_rad - mean.amplitude_rad) / merged;
+      mean = mix(mean, p, 1.0 / merged);
+      mean.amplitude_rad = amplitude;
+      continue;
+    }
     by_mach_.back().push_back(p);
+    merged = 1;
   }
 }
 

@@ -40,6 +40,7 @@ std::vector<HarmonicPoint> harmonic_points(const std::vector<RunSignals>& runs,
 class FrequencyDomainModel final : public dynamics::AeroModel {
  public:
   /// Throws std::invalid_argument without points. `reference_k` <= 0 picks the lowest trained k.
+  /// Points at the same Mach and k (sines of several amplitudes) enter as their mean.
   /// `quasi_steady` (may be empty) gives c_a(alpha); otherwise c_a is the runs' mean.
   FrequencyDomainModel(std::vector<HarmonicPoint> points, double reference_k,
                        QuasiSteadyTable quasi_steady);
