@@ -14,6 +14,39 @@ option(PARAROM_SANITIZE "Build with address and undefined-behaviour sanitizers" 
 option(PARAROM_WERROR "Treat warnings in project code as errors" ON)
 option(PARAROM_BUILD_TESTS "Build the Catch2 test suite" ON)
 
+# The instruction set of the project's own code. x86-64-v3 (AVX2 and FMA: x86-64 servers since
+# about 2015) lets the flow solver's block products and Eigen's kernels work four doubles wide;
+# empty: the compiler's portable default (SSE2); any other value is passed to -march as it is.
+# x86-64-v3 is checked at configure time: where the build machine cannot run it, the default
+# target is used, with a message (binaries built for it stop with "illegal instruction" on older
+# CPUs: configure with -DPARAROM_ARCH= for a cluster of mixed machines).
+set(PARAROM_ARCH "x86-64-v3" CACHE STRING "-march of the project's code (empty: compiler default)")
+if(PARAROM_ARCH STREQUAL "x86-64-v3")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=${PARAROM_ARCH}")
+  check_cxx_source_runs("
+    int main() {
+      __builtin_cpu_init();
+      return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1;
+    }" PARAROM_CPU_RUNS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(NOT PARAROM_CPU_RUNS_X86_64_V3)
+    message(STATUS "pararom: this machine cannot run -march=x86-64-v3 code; building for the "
+                   "compiler's default target (a slower flow solver)")
+    set(PARAROM_ARCH "")
+  endif()
+endif()
+if(PARAROM_ARCH)
+  add_compile_options(-march=${PARAROM_ARCH})
+endif()
+# Our symbols stay inside our programs. Eigen is header-only, so libgmsh and libceres carry
+# copies of its functions built for the default target, with its 16-byte alignment; ours (with
+# AVX, 32 bytes) must not take their place when the dynamic linker resolves those libraries'
+# references, as exported definitions of the same name would (gmsh freeing a block that our copy
+# of Eigen's allocator had offset for alignment). The libraries' own interfaces pass plain
+# pointers and standard types, never Eigen objects.
+add_compile_options(-fvisibility=hidden -fvisibility-inlines-hidden)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")

@@ -13,11 +13,7 @@ if(PARAROM_SANITIZE)
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
-  # Under AddressSanitizer Eigen switches to its own offset ("handmade") aligned allocator. The
-  # out-of-line copy of Eigen::internal::aligned_malloc in our program then interposes the one
-  # inside libgmsh, whose inlined aligned_free calls free() on the offset pointer (ASan:
-  # "attempting free on address which was not malloc()-ed" while gmsh meshes). Keep plain malloc,
-  # as in the Release build and in gmsh (x86-64 glibc and ASan return 16-byte aligned blocks;
-  # Eigen asserts it).
-  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # Under AddressSanitizer Eigen uses its own offset ("handmade") aligned allocator. That is safe
+  # because our copies of Eigen's functions are hidden (-fvisibility=hidden, CMakeLists.txt):
+  # exported, they took the place of libgmsh's, and gmsh freed an offset pointer.
 endif()

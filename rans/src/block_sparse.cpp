@@ -453,21 +453,22 @@ namespace {
 
 // Vector kernels of GMRES, parallel over entries; the basis may be stored in single precision,
 // the arithmetic is double.
-// sum_i a[i] b[i] over [lo, hi) with four partial sums: a single running sum is one long chain of
-// dependent additions that the compiler may not reorder (no -ffast-math), and Gram-Schmidt is
-// mostly dot products.
+// sum_i a[i] b[i] over [lo, hi) with eight partial sums: a single running sum is one long chain
+// of dependent additions that the compiler may not reorder (no -ffast-math), and Gram-Schmidt is
+// mostly dot products. Eight, as a loop over an array, so that the compiler keeps them in two
+// 4-wide registers with AVX (four written out became two 2-wide ones).
 template <typename A, typename B>
 double range_dot(const A* a, const B* b, Eigen::Index lo, Eigen::Index hi) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  constexpr int width = 8;
+  double sums[width] = {};
   Eigen::Index i = lo;
-  for (; i + 4 <= hi; i += 4) {
-    s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
-    s1 += static_cast<double>(a[i + 1]) * static_cast<double>(b[i + 1]);
-    s2 += static_cast<double>(a[i + 2]) * static_cast<double>(b[i + 2]);
-    s3 += static_cast<double>(a[i + 3]) * static_cast<double>(b[i + 3]);
+  for (; i + width <= hi; i += width) {
+    for (int j = 0; j < width; ++j) {
+      sums[j] += static_cast<double>(a[i + j]) * static_cast<double>(b[i + j]);
+    }
   }
-  for (; i < hi; ++i) s0 += static_cast<double>(a[i]) * static_cast<double>(b[i]);
-  return (s0 + s1) + (s2 + s3);
+  for (; i < hi; ++i) sums[0] += static_cast<double>(a[i]) * static_cast<double>(b[i]);
+  return ((sums[0] + sums[4]) + (sums[1] + sums[5])) + ((sums[2] + sums[6]) + (sums[3] + sums[7]));
 }
 
 template <typename A, typename B>

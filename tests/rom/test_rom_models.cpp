@@ -60,7 +60,10 @@ TEST_CASE("The monotone interpolant keeps lines exact, adds no overshoot and con
 
 TEST_CASE("A table's one-search value and slope are its value and slope, in and between slices") {
   // The fitter's per-sample evaluation (rom::QuasiSteadyTable::evaluate) must be the same
-  // numbers as at() and slope(), bit for bit: inside, outside (held slope) and across Mach.
+  // numbers as at() and slope(): inside, outside (held slope) and across Mach. To the last bits
+  // only: with fused multiply-adds (x86-64-v3) the compiler may fuse a product and a sum in one
+  // inlined copy of the formulas and not in another, which changes the last bit or two.
+  const auto same = [](double value) { return Approx(value).epsilon(1e-14).margin(1e-15); };
   std::vector<rom::SteadyPoint> points;
   for (double mach : {0.3, 0.6}) {
     for (int i = 0; i <= 10; ++i) {
@@ -77,12 +80,12 @@ TEST_CASE("A table's one-search value and slope are its value and slope, in and 
       const auto n = table.evaluate(rom::Coefficient::c_n, a, mach);
       const auto x = table.evaluate(rom::Coefficient::c_a, a, mach);
       const auto m = table.evaluate(rom::Coefficient::c_m, a, mach);
-      CHECK(n.value == v.c_n);
-      CHECK(n.slope == d.c_n);
-      CHECK(x.value == v.c_a);
-      CHECK(x.slope == d.c_a);
-      CHECK(m.value == v.c_m);
-      CHECK(m.slope == d.c_m);
+      CHECK(n.value == same(v.c_n));
+      CHECK(n.slope == same(d.c_n));
+      CHECK(x.value == same(v.c_a));
+      CHECK(x.slope == same(d.c_a));
+      CHECK(m.value == same(v.c_m));
+      CHECK(m.slope == same(d.c_m));
     }
   }
 }
@@ -164,6 +167,36 @@ TEST_CASE("A linear indicial model's first harmonics give its closed-form A1 and
   CHECK(points[0].out_of_phase_per_rad == Approx(c * h.imag() + cq * k).margin(2e-4));
   CHECK(points[0].a1 == Approx((c * h.imag() + cq * k) / k).margin(1e-3));
   CHECK(points[0].a2 == Approx(k * k + c * h.real()).margin(2e-4));
+}
+
+TEST_CASE(
+    "Sines of several amplitudes at one frequency enter the frequency-domain model as "
+    "their mean") {
+  const auto point = [](double k, double amplitude_deg, double in, double out) {
+    rom::HarmonicPoint p;
+    p.mach = 0.3;
+    p.reduced_frequency = k;
+    p.amplitude_rad = amplitude_deg * kDeg;
+    p.in_phase_per_rad = in;
+    p.out_of_phase_per_rad = out;
+    return p;
+  };
+  const auto low = point(0.2, 5.0, 1.0, -0.4);
+  const auto small = point(1.1, 5.0, -1.0, 5.0), large = point(1.1, 10.0, 2.0, 2.0);
+  // Either order of the two sines at k 1.1 gives the same model: the mean, and between k 0.2
+  // and 1.1 the line to it (before, the interpolation took whichever came first in the sort).
+  for (const auto& order : {std::vector{low, small, large}, std::vector{large, low, small}}) {
+    const rom::FrequencyDomainModel model(order, 0.0, {});
+    CHECK(model.points().size() == 3);  // the report still lists every run
+    const auto at_sines = model.at(1.1, 0.3);
+    CHECK(at_sines.in_phase_per_rad == Approx(0.5));
+    CHECK(at_sines.out_of_phase_per_rad == Approx(3.5));
+    CHECK(at_sines.amplitude_rad == Approx(7.5 * kDeg));
+    const auto between = model.at(0.65, 0.3);  // halfway in k
+    CHECK(between.in_phase_per_rad == Approx(0.75));
+    CHECK(between.out_of_phase_per_rad == Approx(1.55));
+    CHECK(model.at(2.0, 0.3).out_of_phase_per_rad == Approx(3.5));  // held above
+  }
 }
 
 TEST_CASE("The closed-loop Eq. 5 integrator gives the damped oscillator's closed form") {
