@@ -2,7 +2,7 @@
 # ROMs of the paper's validation configuration (canopy + capsule, M 0.3, Re_D 2e6; campaign.toml):
 # the RANS campaign (training and held-out runs), pararom fit on the training runs, pararom
 # validate against the held-out sine and free response; the sines' harmonics beside the
-# shedding's fluctuation. About 15 minutes on 2 cores.
+# shedding's fluctuation. About 20 minutes on 2 cores.
 # PARAROM and OUT may be set.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
