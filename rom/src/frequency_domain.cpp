@@ -14,6 +14,7 @@ HarmonicPoint mix(const HarmonicPoint& lo, const HarmonicPoint& hi, double w) {
   const auto f = [w](double a, double b) { return (1 - w) * a + w * b; };
   p.mach = f(lo.mach, hi.mach);
   p.reduced_frequency = f(lo.reduced_frequency, hi.reduced_frequency);
+  p.amplitude_rad = f(lo.amplitude_rad, hi.amplitude_rad);
   p.theta_mean_rad = f(lo.theta_mean_rad, hi.theta_mean_rad);
   p.c_n_mean = f(lo.c_n_mean, hi.c_n_mean);
   p.c_a_mean = f(lo.c_a_mean, hi.c_a_mean);
@@ -98,9 +99,7 @@ FrequencyDomainModel::FrequencyDomainModel(std::vector<HarmonicPoint> points, do
                1e-9 * p.reduced_frequency) {
       HarmonicPoint& mean = by_mach_.back().back();
       ++merged;
-      const double amplitude = mean.amplitude_rad + (p.amplitude_rad - mean.amplitude_rad) / merged;
       mean = mix(mean, p, 1.0 / merged);
-      mean.amplitude_rad = amplitude;
       continue;
     }
     by_mach_.back().push_back(p);
