@@ -103,6 +103,7 @@ void set_solver_options(const BenchRansOptions& o, rans::SteadyOptions& options)
   options.linear.max_iterations = o.linear_iterations;
   options.linear.restart = o.restart;
   options.cfl_max = o.cfl_max;
+  options.cfl_cut_on_growth = o.cfl_cut_on_growth;
   options.coarse_correction = o.coarse_levels > 0;
   options.coarse.levels = o.coarse_levels;
   options.coarse.coarse_cycles = o.coarse_cycles;

@@ -161,6 +161,12 @@ int main(int argc, char** argv) {
   bench_rans->add_option("--cfl-max", bench_rans_options.cfl_max, "largest pseudo-time CFL")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  bench_rans
+      ->add_option("--cfl-cut-on-growth", bench_rans_options.cfl_cut_on_growth,
+                   "halve the CFL when a residual grew by more than this factor in one iteration "
+                   "(0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e3));
   bench_rans->add_flag("--laminar", bench_rans_options.laminar, "laminar Navier-Stokes, Re 1e5");
   bench_rans
       ->add_option("--flow", bench_rans_options.flow,

@@ -158,13 +158,27 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     }
   }
 
-  TableReader solver =
-      table(root, "solver", source_name, false,
-            {"second_order", "limiter_k", "cfl_start", "cfl_max", "cfl_growth", "max_iterations",
-             "residual_drop_orders", "freeze_limiter_after_orders", "freeze_limiter_on_stall",
-             "max_cfl_reductions", "linear_tolerance", "linear_max_iterations", "start_ramp_length",
-             "first_order_iterations", "max_relative_change", "preconditioner", "coarse_levels",
-             "gradient_stencil", "upstream_check_distance"});
+  TableReader solver = table(root, "solver", source_name, false,
+                             {"second_order",
+                              "limiter_k",
+                              "cfl_start",
+                              "cfl_max",
+                              "cfl_growth",
+                              "cfl_cut_on_growth",
+                              "max_iterations",
+                              "residual_drop_orders",
+                              "freeze_limiter_after_orders",
+                              "freeze_limiter_on_stall",
+                              "max_cfl_reductions",
+                              "linear_tolerance",
+                              "linear_max_iterations",
+                              "start_ramp_length",
+                              "first_order_iterations",
+                              "max_relative_change",
+                              "preconditioner",
+                              "coarse_levels",
+                              "gradient_stencil",
+                              "upstream_check_distance"});
   auto& s = c.solver;
   c.spatial.second_order = solver.boolean("second_order").value_or(true);
   c.spatial.limiter_k = solver.number_or("limiter_k", c.spatial.limiter_k, kPositive, "");
@@ -178,6 +192,11 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
   s.cfl_max = solver.number_or("cfl_max", s.cfl_max, kPositive, "");
   if (s.cfl_max < s.cfl_start) solver.problem("cfl_max", "must be >= cfl_start");
   s.cfl_growth = solver.number_or("cfl_growth", s.cfl_growth, {1.0, 10.0}, "");
+  s.cfl_cut_on_growth =
+      solver.number_or("cfl_cut_on_growth", s.cfl_cut_on_growth, {0.0, 1e3}, "(0: never)");
+  if (s.cfl_cut_on_growth > 0.0 && s.cfl_cut_on_growth <= 1.0) {
+    solver.problem("cfl_cut_on_growth", "must be 0 (never) or > 1");
+  }
   s.max_iterations = static_cast<int>(
       solver.number_or("max_iterations", s.max_iterations, integers(1.0, 1e7), ""));
   s.residual_drop_orders = solver.number_or("residual_drop_orders", s.residual_drop_orders,

@@ -264,6 +264,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
   run.texts["solver_status"] = rans::to_string(summary.status);
   run.numbers["iterations"] = summary.iterations;
   run.numbers["orders_dropped"] = summary.orders_dropped;
+  run.numbers["limiter_frozen_at"] = summary.limiter_frozen_at;  // 0: never frozen
   run.numbers["wall_time_s"] = wall_s;
   run.numbers["cells"] = stats.cells;
   for (const auto& l : loads) {
@@ -339,15 +340,19 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
         "\"c_d\": {:.8g}, \"c_d_friction\": {:.8g}, \"c_l\": {:.8g}, \"c_a\": {:.8g}, "
         "\"c_n\": {:.8g}, \"c_m\": {:.8g}, \"cells\": {}, \"wall_time_s\": "
         "{:.3f}, \"time_accurate\": {}, \"mean_c_d\": {:.8g}, \"rms_c_d\": {:.8g}, "
-        "\"mean_c_l\": {:.8g}, \"rms_c_l\": {:.8g}, \"strouhal\": {:.6g}, \"message\": "
-        "\"{}\"}}\n",
+        "\"mean_c_l\": {:.8g}, \"rms_c_l\": {:.8g}, \"strouhal\": {:.6g}, \"limiter_frozen_at\": "
+        "{}, \"message\": \"{}\"}}\n",
         json_escape(c.name), rans::to_string(summary.status), summary.iterations,
         summary.orders_dropped, all.c_d, all.c_d_friction, all.c_l, all.c_a, all.c_n, all.c_m,
         stats.cells, wall_s, c.unsteady ? "true" : "false", mean_cd.mean, mean_cd.rms, mean_cl.mean,
-        mean_cl.rms, shedding ? shedding->frequency : 0.0, json_escape(summary.message));
+        mean_cl.rms, shedding ? shedding->frequency : 0.0, summary.limiter_frozen_at,
+        json_escape(summary.message));
   }
-  fmt::print(out, "  {} after {} iterations ({:.2f} orders) in {:.1f} s\n",
-             rans::to_string(summary.status), summary.iterations, summary.orders_dropped, wall_s);
+  fmt::print(out, "  {} after {} iterations ({:.2f} orders) in {:.1f} s{}\n",
+             rans::to_string(summary.status), summary.iterations, summary.orders_dropped, wall_s,
+             summary.limiter_frozen_at > 0
+                 ? fmt::format("; limiter frozen at iteration {}", summary.limiter_frozen_at)
+                 : std::string());
   for (const auto& l : loads) {
     fmt::print(out,
                "  {:<14} c_d {:+.6f} (friction {:+.6f})  c_l {:+.6f}  c_a {:+.6f}  c_n {:+.6f}  "

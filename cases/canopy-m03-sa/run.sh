@@ -9,9 +9,12 @@
 # the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
 # a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
 # perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 35 min).
-# STENCIL=vertices runs the steady levels with gradient_stencil = "vertices" (node-neighbour
-# gradients on triangles) instead of the case files' compact default; WALL_REFINEMENT=1 with
-# wall_refinement = true (the boundary layer's first cell and growth follow the level too).
+# The steady levels form the consistent family by default: gradient_stencil = "vertices"
+# (node-neighbour gradients on triangles), wall_refinement = true (the boundary layer's first cell
+# and growth follow the level too) and freeze_limiter_on_stall = 100 (the coarse level's 0 deg
+# iterations otherwise stall at 4.3 orders). STENCIL=faces WALL_REFINEMENT= FREEZE_ON_STALL= gives
+# the case file as it is (compact stencil, fixed first cell, limiter never frozen), the family of
+# the README's earlier tables; each can be set alone.
 # ANGLES="10" for a subset of the angles (default "0 10").
 # Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|all]   (default: all)
 set -euo pipefail
@@ -49,11 +52,15 @@ if [ "$what" = steady ] || [ "$what" = all ]; then
       case_file="$out/steady-$alpha-$level.toml"
       sed -e "s/^level = .*/level = \"$level\"/" -e "s/^alpha_deg = .*/alpha_deg = $alpha.0/" \
           -e "s/^name = .*/name = \"canopy-m03-sa-$alpha-$level\"/" "$here/steady.toml" > "$case_file"
-      if [ -n "${STENCIL:-}" ]; then
-        sed -i -e "s/^\[solver\]$/[solver]\ngradient_stencil = \"$STENCIL\"/" "$case_file"
+      stencil="${STENCIL-vertices}"
+      if [ -n "$stencil" ]; then
+        sed -i -e "s/^\[solver\]$/[solver]\ngradient_stencil = \"$stencil\"/" "$case_file"
       fi
-      if [ -n "${WALL_REFINEMENT:-}" ]; then
+      if [ -n "${WALL_REFINEMENT-1}" ]; then
         sed -i -e "s/^wake_refinement = true/&\nwall_refinement = true/" "$case_file"
+      fi
+      if [ -n "${FREEZE_ON_STALL-100}" ]; then
+        sed -i -e "s/^\[solver\]$/[solver]\nfreeze_limiter_on_stall = ${FREEZE_ON_STALL-100}/" "$case_file"
       fi
       "$pararom" steady "$case_file" -o "$out/steady-$alpha-$level" > "$out/steady-$alpha-$level.log" ||
         echo "  ($alpha deg, $level: not converged to 8 orders; loads below are the last iterate's)"

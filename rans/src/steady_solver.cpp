@@ -29,6 +29,9 @@ std::optional<std::string> SteadyOptions::validate() const {
   if (!(cfl_start > 0.0)) return "cfl_start must be > 0";
   if (!(cfl_max >= cfl_start)) return "cfl_max must be >= cfl_start";
   if (!(cfl_growth >= 1.0)) return "cfl_growth must be >= 1";
+  if (!(cfl_cut_on_growth == 0.0 || cfl_cut_on_growth > 1.0)) {
+    return "cfl_cut_on_growth must be 0 (off) or > 1";
+  }
   if (max_iterations < 1) return "max_iterations must be >= 1";
   if (!(residual_drop_orders > 0.0)) return "residual_drop_orders must be > 0";
   if (linear.restart < 1 || linear.max_iterations < 1) return "linear iterations must be >= 1";
@@ -77,6 +80,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
   double peak_rms = 0.0;
   double lowest_rms = std::numeric_limits<double>::infinity();
   int lowest_at = 0;
+  double previous_rms = 0.0, previous_turbulence_rms = 0.0;  // 0: no previous iteration
   disc.freeze_limiter(false);
   const bool second_order = disc.second_order();
   // The discretisation leaves with the order it came with, whenever the march stops.
@@ -97,6 +101,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       peak_rms = 0.0;
       turbulence_peak = 0.0;
       lowest_rms = std::numeric_limits<double>::infinity();
+      previous_rms = previous_turbulence_rms = 0.0;
     }
     auto clock = Clock::now();
     disc.residual(state, r);
@@ -151,6 +156,15 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
       disc.freeze_limiter(true);
     }
 
+    // A residual that grows fast at this CFL: halve it before the growth compounds.
+    if (options.cfl_cut_on_growth > 0.0 &&
+        ((previous_rms > 0.0 && rms > options.cfl_cut_on_growth * previous_rms) ||
+         (previous_turbulence_rms > 0.0 &&
+          turbulence_rms > options.cfl_cut_on_growth * previous_turbulence_rms))) {
+      cfl = std::max(0.5 * cfl, std::min(cfl, options.cfl_start));
+    }
+    previous_rms = rms;
+    previous_turbulence_rms = turbulence_rms;
     r *= -1.0;  // the right-hand side from here on
     disc.jacobian(state, matrix, &wave_sums);
     lap(clock, timing.jacobian_s);

@@ -176,6 +176,60 @@ TEST_CASE("A ramped start with first-order iterations reaches the same wedge sol
   CHECK_THAT(sum / count * 1.4, WithinRel(1.7066, 0.01));
 }
 
+TEST_CASE("A residual that grows fast halves the CFL; without the cut the ramp runs on") {
+  // SteadyOptions::cfl_cut_on_growth. The wedge's ramped start (walls in gas at rest, second
+  // order) with a steep ramp (CFL x2 per iteration) makes a residual that grows by 1.8 in one
+  // iteration. With the cut at 1.5 (the default is 2) every such iteration uses at
+  // most half the CFL the ramp would have given it (never less than cfl_start); without it the
+  // ramp goes on at the same kind of iteration. Neither changes the converged state's pressure
+  // ratio (theta-beta-M: 1.7066 within 1 %).
+  support::WedgeGeometry g;
+  const auto mesh = support::wedge_mesh(g);
+  const auto cell = support::structured_to_mesh(mesh);
+  const double cut = GENERATE(1.5, 0.0);
+  rans::Discretisation disc(mesh, {2.0, 0.0, {}}, {});
+  rans::FlowState state = disc.ramped_state(0.2);
+  rans::SteadyOptions options;
+  options.max_iterations = 400;
+  options.residual_drop_orders = 6.0;
+  options.freeze_limiter_after_orders = 3.0;
+  options.freeze_limiter_on_stall = 10;
+  options.first_order_iterations = 0;
+  options.cfl_growth = 2.0;
+  options.cfl_cut_on_growth = cut;
+  const auto summary = rans::solve_steady(disc, state, options);
+  INFO("cut " << cut << ": status " << rans::to_string(summary.status) << " after "
+              << summary.iterations << " iterations, " << summary.orders_dropped << " orders");
+  CHECK(summary.orders_dropped >= 4.0);
+  const auto& h = summary.history;
+  int grown = 0, halved = 0;
+  for (size_t i = 1; i < h.size(); ++i) {
+    // The switch to second order starts a new residual: no comparison across it.
+    if (h[i].iteration == options.first_order_iterations + 1) continue;
+    if (!(h[i].residual_rms > 1.5 * h[i - 1].residual_rms)) continue;
+    const double ramp = std::min(options.cfl_growth * h[i - 1].cfl, options.cfl_max);
+    if (ramp <= 2.0 * options.cfl_start) continue;  // the floor would hide the cut
+    ++grown;
+    INFO("iteration " << h[i].iteration << ": residual " << h[i - 1].residual_rms << " -> "
+                      << h[i].residual_rms << ", CFL " << h[i - 1].cfl << " -> " << h[i].cfl);
+    if (h[i].cfl <= 0.5 * ramp * (1.0 + 1e-12)) ++halved;
+    if (cut > 0.0) CHECK(h[i].cfl <= 0.5 * ramp * (1.0 + 1e-12));
+  }
+  CHECK(grown > 0);
+  // Without the cut some of these iterations ramp on (the others were cut for positivity).
+  if (cut == 0.0) CHECK(halved < grown);
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = mesh.cell_x()[cell[i]];
+    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
+      sum += disc.gas().primitive(state.at(cell[i])).p;
+      ++count;
+    }
+  }
+  CHECK_THAT(sum / count * 1.4, WithinRel(1.7066, 0.01));
+}
+
 TEST_CASE("A density change far ahead of the walls stops the steady run with its cell named") {
   // The check of SteadyOptions::upstream_check_distance: nothing but weak acoustic waves reaches
   // far ahead of the bodies, so a density 40 % off the free stream's there is a numerical mode

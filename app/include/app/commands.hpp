@@ -131,6 +131,7 @@ struct BenchRansOptions {
   int linear_iterations = 60;      ///< most GMRES iterations per nonlinear iteration
   int restart = 20;                ///< GMRES restart length
   double cfl_max = 1000.0;         ///< largest pseudo-time CFL of the ramp
+  double cfl_cut_on_growth = 2.0;  ///< as rans::SteadyOptions (0: never)
   /// "ramp" (M 2 ramp of nx x ny quadrilaterals, Euler or laminar) or "canopy" (the generated
   /// medium canopy mesh, RANS SA at M 0.3, Re_D 2e6).
   std::string flow = "ramp";
