@@ -271,7 +271,7 @@ MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& s
   mc.descent = parse_descent(root, text, source_name, false);
   TableReader t = table(root, "montecarlo", source_name, true,
                         {"samples", "seed", "model", "success_theta_deg", "confidence",
-                         "success_levels", "rom_parameters"});
+                         "success_levels", "rom_parameters", "neutral_band"});
   mc.options.samples =
       static_cast<long>(t.required_number("samples", integers(1.0, 1e8), "descents"));
   mc.options.seed = static_cast<std::uint64_t>(t.number_or("seed", 1.0, {0.0, 9.0e15}, ""));
@@ -285,6 +285,8 @@ MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& s
   mc.options.success.max_abs_theta_rad =
       t.number_or("success_theta_deg", 15.0, {0.0, 180.0, true, false}, "deg") * kDegree;
   mc.confidence = t.number_or("confidence", mc.confidence, {0.0, 1.0, true, true}, "");
+  mc.options.neutral_band =
+      t.number_or("neutral_band", mc.options.neutral_band, {0.0, 1.0, false, true}, "per cycle");
   if (const auto levels = t.numbers("success_levels", {0.0, 1.0, true, true})) {
     mc.success_levels = *levels;
   }

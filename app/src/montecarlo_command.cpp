@@ -152,10 +152,12 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   // Counts and statistics.
   long failed = 0, successes = 0;
   long by_termination[4] = {0, 0, 0, 0};
+  long by_stability[4] = {0, 0, 0, 0};  // in the order of dynamics::Stability
   for (const auto& r : results) {
     failed += r.failure.empty() ? 0 : 1;
     successes += r.success ? 1 : 0;
     by_termination[static_cast<int>(r.termination)] += 1;
+    by_stability[static_cast<int>(r.stability)] += 1;
   }
   const long n = static_cast<long>(results.size());
   const auto outcomes = outcomes_of(results);
@@ -181,6 +183,8 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   doc.texts["command_line"] = command_line;
   doc.texts["created_utc"] = provenance.created_utc;
   doc.texts["termination_codes"] = "0 end_time, 1 end_altitude, 2 theta_limit, 3 failed";
+  doc.texts["stability_codes"] = "0 converging, 1 neutral, 2 diverging, 3 undetermined";
+  doc.numbers["neutral_band"] = c.options.neutral_band;
   doc.numbers["samples"] = static_cast<double>(c.options.samples);
   doc.numbers["seed"] = static_cast<double>(c.options.seed);
   doc.numbers["shard_index"] = static_cast<double>(shard_index);
@@ -190,10 +194,12 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   doc.numbers["successes"] = static_cast<double>(successes);
   doc.numbers["failed"] = static_cast<double>(failed);
   doc.numbers["wall_time_s"] = wall_s;
-  std::vector<double> index, termination, success, final_time, final_altitude;
+  std::vector<double> index, termination, success, final_time, final_altitude, stability, growth;
   for (const auto& r : results) {
     index.push_back(static_cast<double>(r.index));
     termination.push_back(static_cast<double>(static_cast<int>(r.termination)));
+    stability.push_back(static_cast<double>(static_cast<int>(r.stability)));
+    growth.push_back(r.growth_per_cycle);
     success.push_back(r.success ? 1.0 : 0.0);
     final_time.push_back(r.final_time_s);
     final_altitude.push_back(r.final_altitude_m);
@@ -203,6 +209,8 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   doc.arrays["success"] = success;
   doc.arrays["final_time_s"] = final_time;
   doc.arrays["final_altitude_m"] = final_altitude;
+  doc.arrays["stability"] = stability;
+  doc.arrays["growth_per_cycle"] = growth;
   for (const auto& o : outcomes) doc.arrays[o.name] = o.values;
   datasets::Document inputs, failures;
   for (size_t d = 0; d < c.dispersions.size(); ++d) {
@@ -227,14 +235,15 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
   {
     std::ostringstream csv;
     csv << "sample,termination,success,max_abs_theta_deg,final_speed_m_s,"
-           "time_to_end_altitude_s";
+           "time_to_end_altitude_s,stability,growth_per_cycle";
     for (const auto& d : c.dispersions) csv << "," << d.input;
     csv << ",failure\n";
     for (size_t i = 0; i < results.size(); ++i) {
       const auto& r = results[i];
-      csv << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g}", r.index,
+      csv << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{},{:.9g}", r.index,
                          dynamics::to_string(r.termination), r.success ? 1 : 0,
-                         outcomes[0].values[i], outcomes[1].values[i], outcomes[2].values[i]);
+                         outcomes[0].values[i], outcomes[1].values[i], outcomes[2].values[i],
+                         dynamics::to_string(r.stability), r.growth_per_cycle);
       for (double v : r.inputs) csv << fmt::format(",{:.9g}", v);
       for (size_t k = r.inputs.size(); k < c.dispersions.size(); ++k) csv << ",";
       std::string reason = r.failure;
@@ -291,10 +300,16 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
       limit_deg, successes, n, 100.0 * static_cast<double>(successes) / static_cast<double>(n),
       100.0 * c.confidence, 100.0 * lower);
   fmt::print(out, "  {}\n", claim);
+  const std::string oscillation = fmt::format(
+      "theta's oscillation (its extrema's growth per cycle, neutral within {:g} %): {} "
+      "converging, {} neutral, {} diverging, {} undetermined (fewer than four extrema, or failed)",
+      100.0 * c.options.neutral_band, by_stability[0], by_stability[1], by_stability[2],
+      by_stability[3]);
+  fmt::print(out, "  {}\n", oscillation);
   md += fmt::format(
       "\n**{}** (one-sided Clopper–Pearson bound; failed samples count as "
-      "failures).\n\n",
-      claim);
+      "failures).\n\nStability: {}.\n\n",
+      claim, oscillation);
   md += "| success level | shown with this confidence? | samples needed if all succeed |\n";
   md += "| --- | --- | --- |\n";
   std::string json_levels;
@@ -354,9 +369,11 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
           "{{\"case\": \"{}\", \"model_family\": \"{}\", \"samples\": {}, \"flown\": {}, "
           "\"failed\": {}, \"successes\": {}, \"success_theta_deg\": {}, \"confidence\": {}, "
           "\"success_lower_bound\": {}, \"wall_time_s\": {:.4f}, \"outcomes\": {{{}}}, "
-          "\"levels\": [{}]}}\n",
+          "\"levels\": [{}], \"stability\": {{\"converging\": {}, \"neutral\": {}, "
+          "\"diverging\": {}, \"undetermined\": {}}}}}\n",
           c.descent.name, c.model_family, c.options.samples, n, failed, successes, limit_deg,
-          c.confidence, json_number(lower), wall_s, json_outcomes, json_levels));
+          c.confidence, json_number(lower), wall_s, json_outcomes, json_levels, by_stability[0],
+          by_stability[1], by_stability[2], by_stability[3]));
   fmt::print(out, "  wrote {}, {}.csv, summary.json, report.md, report.html in {}\n",
              h5.filename().string(), stem, dir.string());
 }
@@ -394,6 +411,11 @@ Study read_shard(const fs::path& file) {
                            "max_abs_theta_deg", "final_speed_m_s", "time_to_end_altitude_s"}) {
     if (array(name).size() != n) throw datasets::FormatError(file, std::string(name) + " is short");
   }
+  // Shards written before the stability flag lack it: their samples stay undetermined.
+  const bool has_stability = doc.arrays.count("stability") > 0;
+  if (has_stability && (array("stability").size() != n || array("growth_per_cycle").size() != n)) {
+    throw datasets::FormatError(file, "stability is short");
+  }
   const auto inputs = doc.groups.find("inputs");
   const auto failures = doc.groups.find("failures");
   for (size_t i = 0; i < n; ++i) {
@@ -406,6 +428,14 @@ Study read_shard(const fs::path& file) {
     r.max_abs_theta_rad = array("max_abs_theta_deg")[i] * kDeg;
     r.final_speed_m_s = array("final_speed_m_s")[i];
     r.time_to_end_altitude_s = array("time_to_end_altitude_s")[i];
+    if (has_stability) {
+      const double code = doc.arrays.at("stability")[i];
+      if (!(code >= 0.0 && code <= 3.0 && code == std::floor(code))) {
+        throw datasets::FormatError(file, "has a stability code outside 0-3");
+      }
+      r.stability = static_cast<dynamics::Stability>(static_cast<int>(code));
+      r.growth_per_cycle = doc.arrays.at("growth_per_cycle")[i];
+    }
     for (const auto& d : s.c.dispersions) {
       if (inputs == doc.groups.end() || !inputs->second.arrays.count(d.input) ||
           inputs->second.arrays.at(d.input).size() != n) {

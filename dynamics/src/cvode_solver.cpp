@@ -32,9 +32,9 @@ void Solver::check(int flag, const char* call) const {
   }
 }
 
-Solver::Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, void* user_data,
-               bool compiled_kernels)
-    : size_(size), root_count_(root_count), rhs_(rhs) {
+Solver::Solver(int size, Method method, Rhs rhs, Roots roots, std::vector<int> root_directions,
+               void* user_data, bool compiled_kernels)
+    : size_(size), root_count_(static_cast<int>(root_directions.size())), rhs_(rhs) {
   if (SUNContext_Create(nullptr, &context_) != 0) throw std::runtime_error("SUNContext_Create");
   y_ = N_VNew_Serial(size, context_);
   atol_ = N_VNew_Serial(size, context_);
@@ -59,10 +59,9 @@ Solver::Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, vo
     if (nonlinear_solver_ == nullptr) throw std::runtime_error("SUNNonlinSol_FixedPoint");
     check(CVodeSetNonlinearSolver(memory_, nonlinear_solver_), "CVodeSetNonlinearSolver");
   }
-  if (root_count > 0) {
-    check(CVodeRootInit(memory_, root_count, roots), "CVodeRootInit");
-    std::vector<int> directions(static_cast<size_t>(root_count), -1);  // falling through zero
-    check(CVodeSetRootDirection(memory_, directions.data()), "CVodeSetRootDirection");
+  if (root_count_ > 0) {
+    check(CVodeRootInit(memory_, root_count_, roots), "CVodeRootInit");
+    check(CVodeSetRootDirection(memory_, root_directions.data()), "CVodeSetRootDirection");
     check(CVodeSetNoInactiveRootWarn(memory_), "CVodeSetNoInactiveRootWarn");
   }
 }

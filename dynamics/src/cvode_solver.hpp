@@ -25,11 +25,12 @@ class Solver {
   using Rhs = int (*)(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
   using Roots = int (*)(sunrealtype t, N_Vector y, sunrealtype* g, void* user_data);
 
-  /// `roots` may be null when `root_count` is 0. `user_data` is passed to both callbacks.
-  /// `compiled_kernels`: the vectors use fast_serial_ops (false: SUNDIALS' own serial kernels,
-  /// kept for the benchmark's comparison).
-  Solver(int size, Method method, Rhs rhs, Roots roots, int root_count, void* user_data,
-         bool compiled_kernels = true);
+  /// `roots` may be null when `root_directions` is empty; one root function per direction
+  /// (-1: reported when it falls through zero, +1: when it rises, 0: either way). `user_data` is
+  /// passed to both callbacks. `compiled_kernels`: the vectors use fast_serial_ops (false:
+  /// SUNDIALS' own serial kernels, kept for the benchmark's comparison).
+  Solver(int size, Method method, Rhs rhs, Roots roots, std::vector<int> root_directions,
+         void* user_data, bool compiled_kernels = true);
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;

@@ -1,5 +1,7 @@
 #include "dynamics/montecarlo.hpp"
 
+#include "dynamics/harmonic_analysis.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -55,8 +57,8 @@ const std::vector<std::pair<std::string, std::string>>& dispersion_inputs() {
       {"theta_deg", "deg"},        {"theta_rate_deg_s", "deg/s"}, {"speed_m_s", "m/s"},
       {"altitude_m", "m"},         {"canopy_mass_kg", "kg"},      {"payload_mass_kg", "kg"},
       {"riser_length_m", "m"},     {"added_mass_kg", "kg"},       {"added_mass_coefficient", "1"},
-      {"a1_per_s", "1/s"},         {"damping_ratio", "1"},        {"fabric_modulus_pa", "Pa"},
-      {"fabric_thickness_m", "m"}, {"density_scale", "1"}};
+      {"a1_per_s", "1/s"},         {"rayleigh_beta_s", "s"},      {"damping_ratio", "1"},
+      {"fabric_modulus_pa", "Pa"}, {"fabric_thickness_m", "m"},   {"density_scale", "1"}};
   return inputs;
 }
 
@@ -146,7 +148,29 @@ std::optional<std::string> MonteCarloOptions::validate() const {
   if (samples < 1) return "samples must be >= 1";
   if (stride < 1 || first < 0) return "the shard needs first >= 0 and stride >= 1";
   if (!(success.max_abs_theta_rad > 0.0)) return "the success limit on |theta| must be > 0";
+  if (!(neutral_band >= 0.0 && neutral_band < 1.0)) return "the neutral band must be in [0, 1)";
   return std::nullopt;
+}
+
+std::string to_string(Stability stability) {
+  switch (stability) {
+    case Stability::converging:
+      return "converging";
+    case Stability::neutral:
+      return "neutral";
+    case Stability::diverging:
+      return "diverging";
+    case Stability::undetermined:
+      return "undetermined";
+  }
+  return "undetermined";
+}
+
+Stability stability_of(double growth_per_cycle, double neutral_band) {
+  if (!std::isfinite(growth_per_cycle)) return Stability::undetermined;
+  if (growth_per_cycle > 1.0 + neutral_band) return Stability::diverging;
+  if (growth_per_cycle < 1.0 - neutral_band) return Stability::converging;
+  return Stability::neutral;
 }
 
 void apply_dispersion(const std::string& input, double value, DescentModel& model,
@@ -172,6 +196,8 @@ void apply_dispersion(const std::string& input, double value, DescentModel& mode
     s.added_mass_coefficient = value;
   } else if (input == "a1_per_s") {
     model.damping.a1_per_s = value;
+  } else if (input == "rayleigh_beta_s") {
+    model.damping.rayleigh_beta_s = value;
   } else if (input == "damping_ratio") {
     model.damping.damping_ratio = value;
   } else if (input == "fabric_modulus_pa") {
@@ -231,11 +257,28 @@ std::vector<SampleResult> run_montecarlo(const DescentModel& model,
         r.final_altitude_m = ic.altitude_m - t.final_state.z_m;
         if (t.termination == Termination::end_altitude) r.time_to_end_altitude_s = t.final_time_s;
         if (t.termination == Termination::failed) r.failure = t.message;
+        r.growth_per_cycle = std::numeric_limits<double>::quiet_NaN();
+        if (t.extremum_time_s.size() >= 4) {
+          // The extrema alone as the series: each half cycle's peak is its one extremum, about
+          // the equilibrium they oscillate around (a trim angle need not be 0).
+          try {
+            r.growth_per_cycle =
+                analyse_free_response_about_equilibrium(t.extremum_time_s, t.extremum_theta_rad)
+                    .growth_per_cycle;
+          } catch (const std::invalid_argument&) {
+            // extrema that do not alternate about one mean: no oscillation to judge
+          }
+        }
+        r.stability = stability_of(r.growth_per_cycle, options.neutral_band);
       }
     } catch (const std::exception& e) {
       r.failure = e.what();
     }
-    if (!r.failure.empty()) r.termination = Termination::failed;
+    if (!r.failure.empty()) {
+      r.termination = Termination::failed;
+      r.growth_per_cycle = std::numeric_limits<double>::quiet_NaN();
+      r.stability = Stability::undetermined;
+    }
     r.success = r.failure.empty() && r.max_abs_theta_rad < options.success.max_abs_theta_rad &&
                 r.termination != Termination::theta_limit;
     const long finished = ++done;

@@ -85,7 +85,10 @@ class TrajectorySimulator::Impl {
         solver_(
             kMotionStates + internal_count_,
             options.method == IntegrationMethod::bdf ? cvode::Method::bdf : cvode::Method::adams,
-            &Impl::rhs_callback, &Impl::roots_callback, 2, this, options.compiled_vector_kernels) {}
+            &Impl::rhs_callback, &Impl::roots_callback,
+            // The end altitude and the theta limit, each falling through zero; theta's extrema
+            // (its rate through zero, either way).
+            {-1, -1, 0}, this, options.compiled_vector_kernels) {}
 
   TrajectoryResult run(const InitialConditions& initial);
 
@@ -118,6 +121,7 @@ class TrajectorySimulator::Impl {
     const double altitude = self->initial_altitude_m_ - ys[2];
     g[0] = self->options_.end_altitude_m ? altitude - *self->options_.end_altitude_m : 1.0;
     g[1] = self->options_.theta_limit_rad - std::abs(ys[0]);
+    g[2] = ys[1];
     return 0;
   }
 
@@ -247,7 +251,7 @@ TrajectoryResult TrajectorySimulator::Impl::run(const InitialConditions& initial
   record(0.0, y0, result.history);
   double max_theta = std::abs(y0[0]);
   result.termination = Termination::end_time;
-  for (long k = 1;; ++k) {
+  for (long k = 1;;) {
     const double t_out =
         sampled ? std::min(static_cast<double>(k) * options_.output_interval_s, options_.end_time_s)
                 : options_.end_time_s;
@@ -259,6 +263,19 @@ TrajectoryResult TrajectorySimulator::Impl::run(const InitialConditions& initial
       result.message = message_.empty() ? solver_.failure() : message_;
       break;
     }
+    if (r == cvode::AdvanceResult::root) {
+      const auto found = solver_.roots_found();
+      if (found[0] == 0 && found[1] == 0) {
+        // An extremum of theta, located by CVODE between its steps (the interpolant's root):
+        // kept, and the march goes on to the same output time. The outputs alone would miss
+        // the largest |theta| between them, and with no outputs (Monte Carlo) see only the ends.
+        if (result.extremum_time_s.size() < TrajectoryResult::kMaxExtrema) {
+          result.extremum_time_s.push_back(solver_.time());
+          result.extremum_theta_rad.push_back(y[0]);
+        }
+        continue;
+      }
+    }
     if (sampled || r == cvode::AdvanceResult::root || t_out >= options_.end_time_s) {
       record(solver_.time(), y, result.history);
     }
@@ -268,6 +285,7 @@ TrajectoryResult TrajectorySimulator::Impl::run(const InitialConditions& initial
       break;
     }
     if (t_out >= options_.end_time_s) break;
+    ++k;
   }
   const auto y = solver_.state();
   result.final_time_s = solver_.time();

@@ -226,3 +226,53 @@ TEST_CASE("A sample with invalid inputs is recorded as failed with the reason, n
   }
   CHECK(failed > 0);
 }
+
+TEST_CASE(
+    "Each descent's stability flag follows the damping of its oscillation: the damped "
+    "pendulum's closed-form growth per cycle") {
+  // With c_n = 0 in a constant atmosphere theta obeys theta'' + c theta' + k sin(theta) = 0
+  // (Eq. 1 with the structural damping c = a1 of StructuralDamping): from 0.2 deg, small
+  // enough for sin(theta) = theta to 0.02 % over 30 s, its extrema grow by exp(-c pi / omega_d)
+  // per cycle, omega_d = sqrt(k - c^2 / 4), k the gravity stiffness (about 5 cycles).
+  // a1 is dispersed over [-0.15, 0.15] 1/s: growing swings are "diverging", decaying ones
+  // "converging", those within the 2 % band "neutral". The extrema come from the integrator's
+  // root finding with no outputs at all, as in a study.
+  const double rho = 1.0, g = 9.81;
+  const auto model = support::constant_air_descent(dynamics::Formulation::consistent, rho, g);
+  const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(0.8, 0.0));
+  dynamics::TrajectoryOptions flight;
+  flight.end_time_s = 30.0;
+  flight.end_altitude_m.reset();
+  flight.output_interval_s = 0.0;
+  flight.relative_tolerance = 1e-10;
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 20000.0;
+  initial.speed_m_s = 10.0;
+  initial.theta_rad = 0.2 * 0.017453292519943295;
+  const std::vector<dynamics::Dispersion> dispersions = {
+      dispersion("a1_per_s", Distribution::uniform, 0, 0, -0.15, 0.15)};
+  dynamics::MonteCarloOptions options;
+  options.seed = 5;
+  options.samples = 24;
+  const auto results = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
+  const auto m = dynamics::mass_properties(model.system, rho);
+  const double k = dynamics::pendulum_stiffness_per_s2(m, model.system.riser_length_m, g);
+  int counts[3] = {0, 0, 0};
+  for (const auto& r : results) {
+    REQUIRE(r.failure.empty());
+    const double c = r.inputs[0];
+    const double expected = std::exp(-c * std::acos(-1.0) / std::sqrt(k - 0.25 * c * c));
+    INFO("sample " << r.index << ": a1 " << c << " 1/s, growth per cycle " << r.growth_per_cycle
+                   << " (closed form " << expected << ")");
+    CHECK_THAT(r.growth_per_cycle, WithinRel(expected, 5e-3));
+    CHECK(r.stability == dynamics::stability_of(expected, options.neutral_band));
+    ++counts[static_cast<int>(r.stability)];
+    // The largest swing is found between the (absent) outputs: for a growing swing it is the
+    // last extremum's, above both the start and the end.
+    if (expected > 1.1) {
+      CHECK(r.max_abs_theta_rad > 1.5 * initial.theta_rad);
+    }
+  }
+  CHECK(counts[0] > 0);  // converging
+  CHECK(counts[2] > 0);  // diverging
+}

@@ -176,3 +176,46 @@ TEST_CASE("The simulator rejects invalid options before integrating") {
   CHECK_THROWS_AS(dynamics::TrajectorySimulator(bad_model, aero, precise(5.0)),
                   std::invalid_argument);
 }
+
+TEST_CASE("The largest |theta| and theta's extrema are found between outputs, and with none") {
+  // An undamped gravity pendulum (c_n = 0, constant air) released at theta = 0 with a rate
+  // w0 = 0.01 rad/s swings to w0 / sqrt(k) (k the gravity stiffness; linear to 1e-5 at this
+  // amplitude) a quarter period later, between the start and the end. Without outputs
+  // (output_interval_s = 0, as in Monte-Carlo studies) the largest |theta| is still that
+  // amplitude, found by the integrator's root finding on theta's rate; it agrees with the
+  // maximum over a dense history (outputs every 1 ms, which misses the peak by up to
+  // (omega dt)^2 / 8 = 1.4e-7 relative) to 1e-6.
+  const double g = 9.81;
+  const auto model = support::constant_air_descent(Formulation::consistent, 1.0, g);
+  const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(0.8, 0.0));
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 10000.0;
+  initial.speed_m_s = 10.0;
+  initial.theta_rate_rad_s = 0.01;
+  auto none = precise(20.0);
+  none.output_interval_s = 0.0;
+  auto dense = precise(20.0);
+  dense.output_interval_s = 1e-3;
+  const auto a = dynamics::TrajectorySimulator(model, aero, none).run(initial);
+  const auto b = dynamics::TrajectorySimulator(model, aero, dense).run(initial);
+  REQUIRE(a.termination == dynamics::Termination::end_time);
+  const auto m = dynamics::mass_properties(model.system, 1.0);
+  const double k = dynamics::pendulum_stiffness_per_s2(m, model.system.riser_length_m, g);
+  const double amplitude = initial.theta_rate_rad_s / std::sqrt(k);
+  CHECK_THAT(a.max_abs_theta_rad, WithinRel(amplitude, 1e-4));
+  double dense_max = 0.0;
+  for (double t : b.history.theta_rad) dense_max = std::max(dense_max, std::abs(t));
+  CHECK_THAT(a.max_abs_theta_rad, WithinRel(dense_max, 1e-6));
+  // (The ends alone, theta 0 and 0.93 of the amplitude at 20 s, would miss it by 7 %.)
+  // The extrema: every half period pi / sqrt(k), alternating in sign, each of the amplitude.
+  REQUIRE(a.extremum_time_s.size() >= 3);
+  const double half_period = std::acos(-1.0) / std::sqrt(k);
+  for (size_t i = 0; i < a.extremum_time_s.size(); ++i) {
+    CHECK_THAT(a.extremum_time_s[i], WithinRel((static_cast<double>(i) + 0.5) * half_period, 1e-4));
+    CHECK_THAT(std::abs(a.extremum_theta_rad[i]), WithinRel(amplitude, 1e-4));
+    if (i > 0) CHECK(a.extremum_theta_rad[i] * a.extremum_theta_rad[i - 1] < 0.0);
+  }
+  // Both runs follow the same path: the end states agree to 1e-6 of the amplitude (the
+  // tolerances are 1e-11 relative, 1e-9 rad absolute).
+  CHECK_THAT(a.final_state.theta_rad, WithinAbs(b.final_state.theta_rad, 1e-6 * amplitude));
+}

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -36,8 +37,8 @@ struct Dispersion {
 
 /// The inputs a dispersion may set, with their units: theta_deg, theta_rate_deg_s, speed_m_s,
 /// altitude_m, canopy_mass_kg, payload_mass_kg, riser_length_m, added_mass_kg,
-/// added_mass_coefficient, a1_per_s, damping_ratio, fabric_modulus_pa, fabric_thickness_m,
-/// density_scale.
+/// added_mass_coefficient, a1_per_s, rayleigh_beta_s, damping_ratio, fabric_modulus_pa,
+/// fabric_thickness_m, density_scale.
 const std::vector<std::pair<std::string, std::string>>& dispersion_inputs();
 
 /// A deterministic stream of uniform and normal variates for one sample: splitmix64 seeded from
@@ -60,12 +61,26 @@ struct SuccessCriterion {
   double max_abs_theta_rad = 0.2617993877991494;  ///< |theta| stays below (15 deg)
 };
 
+/// A descent's oscillation of theta, from the growth of its extrema: "converging" when they
+/// shrink by more than the neutral band per cycle, "diverging" when they grow by more, "neutral"
+/// otherwise; "undetermined" with fewer than four extrema (less than about one and a half
+/// cycles), and for a failed sample.
+enum class Stability { converging, neutral, diverging, undetermined };
+/// "converging", "neutral", "diverging", "undetermined".
+std::string to_string(Stability stability);
+/// The verdict for a growth per cycle (geometric mean of successive peaks' ratios, squared per
+/// half cycle) and a neutral band (0.02: within 2 % per cycle).
+Stability stability_of(double growth_per_cycle, double neutral_band);
+
 struct MonteCarloOptions {
   std::uint64_t seed = 1;
   long samples = 1000;
   /// Samples first, first + stride, ... below `samples` (shards / ranks: first = i, stride = N).
   long first = 0, stride = 1;
   SuccessCriterion success;
+  /// Amplitude change per cycle within which a descent counts as neutral (the free responses'
+  /// verdicts of `pararom generate` use the same 2 %).
+  double neutral_band = 0.02;
   std::optional<std::string> validate() const;
 };
 
@@ -83,6 +98,10 @@ struct SampleResult {
   /// Time at which the end altitude was reached (NaN when the descent ended otherwise).
   double time_to_end_altitude_s = 0.0;
   bool success = false;  ///< not failed and |theta| below the criterion throughout
+  /// Growth of theta's oscillation per cycle (its extrema about their own equilibrium; NaN when
+  /// undetermined) and the verdict from it.
+  double growth_per_cycle = std::numeric_limits<double>::quiet_NaN();
+  Stability stability = Stability::undetermined;
 };
 
 /// Applies the sample's drawn values to a copy of the base model and initial conditions; throws

@@ -77,7 +77,12 @@ struct TrajectoryResult {
   double final_time_s = 0.0;
   MotionState final_state;
   std::vector<double> final_internal_states;  ///< the aero model's states at the end
+  /// Largest |theta| over the descent: over the start, the end and every extremum between.
   double max_abs_theta_rad = 0.0;
+  /// Each extremum of theta (its rate through zero), in order, where CVODE's root finding put it
+  /// between its steps; at most kMaxExtrema of them.
+  std::vector<double> extremum_time_s, extremum_theta_rad;
+  static constexpr size_t kMaxExtrema = 100000;
   long steps = 0;
   long rhs_evaluations = 0;
   long error_test_failures = 0;  ///< steps CVODE rejected by its local error test
