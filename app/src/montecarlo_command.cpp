@@ -310,19 +310,30 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
       "\n**{}** (one-sided Clopper–Pearson bound; failed samples count as "
       "failures).\n\nStability: {}.\n\n",
       claim, oscillation);
-  md += "| success level | shown with this confidence? | samples needed if all succeed |\n";
-  md += "| --- | --- | --- |\n";
+  md +=
+      "| success level | shown with this confidence? | samples needed if all succeed | samples "
+      "needed at the observed success rate |\n";
+  md += "| --- | --- | --- | --- |\n";
   std::string json_levels;
+  const double rate = n > 0 ? static_cast<double>(successes) / static_cast<double>(n) : 0.0;
   for (double level : c.success_levels) {
     const bool shown = lower >= level;
     const long needed = dynamics::samples_needed(level, c.confidence);
+    const long at_rate = dynamics::samples_needed_at_rate(level, c.confidence, rate);
+    const std::string at_rate_text =
+        at_rate > 0 ? fmt::format("{}", at_rate)
+                    : (rate > level ? "more than 10^7" : "none: the observed rate is below it");
     fmt::print(out,
-               "  {:g} % of descents with {:.0f} % confidence: {} ({} samples if all succeed)\n",
-               100.0 * level, 100.0 * c.confidence, shown ? "shown" : "not shown", needed);
-    md += fmt::format("| {:g} % | {} | {} |\n", 100.0 * level, shown ? "yes" : "no", needed);
-    json_levels +=
-        fmt::format("{}{{\"level\": {}, \"shown\": {}, \"samples_needed\": {}}}",
-                    json_levels.empty() ? "" : ", ", level, shown ? "true" : "false", needed);
+               "  {:g} % of descents with {:.0f} % confidence: {} ({} samples if all succeed; at "
+               "the observed {:.3f} %: {})\n",
+               100.0 * level, 100.0 * c.confidence, shown ? "shown" : "not shown", needed,
+               100.0 * rate, at_rate_text);
+    md += fmt::format("| {:g} % | {} | {} | {} |\n", 100.0 * level, shown ? "yes" : "no", needed,
+                      at_rate_text);
+    json_levels += fmt::format(
+        "{}{{\"level\": {}, \"shown\": {}, \"samples_needed\": {}, "
+        "\"samples_needed_at_observed_rate\": {}}}",
+        json_levels.empty() ? "" : ", ", level, shown ? "true" : "false", needed, at_rate);
   }
   md += "\n## Dispersions\n\n| input | distribution |\n| --- | --- |\n";
   for (const auto& d : c.dispersions) md += fmt::format("| {} | {} |\n", d.input, describe(d));

@@ -376,4 +376,71 @@ long samples_needed(double level, double confidence) {
   return static_cast<long>(std::ceil(std::log(1.0 - confidence) / std::log(level) - 1e-12));
 }
 
+double regularised_beta(double x, double a, double b) {
+  if (!(x > 0.0)) return 0.0;
+  if (!(x < 1.0)) return 1.0;
+  // The continued fraction converges fast for x < (a + 1) / (a + b + 2); otherwise use
+  // I_x(a, b) = 1 - I_(1-x)(b, a).
+  if (x > (a + 1.0) / (a + b + 2.0)) return 1.0 - regularised_beta(1.0 - x, b, a);
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  // I_x(a, b) = front / a * 1 / (1 + d1 / (1 + d2 / (1 + ...))), with
+  // d_(2m+1) = -(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1)) and
+  // d_(2m) = m (b - m) x / ((a + 2m - 1)(a + 2m)), evaluated by the modified Lentz method.
+  constexpr double tiny = 1e-300;
+  double c = 1.0, d = 0.0, f = 1.0;  // the fraction's leading 1; D_0 = 0
+  for (int i = 1; i <= 100000; ++i) {
+    const int m = i / 2;
+    const double dm = static_cast<double>(m);
+    const double term = i % 2 == 1
+                            ? -(a + dm) * (a + b + dm) * x / ((a + 2.0 * dm) * (a + 2.0 * dm + 1.0))
+                            : dm * (b - dm) * x / ((a + 2.0 * dm - 1.0) * (a + 2.0 * dm));
+    d = 1.0 + term * d;
+    if (std::abs(d) < tiny) d = tiny;
+    c = 1.0 + term / c;
+    if (std::abs(c) < tiny) c = tiny;
+    d = 1.0 / d;
+    const double delta = c * d;
+    f *= delta;
+    if (std::abs(delta - 1.0) < 1e-15) break;
+  }
+  return std::exp(log_front) / (a * f);
+}
+
+double success_lower_bound_at(double successes, double n, double confidence) {
+  if (!(n > 0.0) || !(successes > 0.0)) return 0.0;
+  const double alpha = 1.0 - confidence;
+  if (successes >= n) return std::pow(alpha, 1.0 / n);
+  // p_L solves I_p(s, n - s + 1) = alpha; I rises with p.
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (regularised_beta(mid, successes, n - successes + 1.0) < alpha ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+long samples_needed_at_rate(double level, double confidence, double success_fraction, long cap) {
+  if (!(level > 0.0 && level < 1.0) || !(confidence > 0.0 && confidence < 1.0)) return 0;
+  if (success_fraction >= 1.0) return samples_needed(level, confidence);
+  if (!(success_fraction > level)) return -1;
+  // n f successes of n, as a real number: the bound then rises with n at a fixed rate, so the
+  // bisection finds the smallest n (whole successes would make it jump with the rounding).
+  const auto shown = [&](long n) {
+    const double dn = static_cast<double>(n);
+    return success_lower_bound_at(success_fraction * dn, dn, confidence) >= level;
+  };
+  long hi = std::max(1L, samples_needed(level, confidence));  // no fewer than with no failure
+  while (!shown(hi)) {
+    if (hi > cap / 2) return -1;
+    hi *= 2;
+  }
+  long lo = hi / 2;  // not shown (or the all-success count, below which nothing is)
+  while (hi - lo > 1) {
+    const long mid = lo + (hi - lo) / 2;
+    (shown(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
 }  // namespace dynamics

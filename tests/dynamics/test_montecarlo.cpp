@@ -96,6 +96,43 @@ TEST_CASE("Bad dispersions are refused with the reason") {
   CHECK_FALSE(dispersion("theta_deg", Distribution::truncated_normal, 0, 1, -1.0, 1.0).validate());
 }
 
+TEST_CASE("Samples needed to show a success level at an observed success rate") {
+  // The beta form of the Clopper-Pearson bound, for whole numbers of successes, is the binomial
+  // form's (two independent computations: a continued fraction against binomial sums).
+  for (const auto& [k, n] : {std::pair{8L, 10L}, std::pair{95L, 100L}, std::pair{9950L, 10000L}}) {
+    CHECK_THAT(
+        dynamics::success_lower_bound_at(static_cast<double>(k), static_cast<double>(n), 0.9),
+        WithinAbs(dynamics::success_lower_bound(k, n, 0.9), 1e-9));
+  }
+  // I_x(1, 1) = x and I_x(a, 1) = x^a (closed forms).
+  CHECK_THAT(dynamics::regularised_beta(0.3, 1.0, 1.0), WithinAbs(0.3, 1e-14));
+  CHECK_THAT(dynamics::regularised_beta(0.7, 3.5, 1.0), WithinRel(std::pow(0.7, 3.5), 1e-12));
+  // The definition: the returned n shows the level (n f successes give a bound >= level) and
+  // n - 1 does not. At rate 1 it is the all-success count; at or below the level no n shows it.
+  // Its scale: the Wald interval, n ~ z^2 f (1 - f) / (f - level)^2 (z = 1.2816 for 90 %),
+  // asks 31 for f = 0.95 and level 0.9, a bound the exact one must exceed; a normal
+  // approximation of the Beta(n f, n (1 - f) + 1) quantile (mean minus z sd) puts it near 75.
+  for (const auto& [level, rate] :
+       {std::pair{0.9, 0.95}, std::pair{0.99, 0.995}, std::pair{0.9, 0.999}}) {
+    const long n = dynamics::samples_needed_at_rate(level, 0.9, rate);
+    INFO("level " << level << ", rate " << rate << ": n " << n);
+    REQUIRE(n > 1);
+    const auto shown = [&](long m) {
+      const double dm = static_cast<double>(m);
+      return dynamics::success_lower_bound_at(rate * dm, dm, 0.9) >= level;
+    };
+    CHECK(shown(n));
+    CHECK_FALSE(shown(n - 1));
+    CHECK(n >= dynamics::samples_needed(level, 0.9));
+  }
+  const long n = dynamics::samples_needed_at_rate(0.9, 0.9, 0.95);
+  CHECK(n > 31);
+  CHECK(n < 100);
+  CHECK(dynamics::samples_needed_at_rate(0.99, 0.9, 1.0) == dynamics::samples_needed(0.99, 0.9));
+  CHECK(dynamics::samples_needed_at_rate(0.99, 0.9, 0.99) == -1);
+  CHECK(dynamics::samples_needed_at_rate(0.99, 0.9, 0.9) == -1);
+}
+
 TEST_CASE("Order-statistic confidence on success levels") {
   // All n succeed: the bound is (1 - c)^(1/n) (closed form); 230 samples show 99 % with 90 %
   // confidence (0.99^230 = 0.0991 < 0.1, 0.99^229 = 0.1001).
@@ -173,14 +210,23 @@ TEST_CASE(
     CHECK(r.success);
   }
 #ifdef _OPENMP
+  // One thread against three, whatever OMP_NUM_THREADS the suite runs with (1 under ctest):
+  // the same samples, bit for bit.
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
   const auto serial = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
+  omp_set_num_threads(3);
+  const auto three = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
   omp_set_num_threads(threads);
-  for (size_t i = 0; i < all.size(); ++i) {
-    CHECK(serial[i].index == all[i].index);
-    CHECK(serial[i].inputs == all[i].inputs);
-    CHECK(serial[i].final_speed_m_s == all[i].final_speed_m_s);
+  REQUIRE(serial.size() == three.size());
+  for (size_t i = 0; i < serial.size(); ++i) {
+    CHECK(serial[i].index == three[i].index);
+    CHECK(serial[i].inputs == three[i].inputs);
+    CHECK(serial[i].final_speed_m_s == three[i].final_speed_m_s);
+    CHECK(serial[i].max_abs_theta_rad == three[i].max_abs_theta_rad);
+    CHECK(serial[i].final_time_s == three[i].final_time_s);
+    CHECK(serial[i].termination == three[i].termination);
+    CHECK(serial[i].stability == three[i].stability);
   }
 #endif
   // Shards 0/3, 1/3, 2/3 together are the whole study, sample for sample.

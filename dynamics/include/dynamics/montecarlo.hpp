@@ -141,5 +141,16 @@ double success_lower_bound(long successes, long n, double confidence);
 /// Samples needed, all successful, to show success probability >= level with `confidence`
 /// (n = ln(1 - confidence) / ln(level)).
 long samples_needed(double level, double confidence);
+/// The regularised incomplete beta function I_x(a, b) (continued fraction, modified Lentz).
+double regularised_beta(double x, double a, double b);
+/// The Clopper-Pearson lower bound in its beta form, for a real number of successes: p_L with
+/// I_(p_L)(s, n - s + 1) = 1 - confidence (for whole s, success_lower_bound).
+double success_lower_bound_at(double successes, double n, double confidence);
+/// Samples needed to show success probability >= level with `confidence` when a fraction
+/// `success_fraction` of them succeeds (the observed rate): the smallest n whose n fraction
+/// successes give a Clopper-Pearson bound >= level (success_lower_bound_at). -1 when the
+/// fraction is not above the level (no n suffices) or n would exceed `cap`.
+long samples_needed_at_rate(double level, double confidence, double success_fraction,
+                            long cap = 10000000);
 
 }  // namespace dynamics
