@@ -310,6 +310,13 @@ MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& s
         throw CaseError(fmt::format("{}:{}: [[dispersions]] input \"{}\" is dispersed twice",
                                     source_name, entry->source().begin.line, d.input));
       }
+      if ((d.input == "mach" && inputs.count("speed_m_s")) ||
+          (d.input == "speed_m_s" && inputs.count("mach"))) {
+        throw CaseError(
+            fmt::format("{}:{}: [[dispersions]] disperse either speed_m_s or mach, "
+                        "not both (each sets the initial speed)",
+                        source_name, entry->source().begin.line));
+      }
       if (d.input == "added_mass_kg" && !mc.descent.model.system.added_mass_kg) {
         throw CaseError(
             fmt::format("{}:{}: added_mass_kg is dispersed but [system] gives "

@@ -54,11 +54,14 @@ std::optional<Distribution> distribution_from_string(const std::string& name) {
 
 const std::vector<std::pair<std::string, std::string>>& dispersion_inputs() {
   static const std::vector<std::pair<std::string, std::string>> inputs = {
-      {"theta_deg", "deg"},        {"theta_rate_deg_s", "deg/s"}, {"speed_m_s", "m/s"},
-      {"altitude_m", "m"},         {"canopy_mass_kg", "kg"},      {"payload_mass_kg", "kg"},
-      {"riser_length_m", "m"},     {"added_mass_kg", "kg"},       {"added_mass_coefficient", "1"},
-      {"a1_per_s", "1/s"},         {"rayleigh_beta_s", "s"},      {"damping_ratio", "1"},
-      {"fabric_modulus_pa", "Pa"}, {"fabric_thickness_m", "m"},   {"density_scale", "1"}};
+      {"theta_deg", "deg"},        {"theta_rate_deg_s", "deg/s"},
+      {"speed_m_s", "m/s"},        {"mach", "1"},
+      {"altitude_m", "m"},         {"canopy_mass_kg", "kg"},
+      {"payload_mass_kg", "kg"},   {"riser_length_m", "m"},
+      {"added_mass_kg", "kg"},     {"added_mass_coefficient", "1"},
+      {"a1_per_s", "1/s"},         {"rayleigh_beta_s", "s"},
+      {"damping_ratio", "1"},      {"fabric_modulus_pa", "Pa"},
+      {"fabric_thickness_m", "m"}, {"density_scale", "1"}};
   return inputs;
 }
 
@@ -182,6 +185,11 @@ void apply_dispersion(const std::string& input, double value, DescentModel& mode
     initial.theta_rate_rad_s = value * kDegree;
   } else if (input == "speed_m_s") {
     initial.speed_m_s = value;
+  } else if (input == "mach") {
+    // The speed of this Mach number in the sample's air at its initial altitude (run_montecarlo
+    // applies it after the other inputs, so a dispersed altitude or atmosphere counts).
+    initial.speed_m_s =
+        value * Atmosphere(model.atmosphere).at(initial.altitude_m).speed_of_sound_m_s;
   } else if (input == "altitude_m") {
     initial.altitude_m = value;
   } else if (input == "canopy_mass_kg") {
@@ -237,10 +245,14 @@ std::vector<SampleResult> run_montecarlo(const DescentModel& model,
     InitialConditions ic = initial;
     try {
       SampleRandom random(options.seed, static_cast<std::uint64_t>(r.index));
-      for (const auto& d : dispersions) {
-        const double v = random.draw(d);
-        r.inputs.push_back(v);
-        apply_dispersion(d.input, v, m, ic);
+      // Drawn in the declared order (the sample's stream), applied with the Mach number last.
+      for (const auto& d : dispersions) r.inputs.push_back(random.draw(d));
+      for (int pass = 0; pass < 2; ++pass) {
+        for (size_t d = 0; d < dispersions.size(); ++d) {
+          if ((dispersions[d].input == "mach") == (pass == 1)) {
+            apply_dispersion(dispersions[d].input, r.inputs[d], m, ic);
+          }
+        }
       }
       std::optional<std::string> problem = m.validate();
       if (!problem) problem = ic.validate();

@@ -431,6 +431,9 @@ TEST_CASE("Monte-Carlo cases parse their dispersions, and bad ones are one-line 
   CHECK_THAT(message("mode = 91.0", "mode = 99.0"), Contains("low <= mode <= high"));
   CHECK_THAT(message("input = \"speed_m_s\"", "input = \"theta_deg\""),
              Contains("dispersed twice"));
+  // speed_m_s is dispersed: a Mach number beside it would set the same initial speed.
+  CHECK_THAT(message("input = \"theta_deg\"", "input = \"mach\""),
+             Contains("either speed_m_s or mach"));
   CHECK_THAT(message("samples = 400", "samples = 0"), Contains("samples"));
   CHECK_THAT(message("model = \"indicial\"", "model = \"neural\""), Contains("model"));
 }

@@ -322,3 +322,33 @@ TEST_CASE(
   CHECK(counts[0] > 0);  // converging
   CHECK(counts[2] > 0);  // diverging
 }
+
+TEST_CASE("A dispersed Mach number is the initial speed in each sample's own air") {
+  // mach is declared before altitude_m, and still applied after it: each sample starts at its
+  // Mach number times the US76 speed of sound at its own altitude (303.8 m/s at 9 km, 336.4 at
+  // 1 km: a 10 % spread that a speed taken at the base altitude would miss). The descents last
+  // 1 us (drag decelerates them by at most 500 m/s^2), so the final speed is the initial one to
+  // 1e-5.
+  auto model = support::constant_air_descent(dynamics::Formulation::consistent, 1.0, 9.81);
+  model.atmosphere.model = dynamics::AtmosphereModel::us76;
+  const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(0.8, 0.0));
+  dynamics::TrajectoryOptions flight;
+  flight.end_time_s = 1e-6;
+  flight.end_altitude_m.reset();
+  flight.output_interval_s = 0.0;
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 5000.0;
+  initial.speed_m_s = 100.0;
+  const std::vector<dynamics::Dispersion> dispersions = {
+      dispersion("mach", Distribution::uniform, 0, 0, 0.3, 0.5),
+      dispersion("altitude_m", Distribution::uniform, 0, 0, 1000.0, 9000.0)};
+  dynamics::MonteCarloOptions options;
+  options.samples = 16;
+  const auto results = dynamics::run_montecarlo(model, initial, aero, flight, dispersions, options);
+  const dynamics::Atmosphere air(model.atmosphere);
+  for (const auto& r : results) {
+    REQUIRE(r.failure.empty());
+    const double expected = r.inputs[0] * air.at(r.inputs[1]).speed_of_sound_m_s;
+    CHECK_THAT(r.final_speed_m_s, WithinRel(expected, 1e-4));
+  }
+}
