@@ -17,6 +17,23 @@ namespace {
 
 double max_abs(const rans::BlockVector& v) { return v.cwiseAbs().maxCoeff(); }
 
+/// The mean pressure over the wedge's ramp cells (first row), away from the corner and the
+/// outflow, over the free stream's p1 = 1 / gamma.
+template <typename Mesh, typename Cells>
+double ramp_pressure_ratio(const rans::Discretisation& disc, const rans::FlowState& state,
+                           const Mesh& mesh, const Cells& cell, const support::WedgeGeometry& g) {
+  double sum = 0.0;
+  int count = 0;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = mesh.cell_x()[cell[i]];
+    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
+      sum += disc.gas().primitive(state.at(cell[i])).p;
+      ++count;
+    }
+  }
+  return sum / count * disc.gas().gamma;
+}
+
 }  // namespace
 
 TEST_CASE("A uniform flow is preserved to round-off on a skewed mesh, first and second order") {
@@ -78,16 +95,7 @@ TEST_CASE("Mach 2 over a 10 degree wedge gives the oblique-shock angle and press
   const double p1 = 1.0 / 1.4;
   auto pressure = [&](int c) { return disc.gas().primitive(state.at(c)).p; };
   // Pressure on the ramp, away from the corner and the outflow.
-  double sum = 0.0;
-  int count = 0;
-  for (int i = 0; i < g.nx; ++i) {
-    const double x = mesh.cell_x()[cell[i]];
-    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
-      sum += pressure(cell[i]);
-      ++count;
-    }
-  }
-  const double ratio = sum / count / p1;
+  const double ratio = ramp_pressure_ratio(disc, state, mesh, cell, g);
   CHECK_THAT(ratio, WithinRel(1.7066, 0.01));
 
   // Shock position: in each column, where p crosses the mean of p1 and p2; a line through those
@@ -164,16 +172,7 @@ TEST_CASE("A ramped start with first-order iterations reaches the same wedge sol
                  << " iterations, " << summary.orders_dropped << " orders");
   CHECK(summary.orders_dropped >= 4.0);
   CHECK(disc.second_order());
-  double sum = 0.0;
-  int count = 0;
-  for (int i = 0; i < g.nx; ++i) {
-    const double x = mesh.cell_x()[cell[i]];
-    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
-      sum += disc.gas().primitive(state.at(cell[i])).p;
-      ++count;
-    }
-  }
-  CHECK_THAT(sum / count * 1.4, WithinRel(1.7066, 0.01));
+  CHECK_THAT(ramp_pressure_ratio(disc, state, mesh, cell, g), WithinRel(1.7066, 0.01));
 }
 
 TEST_CASE("A residual that grows fast halves the CFL; without the cut the ramp runs on") {
@@ -218,16 +217,7 @@ TEST_CASE("A residual that grows fast halves the CFL; without the cut the ramp r
   CHECK(grown > 0);
   // Without the cut some of these iterations ramp on (the others were cut for positivity).
   if (cut == 0.0) CHECK(halved < grown);
-  double sum = 0.0;
-  int count = 0;
-  for (int i = 0; i < g.nx; ++i) {
-    const double x = mesh.cell_x()[cell[i]];
-    if (x > g.x_corner + 0.3 && x < g.length - 0.2) {
-      sum += disc.gas().primitive(state.at(cell[i])).p;
-      ++count;
-    }
-  }
-  CHECK_THAT(sum / count * 1.4, WithinRel(1.7066, 0.01));
+  CHECK_THAT(ramp_pressure_ratio(disc, state, mesh, cell, g), WithinRel(1.7066, 0.01));
 }
 
 TEST_CASE("A density change far ahead of the walls stops the steady run with its cell named") {
