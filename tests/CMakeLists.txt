@@ -38,6 +38,9 @@ target_compile_definitions(pararom_tests PRIVATE
   PARAROM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" $<$<BOOL:${PARAROM_SANITIZE}>:PARAROM_SANITIZE_BUILD>)
 pararom_target_settings(pararom_tests)
 catch_discover_tests(pararom_tests)
+add_test(NAME meta.test_names_run_under_ctest
+  COMMAND ${CMAKE_COMMAND} -DTESTS=$<TARGET_FILE:pararom_tests>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.cmake)
 
 # The program itself: exit codes, one-line messages and files (tests/app/cli_checks.cmake).
 function(pararom_cli_test name check)

@@ -80,7 +80,7 @@ TEST_CASE("A dataset round-trips runs, metadata, units and provenance exactly") 
   CHECK(d.find("sine-2")->status == RunStatus::failed);
 }
 
-TEST_CASE("A complete run is never overwritten; an incomplete one is replaced") {
+TEST_CASE("A complete run is never overwritten, an incomplete one is replaced") {
   const support::ScratchDirectory dir("dataset-overwrite");
   const fs::path file = dir / "campaign.h5";
   datasets::create_file(file, provenance(), {});

@@ -112,7 +112,7 @@ TEST_CASE("The first harmonic of a forced response gives its phase lead and Eq. 
                   std::invalid_argument);
 }
 
-TEST_CASE("Eq. (5) with A1, A2 from a forced sine is neutral; A1 - 10 % diverges, + 10 % decays") {
+TEST_CASE("Eq. (5) with A1, A2 from a forced sine is neutral: A1 - 10 % diverges, + 10 % decays") {
   // The paper's Section III check on a linear aerodynamic model c_n = a theta + b' theta'
   // (stiffness a < 0, negative damping b' > 0): the forced sine at k gives A1, A2; a free run of
   // theta'' + A1 theta' + A2 theta = c_n then keeps its amplitude (here within 0.5 % over 10

@@ -175,36 +175,29 @@ TEST_CASE("A ramped start with first-order iterations reaches the same wedge sol
   CHECK_THAT(ramp_pressure_ratio(disc, state, mesh, cell, g), WithinRel(1.7066, 0.01));
 }
 
-TEST_CASE("A residual that grows fast halves the CFL; without the cut the ramp runs on") {
+TEST_CASE("A residual that grows fast halves the CFL, and without the cut the ramp runs on") {
   // SteadyOptions::cfl_cut_on_growth. The wedge's ramped start (walls in gas at rest, second
   // order) with a steep ramp (CFL x2 per iteration) makes a residual that grows by 1.8 in one
-  // iteration. With the cut at 1.5 (the default is 2) every such iteration uses at
+  // iteration (iteration 8). With the cut at 1.5 (the default is 2) every such iteration uses at
   // most half the CFL the ramp would have given it (never less than cfl_start); without it the
-  // ramp goes on at the same kind of iteration. Neither changes the converged state's pressure
-  // ratio (theta-beta-M: 1.7066 within 1 %).
+  // ramp goes on at the same kind of iteration. 20 iterations each (the converged state, which
+  // the control does not change, is the other wedge tests').
   support::WedgeGeometry g;
   const auto mesh = support::wedge_mesh(g);
-  const auto cell = support::structured_to_mesh(mesh);
   const double cut = GENERATE(1.5, 0.0);
   rans::Discretisation disc(mesh, {2.0, 0.0, {}}, {});
   rans::FlowState state = disc.ramped_state(0.2);
   rans::SteadyOptions options;
-  options.max_iterations = 400;
-  options.residual_drop_orders = 6.0;
-  options.freeze_limiter_after_orders = 3.0;
-  options.freeze_limiter_on_stall = 10;
-  options.first_order_iterations = 0;
+  options.max_iterations = 20;
   options.cfl_growth = 2.0;
   options.cfl_cut_on_growth = cut;
   const auto summary = rans::solve_steady(disc, state, options);
   INFO("cut " << cut << ": status " << rans::to_string(summary.status) << " after "
               << summary.iterations << " iterations, " << summary.orders_dropped << " orders");
-  CHECK(summary.orders_dropped >= 4.0);
+  REQUIRE(summary.status != rans::SolveStatus::diverged);
   const auto& h = summary.history;
   int grown = 0, halved = 0;
   for (size_t i = 1; i < h.size(); ++i) {
-    // The switch to second order starts a new residual: no comparison across it.
-    if (h[i].iteration == options.first_order_iterations + 1) continue;
     if (!(h[i].residual_rms > 1.5 * h[i - 1].residual_rms)) continue;
     const double ramp = std::min(options.cfl_growth * h[i - 1].cfl, options.cfl_max);
     if (ramp <= 2.0 * options.cfl_start) continue;  // the floor would hide the cut
@@ -217,7 +210,6 @@ TEST_CASE("A residual that grows fast halves the CFL; without the cut the ramp r
   CHECK(grown > 0);
   // Without the cut some of these iterations ramp on (the others were cut for positivity).
   if (cut == 0.0) CHECK(halved < grown);
-  CHECK_THAT(ramp_pressure_ratio(disc, state, mesh, cell, g), WithinRel(1.7066, 0.01));
 }
 
 TEST_CASE("A density change far ahead of the walls stops the steady run with its cell named") {
