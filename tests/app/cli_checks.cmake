@@ -412,7 +412,12 @@ elseif(CHECK STREQUAL "generate_flexible")
   expect_h5dump("${dir}/out/dataset.h5" "\\(0\\): 4\\.502[0-9]*, 4\\.502"
                 "the canopy does not start on its breathed shape" -A 0 -d /runs/free/diameter)
   # Below dt U/D 0.1 the breathing (from the loads of the step before) diverged on the canopy:
-  # generate says so before it runs (docs/coupling.md).
+  # generate says so before it runs (docs/coupling.md). A message of the case check: the
+  # sanitizer build leaves out this second campaign (its breathed start is most of this
+  # check's 134 s there), the Release build runs it.
+  if(SANITIZED)
+    return()
+  endif()
   file(READ "${dir}/cylinder-flexible.toml" case_text)
   string(REPLACE "time_step_convective = 0.2" "time_step_convective = 0.05" case_text
                  "${case_text}")
@@ -488,12 +493,15 @@ elseif(CHECK STREQUAL "rom")
   if(NOT html MATCHES "data:image/png;base64,")
     message(FATAL_ERROR "the report does not embed its plots")
   endif()
-  # Stricter thresholds than the indicial model meets: exit 1, the report still written.
-  file(WRITE "${dir}/strict.toml" "[validation]\ntheta_nrmse_percent = 0.01\n")
-  run_pararom(validate "${dir}/model.h5" "${dir}/data.h5" -o "${dir}/strict"
-              --thresholds "${dir}/strict.toml")
-  if(NOT code EQUAL 1 OR NOT EXISTS "${dir}/strict/report.html")
-    message(FATAL_ERROR "strict validate exited ${code}: ${out} ${err}")
+  # Stricter thresholds than the indicial model meets: exit 1, the report still written. (The
+  # sanitizer build leaves out this second validation, the same flights as the first.)
+  if(NOT SANITIZED)
+    file(WRITE "${dir}/strict.toml" "[validation]\ntheta_nrmse_percent = 0.01\n")
+    run_pararom(validate "${dir}/model.h5" "${dir}/data.h5" -o "${dir}/strict"
+                --thresholds "${dir}/strict.toml")
+    if(NOT code EQUAL 1 OR NOT EXISTS "${dir}/strict/report.html")
+      message(FATAL_ERROR "strict validate exited ${code}: ${out} ${err}")
+    endif()
   endif()
   # A misspelt threshold: one line, exit 2.
   file(WRITE "${dir}/bad.toml" "[validation]\ntheta_nrmse = 1\n")
