@@ -256,12 +256,8 @@ elseif(CHECK STREQUAL "generate")
       endif()
     endforeach()
   endif()
-  # Shards for job arrays, merged with a check that every run is there once. The sanitizer
-  # build leaves this campaign out (45 s there): the shards and their merge run under it in
-  # generate_mpi, where each rank writes its shard and rank 0 merges them.
-  if(SANITIZED)
-    return()
-  endif()
+  # Shards for job arrays, merged with a check that every run is there once. (In the sanitizer
+  # build this is where the shards and their merge run: it leaves generate_mpi out.)
   set(sharded "${WORK_DIR}/generate-shards")
   file(REMOVE_RECURSE "${sharded}")
   foreach(i 0 1)
@@ -317,7 +313,13 @@ elseif(CHECK STREQUAL "generate_failure")
   expect_h5dump("${dir}/out/dataset.h5" "complete" "the steady run did not complete"
                 -a /runs/steady-0/status)
 elseif(CHECK STREQUAL "generate_mpi")
-  # Two MPI ranks share a campaign's runs; rank 0 merges their shards into dataset.h5.
+  # Two MPI ranks share a campaign's runs; rank 0 merges their shards into dataset.h5. The
+  # sanitizer build leaves this check out (150 s there, in a slow phase of the machine): its
+  # shards and merge run under it in the generate check, as --shard runs; the Release build runs
+  # the ranks.
+  if(SANITIZED)
+    return()
+  endif()
   set(dir "${WORK_DIR}/generate-mpi")
   file(REMOVE_RECURSE "${dir}")
   run_generate_two_ranks("${SOURCE_DIR}/tests/app/data/cylinder-campaign.toml" "${dir}")

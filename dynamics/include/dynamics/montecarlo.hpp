@@ -36,9 +36,9 @@ struct Dispersion {
 };
 
 /// The inputs a dispersion may set, with their units: theta_deg, theta_rate_deg_s, speed_m_s,
-/// mach (the speed at the sample's initial altitude, applied after the others), altitude_m, canopy_mass_kg, payload_mass_kg, riser_length_m, added_mass_kg,
-/// added_mass_coefficient, a1_per_s, rayleigh_beta_s, damping_ratio, fabric_modulus_pa,
-/// fabric_thickness_m, density_scale.
+/// mach (the speed at the sample's initial altitude, applied after the others), altitude_m,
+/// canopy_mass_kg, payload_mass_kg, riser_length_m, added_mass_kg, added_mass_coefficient,
+/// a1_per_s, rayleigh_beta_s, damping_ratio, fabric_modulus_pa, fabric_thickness_m, density_scale.
 const std::vector<std::pair<std::string, std::string>>& dispersion_inputs();
 
 /// A deterministic stream of uniform and normal variates for one sample: splitmix64 seeded from
