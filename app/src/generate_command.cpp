@@ -862,9 +862,8 @@ class Campaign {
         record.numbers["response.growth_per_cycle"] = r.growth_per_cycle;
         record.numbers["response.damping_ratio"] = r.damping_ratio;
         record.numbers["response.half_cycles"] = r.half_cycles;
-        const char* verdict = r.growth_per_cycle > 1.02   ? "diverging"
-                              : r.growth_per_cycle < 0.98 ? "converging"
-                                                          : "neutral";
+        const std::string verdict =
+            dynamics::to_string(dynamics::stability_of(r.growth_per_cycle, 0.02));
         record.texts["response.verdict"] = verdict;
         fmt::print(out_,
                    "  run {}: free response over {} half cycles about {:+.3f} deg: period {:.4g} "

@@ -122,6 +122,27 @@ double ForcedResponse::cycle_a1_max() const {
   return cycle_a1.empty() ? a1 : *std::max_element(cycle_a1.begin(), cycle_a1.end());
 }
 
+std::string to_string(Stability stability) {
+  switch (stability) {
+    case Stability::converging:
+      return "converging";
+    case Stability::neutral:
+      return "neutral";
+    case Stability::diverging:
+      return "diverging";
+    case Stability::undetermined:
+      return "undetermined";
+  }
+  return "undetermined";
+}
+
+Stability stability_of(double growth_per_cycle, double neutral_band) {
+  if (!std::isfinite(growth_per_cycle)) return Stability::undetermined;
+  if (growth_per_cycle > 1.0 + neutral_band) return Stability::diverging;
+  if (growth_per_cycle < 1.0 - neutral_band) return Stability::converging;
+  return Stability::neutral;
+}
+
 FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,
                                    double mean, double s_begin) {
   if (s.size() != theta.size()) throw std::invalid_argument("free response: series differ");

@@ -1,7 +1,5 @@
 #include "dynamics/montecarlo.hpp"
 
-#include "dynamics/harmonic_analysis.hpp"
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -153,27 +151,6 @@ std::optional<std::string> MonteCarloOptions::validate() const {
   if (!(success.max_abs_theta_rad > 0.0)) return "the success limit on |theta| must be > 0";
   if (!(neutral_band >= 0.0 && neutral_band < 1.0)) return "the neutral band must be in [0, 1)";
   return std::nullopt;
-}
-
-std::string to_string(Stability stability) {
-  switch (stability) {
-    case Stability::converging:
-      return "converging";
-    case Stability::neutral:
-      return "neutral";
-    case Stability::diverging:
-      return "diverging";
-    case Stability::undetermined:
-      return "undetermined";
-  }
-  return "undetermined";
-}
-
-Stability stability_of(double growth_per_cycle, double neutral_band) {
-  if (!std::isfinite(growth_per_cycle)) return Stability::undetermined;
-  if (growth_per_cycle > 1.0 + neutral_band) return Stability::diverging;
-  if (growth_per_cycle < 1.0 - neutral_band) return Stability::converging;
-  return Stability::neutral;
 }
 
 void apply_dispersion(const std::string& input, double value, DescentModel& model,

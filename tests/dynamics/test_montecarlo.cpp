@@ -28,6 +28,16 @@ dynamics::Dispersion dispersion(const std::string& input, Distribution d, double
   return x;
 }
 
+// A study's flight: no end altitude, no outputs (as pararom montecarlo), tight tolerances.
+dynamics::TrajectoryOptions study_flight(double end_time_s) {
+  dynamics::TrajectoryOptions flight;
+  flight.end_time_s = end_time_s;
+  flight.end_altitude_m.reset();
+  flight.output_interval_s = 0.0;
+  flight.relative_tolerance = 1e-10;
+  return flight;
+}
+
 // Sample mean and variance of n draws of one dispersion (samples 0 ... n-1, seed 7).
 std::pair<double, double> moments(const dynamics::Dispersion& d, int n) {
   double sum = 0.0, squares = 0.0;
@@ -184,11 +194,7 @@ TEST_CASE(
   const double rho = 1.0, g = 9.81, c_a = 0.8;
   const auto model = support::constant_air_descent(dynamics::Formulation::consistent, rho, g);
   const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(c_a, 0.0));
-  dynamics::TrajectoryOptions flight;
-  flight.end_time_s = 120.0;
-  flight.end_altitude_m.reset();
-  flight.output_interval_s = 0.0;
-  flight.relative_tolerance = 1e-10;
+  const dynamics::TrajectoryOptions flight = study_flight(120.0);
   dynamics::InitialConditions initial;
   initial.altitude_m = 20000.0;
   initial.speed_m_s = 5.0;
@@ -286,11 +292,7 @@ TEST_CASE(
   const double rho = 1.0, g = 9.81;
   const auto model = support::constant_air_descent(dynamics::Formulation::consistent, rho, g);
   const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(0.8, 0.0));
-  dynamics::TrajectoryOptions flight;
-  flight.end_time_s = 30.0;
-  flight.end_altitude_m.reset();
-  flight.output_interval_s = 0.0;
-  flight.relative_tolerance = 1e-10;
+  const dynamics::TrajectoryOptions flight = study_flight(30.0);
   dynamics::InitialConditions initial;
   initial.altitude_m = 20000.0;
   initial.speed_m_s = 10.0;

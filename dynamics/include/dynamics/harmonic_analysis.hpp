@@ -77,6 +77,18 @@ struct FreeResponse {
   double damping_ratio = 0.0;
 };
 
+/// A free oscillation's verdict from the growth of its extrema (a Monte-Carlo descent's, a
+/// free RANS run's): "converging" when they
+/// shrink by more than the neutral band per cycle, "diverging" when they grow by more, "neutral"
+/// otherwise; "undetermined" with fewer than four extrema (less than about one and a half
+/// cycles), and for a failed sample.
+enum class Stability { converging, neutral, diverging, undetermined };
+/// "converging", "neutral", "diverging", "undetermined".
+std::string to_string(Stability stability);
+/// The verdict for a growth per cycle (geometric mean of successive peaks' ratios, squared per
+/// half cycle) and a neutral band (0.02: within 2 % per cycle).
+Stability stability_of(double growth_per_cycle, double neutral_band);
+
 /// Analyses theta(s) after s_begin about `mean`; throws std::invalid_argument when fewer than
 /// two whole half cycles (three zero crossings) are present.
 FreeResponse analyse_free_response(const std::vector<double>& s, const std::vector<double>& theta,

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dynamics/aero_model.hpp"
+#include "dynamics/harmonic_analysis.hpp"
 #include "dynamics/trajectory.hpp"
 
 namespace dynamics {
@@ -60,17 +61,6 @@ class SampleRandom {
 struct SuccessCriterion {
   double max_abs_theta_rad = 0.2617993877991494;  ///< |theta| stays below (15 deg)
 };
-
-/// A descent's oscillation of theta, from the growth of its extrema: "converging" when they
-/// shrink by more than the neutral band per cycle, "diverging" when they grow by more, "neutral"
-/// otherwise; "undetermined" with fewer than four extrema (less than about one and a half
-/// cycles), and for a failed sample.
-enum class Stability { converging, neutral, diverging, undetermined };
-/// "converging", "neutral", "diverging", "undetermined".
-std::string to_string(Stability stability);
-/// The verdict for a growth per cycle (geometric mean of successive peaks' ratios, squared per
-/// half cycle) and a neutral band (0.02: within 2 % per cycle).
-Stability stability_of(double growth_per_cycle, double neutral_band);
 
 struct MonteCarloOptions {
   std::uint64_t seed = 1;
