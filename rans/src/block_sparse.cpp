@@ -106,20 +106,21 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
   };
   classify();
   if (ranges > 1) {
-    // Balance the interiors: each range loses its separator rows, so boundary r moves to where
-    // the interiors before it hold r / P of all interior rows (the separator counts of the
-    // first split taken as they are).
-    std::vector<int> separator_before(ranges + 1, 0);
-    for (int r = 0; r < ranges; ++r) {
-      int count = 0;
-      for (int i = range_start[r]; i < range_start[r + 1]; ++i) count += separator[i];
-      separator_before[r + 1] = separator_before[r] + count;
+    // Balance the interiors' blocks (the work of a sweep: a quadrilateral's row has one more
+    // than a triangle's, and the mesh numbers them in runs): each range loses its separator
+    // rows, so boundary r moves to where the interior rows before it hold r / P of all interior
+    // blocks (the separators of the first split taken as they are).
+    std::vector<long long> interior_before(n + 1, 0);
+    for (int i = 0; i < n; ++i) {
+      interior_before[i + 1] =
+          interior_before[i] + (separator[i] ? 0 : p.row_start[i + 1] - p.row_start[i]);
     }
-    const int total = separator_before[ranges];
     for (int r = 1; r < ranges; ++r) {
-      const long long wanted = static_cast<long long>(n - total) * r / ranges + separator_before[r];
-      range_start[r] =
-          std::clamp(static_cast<int>(wanted), range_start[r - 1] + 1, n - (ranges - r));
+      const long long wanted = interior_before[n] * r / ranges;
+      const int at = static_cast<int>(
+          std::lower_bound(interior_before.begin(), interior_before.end(), wanted) -
+          interior_before.begin());
+      range_start[r] = std::clamp(at, range_start[r - 1] + 1, n - (ranges - r));
     }
     classify();
   }

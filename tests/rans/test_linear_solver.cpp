@@ -1,6 +1,9 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <random>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "rans/block_sparse.hpp"
 #include "rans/coarse_correction.hpp"
@@ -375,45 +378,84 @@ TEST_CASE("The turbulence model's scalar ILU(0) may share the mean flow's elimin
 TEST_CASE("The multilevel preconditioner's coarse operators are the Galerkin sums R A P") {
   // Piecewise-constant prolongation P (each row takes its aggregate's value) and R = P^T: the
   // coarse operator applied to v must equal the fine operator applied to P v, summed over each
-  // aggregate. Stored in single precision: agreement to about 1e-6 relative.
+  // aggregate. Stored in single precision: agreement to about 1e-6 relative. With the fine rows
+  // in parts, each part's levels are those of the rows it holds (its own and its halo's): its
+  // first level is R A_pp P with A_pp the blocks between those rows (P v zero elsewhere).
   const auto mesh = support::box_mesh(30, 24, true, 0.2);
   const auto a = random_matrix(mesh, 8.0);
   rans::BlockIlu0 ilu;
   REQUIRE(ilu.factorise(a));
+  const int partitions = GENERATE(1, 3);
+  const int overlap = GENERATE(0, 2);
   rans::CoarseCorrectionOptions options;
   options.levels = 3;
+  options.partitions = partitions;
+  options.overlap = overlap;
   rans::CoarseCorrection two_level(options);
   REQUIRE(two_level.factorise(a));
+  const std::vector<int> start = two_level.part_start();
+  REQUIRE(static_cast<int>(start.size()) == partitions + 1);
+  CHECK(start.front() == 0);
+  CHECK(start.back() == a.rows());
   const std::vector<int> rows = two_level.level_rows();
   REQUIRE(rows.size() == 3);
-  const rans::BlockMatrix* above = &a;
-  for (int l = 0; l < 3; ++l) {
-    INFO("level " << l << ": " << rows[l] << " rows from " << above->rows());
-    const rans::BlockMatrix& coarse = two_level.level_matrix(l);
-    const std::vector<int>& owner = two_level.aggregate(l);
-    REQUIRE(static_cast<int>(owner.size()) == above->rows());
-    // Every aggregate holds a row; greedy aggregation of a 2D face graph coarsens by > 3.
-    std::vector<int> members(rows[l], 0);
-    bool in_range = true;
-    for (int o : owner) {
-      in_range = in_range && o >= 0 && o < rows[l];
-      if (in_range) ++members[o];
+  std::vector<int> summed(3, 0);  // level_rows() adds the parts' levels
+  const int all_blocks = a.row_start()[a.rows()];
+  for (int part = 0; part < partitions; ++part) {
+    // The parts hold about as many blocks each (within a row's worth and the rounding).
+    const int blocks = a.row_start()[start[part + 1]] - a.row_start()[start[part]];
+    CHECK(std::abs(blocks - all_blocks / partitions) <= 6);
+    // The part's rows: its own, then the halo (none without overlap, and none with one part),
+    // each row once and none of the own rows in the halo.
+    const std::vector<int> held = two_level.part_rows(part);
+    const int own = start[part + 1] - start[part];
+    REQUIRE(static_cast<int>(held.size()) >= own);
+    for (int j = 0; j < own; ++j) CHECK(held[j] == start[part] + j);
+    std::vector<int> halo(held.begin() + own, held.end());
+    CHECK(std::is_sorted(halo.begin(), halo.end()));
+    CHECK(std::adjacent_find(halo.begin(), halo.end()) == halo.end());
+    CHECK(std::none_of(halo.begin(), halo.end(),
+                       [&](int i) { return i >= start[part] && i < start[part + 1]; }));
+    CHECK((halo.empty() == (overlap == 0 || partitions == 1)));
+    const rans::BlockMatrix* above = &a;
+    int above_rows = static_cast<int>(held.size());
+    for (int l = 0; l < 3; ++l) {
+      const rans::BlockMatrix& coarse = two_level.level_matrix(l, part);
+      const std::vector<int>& owner = two_level.aggregate(l, part);
+      const int count = coarse.rows();
+      INFO("part " << part << " of " << partitions << ", overlap " << overlap << ", level " << l
+                   << ": " << count << " rows from " << above_rows);
+      REQUIRE(static_cast<int>(owner.size()) == above_rows);
+      // Every aggregate holds a row; greedy aggregation of a 2D face graph coarsens by > 3.
+      std::vector<int> members(count, 0);
+      bool in_range = true;
+      for (int o : owner) {
+        in_range = in_range && o >= 0 && o < count;
+        if (in_range) ++members[o];
+      }
+      REQUIRE(in_range);
+      CHECK(*std::min_element(members.begin(), members.end()) >= 1);
+      CHECK(above_rows > 3 * count);
+      // The level above's row of each of its rows: on the fine level, the part's own numbering.
+      auto row_above = [&](int i) { return l == 0 ? held[i] : i; };
+      const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(4 * count, -1.0, 3.0).array().sin();
+      Eigen::VectorXd pv = Eigen::VectorXd::Zero(4 * above->rows()), apv(4 * above->rows()),
+                      expected = Eigen::VectorXd::Zero(v.size()), actual(v.size());
+      for (int i = 0; i < above_rows; ++i) {
+        pv.segment<4>(4 * row_above(i)) = v.segment<4>(4 * owner[i]);
+      }
+      above->multiply(pv, apv);
+      for (int i = 0; i < above_rows; ++i) {
+        expected.segment<4>(4 * owner[i]) += apv.segment<4>(4 * row_above(i));
+      }
+      coarse.multiply(v, actual);
+      CHECK((actual - expected).norm() / expected.norm() < 1e-5);
+      summed[l] += count;
+      above = &coarse;
+      above_rows = count;
     }
-    REQUIRE(in_range);
-    CHECK(*std::min_element(members.begin(), members.end()) >= 1);
-    CHECK(above->rows() > 3 * rows[l]);
-    const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(4 * rows[l], -1.0, 3.0).array().sin();
-    Eigen::VectorXd pv(4 * above->rows()), apv(4 * above->rows()), expected, actual(v.size());
-    for (int i = 0; i < above->rows(); ++i) pv.segment<4>(4 * i) = v.segment<4>(4 * owner[i]);
-    above->multiply(pv, apv);
-    expected.setZero(v.size());
-    for (int i = 0; i < above->rows(); ++i) {
-      expected.segment<4>(4 * owner[i]) += apv.segment<4>(4 * i);
-    }
-    coarse.multiply(v, actual);
-    CHECK((actual - expected).norm() / expected.norm() < 1e-5);
-    above = &coarse;
   }
+  CHECK(summed == rows);
 }
 
 TEST_CASE("A singular coarse operator names the fine row with the largest block of its aggregate") {
@@ -442,6 +484,7 @@ TEST_CASE("A singular coarse operator names the fine row with the largest block 
   REQUIRE(ilu.factorise(a));
   rans::CoarseCorrectionOptions options;
   options.levels = 3;
+  options.partitions = 1;  // the aggregates above: one part, whatever the thread count
   rans::CoarseCorrection multilevel(options);
   CHECK_FALSE(multilevel.factorise(a));
   REQUIRE(multilevel.level_rows() == std::vector<int>{2, 1});
@@ -458,13 +501,24 @@ TEST_CASE("The multilevel preconditioner is linear and cuts GMRES's iterations")
   // the preconditioner to be a fixed linear operator: M^-1 (2 x + y) = 2 M^-1 x + M^-1 y to
   // round-off (double arithmetic on single-precision factors).
   const auto mesh = support::box_mesh(60, 48, false, 0.2);
-  // Measured 2026-12-16: nu 0.1, 69 ILU against 27 multilevel iterations on one thread (75
-  // and 28 on two, whose ILU is partitioned); nu 1: 75 and 24 (97 and 26).
+  // Measured 2026-12-21, ILU against multilevel iterations: nu 0.1, one part 69 and 28; two
+  // parts 75 and 35 without overlap, 31 with two layers; three parts 81 and 39, 33. nu 1: 75 and
+  // 24; 97 and 37, 33; 105 and 43, 38. (Before the parts, one set of coarse levels for every
+  // thread, two threads took 28 and 26: the parts trade about a fifth more Krylov iterations on
+  // this diffusive system for coarse cycles that need no synchronisation.)
   const double nu = GENERATE(0.1, 1.0);
+  // The fine rows in one part, or in two or three, each with its own coarse levels (what two or
+  // three threads get), and the ILU partitioned as many times.
+  const int partitions = GENERATE(1, 2, 3);
+  const int overlap = GENERATE(0, 2);
+  INFO("nu " << nu << ", " << partitions << " part(s), overlap " << overlap);
   const auto a = convection_diffusion(mesh, nu, 1e-3);
   rans::BlockIlu0 ilu;
-  REQUIRE(ilu.factorise(a));
-  rans::CoarseCorrection two_level;
+  REQUIRE(ilu.factorise(a, partitions));
+  rans::CoarseCorrectionOptions coarse_options;
+  coarse_options.partitions = partitions;
+  coarse_options.overlap = overlap;
+  rans::CoarseCorrection two_level(coarse_options);
   REQUIRE(two_level.factorise(a));
   const Eigen::Index n = 4 * a.rows();
   const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, 0.0, 40.0).array().sin();
@@ -478,6 +532,18 @@ TEST_CASE("The multilevel preconditioner is linear and cuts GMRES's iterations")
   Eigen::VectorXd in_place = x;
   two_level.apply(a, ilu, in_place, in_place);
   CHECK((in_place - mx).norm() == 0.0);
+#ifdef _OPENMP
+  // The parts' cycles are the same arithmetic on any number of threads: one thread and three
+  // give the same bits.
+  const int threads = omp_get_max_threads();
+  Eigen::VectorXd one_thread(n), three_threads(n);
+  omp_set_num_threads(1);
+  two_level.apply(a, ilu, x, one_thread);
+  omp_set_num_threads(3);
+  two_level.apply(a, ilu, x, three_threads);
+  omp_set_num_threads(threads);
+  CHECK((one_thread - three_threads).cwiseAbs().maxCoeff() == 0.0);
+#endif
 
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -2.0, 5.0).array().sin() + 0.5;
   rans::GmresOptions options;
@@ -502,4 +568,17 @@ TEST_CASE("The multilevel preconditioner is linear and cuts GMRES's iterations")
   a.multiply(x_multilevel, ax);
   CHECK((b - ax).norm() / b.norm() < 1e-8);
   CHECK(with_multilevel.iterations * 2 < with_ilu.iterations);
+  if (partitions > 1 && overlap > 0) {
+    // The halo carries coupling across the parts' boundaries: fewer iterations than without.
+    coarse_options.overlap = 0;
+    rans::CoarseCorrection no_overlap(coarse_options);
+    REQUIRE(no_overlap.factorise(a));
+    Eigen::VectorXd x_no_overlap;
+    const auto without =
+        solve([&](rans::ConstVectorRef v, rans::VectorRef w) { no_overlap.apply(a, ilu, v, w); },
+              x_no_overlap);
+    INFO("without the halo: " << without.iterations);
+    CHECK(without.converged);
+    CHECK(with_multilevel.iterations < without.iterations);
+  }
 }

@@ -26,6 +26,21 @@ struct CoarseCorrectionOptions {
   /// a contraction for every mode. The same holds for smoothing again after the correction,
   /// which is why the cycle smooths only before it.
   int coarse_cycles = 2;
+  /// Parts of the fine rows (contiguous ranges with about as many blocks each), each with its
+  /// own coarse levels; 0: one per OpenMP thread. A part's aggregates and coarse operators hold
+  /// only the blocks between its own rows and a halo of `overlap` layers around them, and its
+  /// correction goes to its own rows only (restricted additive Schwarz on the coarse levels): the
+  /// parts' cycles run side by side, meeting once per application, coupled through the halos,
+  /// the fine ILU and the fine residual that each part restricts.
+  int partitions = 0;
+  /// Layers of the neighbouring parts' rows that each part's coarse levels hold as well (each
+  /// part still corrects only its own rows). On a diffusive model system two layers cut the
+  /// Krylov iterations of two parts from 37 to 33 (tests/rans/test_linear_solver.cpp); on the
+  /// medium canopy mesh (SA, M 0.3, 8 orders, two threads) 0, 2, 4 and 8 layers took 14.8, 14.7,
+  /// 14.3 and 14.2 per nonlinear iteration and as long to converge (35.8, 35.4, 36.2, 37.9 s), and
+  /// the benchmark's first 30 iterations 9.9 without a halo against 12.2 with two layers: none by
+  /// default.
+  int overlap = 0;
 };
 
 class CoarseCorrection {
@@ -50,12 +65,17 @@ class CoarseCorrection {
   /// block among those of the coarse row whose pivot failed, or -1 when the coarsest level's
   /// sparse LU failed (it names no row).
   int singular_row() const { return singular_row_; }
-  /// Rows (blocks) of each coarse level, finest first (empty before the first factorise()).
+  /// Rows (blocks) of each coarse level over all parts, finest first (empty before the first
+  /// factorise()).
   std::vector<int> level_rows() const;
-  /// Coarse level l's operator (0: the first below the fine matrix) and the row of level l of
-  /// each row of the level above it (of the fine matrix for l = 0).
-  const BlockMatrix& level_matrix(int l) const;
-  const std::vector<int>& aggregate(int l) const;
+  /// The first fine row of each part, and the fine rows' count at the end.
+  std::vector<int> part_start() const;
+  /// The fine rows that `part` holds, in its own numbering: its own rows, then its halo's.
+  std::vector<int> part_rows(int part) const;
+  /// Coarse level l's operator in `part` (0: the first below the fine matrix) and the row of
+  /// level l of each row of the level above it (for l = 0, of part_rows(part)).
+  const BlockMatrix& level_matrix(int l, int part = 0) const;
+  const std::vector<int>& aggregate(int l, int part = 0) const;
 
  private:
   struct Impl;
