@@ -243,7 +243,7 @@ std::vector<SampleResult> run_montecarlo(const DescentModel& model,
         r.max_abs_theta_rad = t.max_abs_theta_rad;
         r.final_time_s = t.final_time_s;
         r.final_speed_m_s = std::hypot(t.final_state.x_rate_m_s, t.final_state.z_rate_m_s);
-        r.final_altitude_m = ic.altitude_m - t.final_state.z_m;
+        r.final_altitude_m = ic.altitude_m - t.final_state.x_m;  // x points down
         if (t.termination == Termination::end_altitude) r.time_to_end_altitude_s = t.final_time_s;
         if (t.termination == Termination::failed) r.failure = t.message;
         r.growth_per_cycle = std::numeric_limits<double>::quiet_NaN();

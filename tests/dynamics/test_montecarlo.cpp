@@ -354,3 +354,89 @@ TEST_CASE("A dispersed Mach number is the initial speed in each sample's own air
     CHECK_THAT(r.final_speed_m_s, WithinRel(expected, 1e-4));
   }
 }
+
+TEST_CASE("Every dispersion input reaches the descent, in the direction its physics says") {
+  // The paper's system over US76 with breathing (Eq. 4), the added mass following the air (so
+  // that its coefficient counts) and a little structural damping (so that the growth per cycle
+  // of the gravity pendulum, exp(-c pi / omega_d), responds to the stiffness and the damping).
+  // Each input is set to a low and a high value (a normal of sd 0 draws its mean) and one outcome
+  // must move the way the physics says: +1 rises, -1 falls, 0 moves (by more than 1e-6
+  // relative) in a direction this test does not claim. The table must name every input.
+  auto model = support::constant_air_descent(dynamics::Formulation::consistent, 1.0, 9.81);
+  model.atmosphere.model = dynamics::AtmosphereModel::us76;
+  model.flexible = true;
+  model.system.added_mass_kg.reset();
+  model.damping.a1_per_s = 0.03;
+  // c_n = -c_a alpha: the load is about a drag along the velocity (c_n = 0 would leave a load
+  // along the riser alone, which can feed a sideways drift and climb at large swings).
+  const dynamics::AnalyticQuasiSteadyModel aero(support::simple_aero(0.8, -0.8));
+  const dynamics::TrajectoryOptions flight = study_flight(40.0);
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 3000.0;
+  initial.speed_m_s = 13.0;  // about the terminal speed: no deceleration to excite the swing
+  initial.theta_rad = 2.0 * 0.017453292519943295;
+  enum Outcome { max_theta, final_speed, final_altitude, growth };
+  struct Expectation {
+    const char* input;
+    double low, high;
+    Outcome outcome;
+    int direction;
+  };
+  const auto& s = model.system;
+  const std::vector<Expectation> table = {
+      {"theta_deg", 1.0, 3.0, max_theta, +1},
+      {"theta_rate_deg_s", 0.0, 3.0, max_theta, +1},
+      {"speed_m_s", 10.0, 30.0, final_altitude, -1},  // more height lost in the first seconds
+      {"mach", 0.03, 0.09, final_altitude, -1},
+      {"altitude_m", 3000.0, 4000.0, final_altitude, +1},
+      {"canopy_mass_kg", 0.8 * s.canopy_mass_kg, 1.2 * s.canopy_mass_kg, final_speed, +1},
+      {"payload_mass_kg", 0.8 * s.payload_mass_kg, 1.2 * s.payload_mass_kg, final_speed, +1},
+      // a longer pendulum swings slower: more decay per cycle
+      {"riser_length_m", 0.8 * s.riser_length_m, 1.2 * s.riser_length_m, growth, -1},
+      {"added_mass_kg", 50.0, 200.0, growth, 0},
+      {"added_mass_coefficient", 0.5, 1.5, growth, 0},
+      {"a1_per_s", 0.02, 0.1, growth, -1},
+      {"rayleigh_beta_s", 0.01, 0.1, growth, -1},
+      {"damping_ratio", 0.01, 0.1, growth, -1},
+      {"fabric_modulus_pa", 30e6, 300e6, final_speed, 0},
+      {"fabric_thickness_m", 0.5e-4, 2e-4, final_speed, 0},
+      {"density_scale", 0.8, 1.2, final_speed, -1},
+  };
+  std::set<std::string> named;
+  for (const auto& e : table) named.insert(e.input);
+  for (const auto& [input, unit] : dynamics::dispersion_inputs()) {
+    INFO("input " << input << " (" << unit << ")");
+    CHECK(named.count(input) == 1);
+  }
+  CHECK(named.size() == dynamics::dispersion_inputs().size());
+  dynamics::MonteCarloOptions options;
+  options.samples = 1;
+  auto outcome = [&](const Expectation& e, double value) {
+    const auto r = dynamics::run_montecarlo(
+        model, initial, aero, flight, {dispersion(e.input, Distribution::normal, value, 0.0)},
+        options);
+    REQUIRE(r.size() == 1);
+    INFO(e.input << " = " << value << ": " << r[0].failure);
+    REQUIRE(r[0].failure.empty());
+    REQUIRE(r[0].inputs[0] == value);
+    switch (e.outcome) {
+      case max_theta:
+        return r[0].max_abs_theta_rad;
+      case final_speed:
+        return r[0].final_speed_m_s;
+      case final_altitude:
+        return r[0].final_altitude_m;
+      case growth:
+        return r[0].growth_per_cycle;
+    }
+    return 0.0;
+  };
+  for (const auto& e : table) {
+    const double low = outcome(e, e.low), high = outcome(e, e.high);
+    INFO(e.input << ": " << low << " at " << e.low << ", " << high << " at " << e.high);
+    REQUIRE(std::isfinite(low));
+    REQUIRE(std::isfinite(high));
+    CHECK(std::abs(high - low) > 1e-6 * std::max(std::abs(low), std::abs(high)));
+    if (e.direction != 0) CHECK((high - low) * e.direction > 0.0);
+  }
+}
