@@ -1,7 +1,6 @@
 #include "rans/coarse_correction.hpp"
 
-#include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
@@ -101,12 +100,12 @@ struct CoarseCorrection::Impl {
     int first = 0, last = 0;
     std::vector<int> halo;  ///< sorted fine rows
     std::vector<Level> levels;
-    /// The coarsest level's operator as a sparse matrix, and where each of its blocks' entries
-    /// (row-major) lies in the matrix's values; its LU (held by pointer: Eigen's SparseLU
-    /// cannot be moved).
-    Eigen::SparseMatrix<double> coarsest;
-    std::vector<int> value_index;
-    std::unique_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>> lu;
+    /// The coarsest level's operator as a dense matrix, overwritten by its LU with partial
+    /// pivoting (L unit lower, U upper; rows permuted by `pivots`). A few dozen rows: Eigen's
+    /// SparseLU took a workspace of about 20 times its entries at each factorisation, on every
+    /// part's thread at once, and solved more slowly.
+    Eigen::MatrixXd coarsest;
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pivots;
 
     int own() const { return last - first; }
     int local_rows() const { return own() + static_cast<int>(halo.size()); }
@@ -236,36 +235,8 @@ struct CoarseCorrection::Impl {
       graph = std::move(coarse_graph);
       if (count <= 1) break;  // nothing left to coarsen
     }
-    // The coarsest operator's sparse matrix, with every entry of its blocks.
-    const BlockMatrix& c = part.levels.back().a;
-    const int rows = c.rows();
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(c.columns().size() * 16);
-    for (int i = 0; i < rows; ++i) {
-      for (int k = c.row_start()[i]; k < c.row_start()[i + 1]; ++k) {
-        for (int r = 0; r < 4; ++r) {
-          for (int s = 0; s < 4; ++s) triplets.emplace_back(4 * i + r, 4 * c.columns()[k] + s, 1.0);
-        }
-      }
-    }
-    part.coarsest.resize(4 * rows, 4 * rows);
-    part.coarsest.setFromTriplets(triplets.begin(), triplets.end());
-    part.coarsest.makeCompressed();
-    part.value_index.resize(c.columns().size() * 16);
-    for (int i = 0; i < rows; ++i) {
-      for (int k = c.row_start()[i]; k < c.row_start()[i + 1]; ++k) {
-        for (int r = 0; r < 4; ++r) {
-          for (int s = 0; s < 4; ++s) {
-            part.value_index[16 * k + 4 * r + s] =
-                static_cast<int>(&part.coarsest.coeffRef(4 * i + r, 4 * c.columns()[k] + s) -
-                                 part.coarsest.valuePtr());
-          }
-        }
-      }
-    }
-    part.lu = std::make_unique<
-        Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>>();
-    part.lu->analyzePattern(part.coarsest);
+    const int rows = part.levels.back().a.rows();
+    part.coarsest.setZero(4 * rows, 4 * rows);
   }
 
   // Assembles and factorises one part's levels, on the calling thread; the singular fine row
@@ -316,16 +287,21 @@ struct CoarseCorrection::Impl {
       }
       above = &level.a;
     }
-    double* values = part.coarsest.valuePtr();
     const BlockMatrix& c = part.levels.back().a;
-    const int blocks = static_cast<int>(c.columns().size());
-    for (int k = 0; k < blocks; ++k) {
-      for (int r = 0; r < 4; ++r) {
-        for (int s = 0; s < 4; ++s) values[part.value_index[16 * k + 4 * r + s]] = c.block(k)(r, s);
+    part.coarsest.setZero();
+    for (int i = 0; i < c.rows(); ++i) {
+      for (int k = c.row_start()[i]; k < c.row_start()[i + 1]; ++k) {
+        part.coarsest.block<4, 4>(4 * i, 4 * c.columns()[k]) = c.block(k).cast<double>();
       }
     }
-    part.lu->factorize(part.coarsest);
-    return part.lu->info() == Eigen::Success ? -2 : -1;
+    Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>> lu(part.coarsest);  // in place
+    part.pivots = lu.permutationP();
+    // Singular as the ILU's pivots are: a zero or non-finite pivot, or a condition number (its
+    // estimate, in the 1-norm) beyond 1e15.
+    const auto diagonal = part.coarsest.diagonal();
+    const bool regular =
+        diagonal.allFinite() && (diagonal.array() != 0.0).all() && lu.rcond() >= 1e-15;
+    return regular ? -2 : -1;
   }
 
   // x = M_l^-1 b on coarse level l of `part` (0: the first below the fine one), from its rhs to
@@ -333,7 +309,9 @@ struct CoarseCorrection::Impl {
   void cycle(Part& part, size_t l) const {
     Level& level = part.levels[l];
     if (l + 1 == part.levels.size()) {
-      level.solution = part.lu->solve(level.rhs);
+      level.solution = part.pivots * level.rhs;
+      part.coarsest.triangularView<Eigen::UnitLower>().solveInPlace(level.solution);
+      part.coarsest.triangularView<Eigen::Upper>().solveInPlace(level.solution);
       return;
     }
     level.solution.resize(level.rhs.size());
