@@ -600,6 +600,26 @@ elseif(CHECK STREQUAL "montecarlo")
   if(NOT code EQUAL 0 OR NOT covariance_md MATCHES "drawn per sample from their covariance")
     message(FATAL_ERROR "montecarlo with dispersed ROM parameters exited ${code}: ${out} ${err}")
   endif()
+  # The drawn parameters change the descents (the same inputs, other outcomes) ...
+  file(STRINGS "${dir}/covariance/montecarlo.csv" covariance_rows)
+  list(GET covariance_rows 1 first_covariance)
+  if(first_covariance STREQUAL first_whole)
+    message(FATAL_ERROR "the covariance draws left the first descent as it was: ${first_covariance}")
+  endif()
+  # ... and are the same in shards on other thread counts, merged: each sample's draws come from
+  # its own stream.
+  run_pararom(montecarlo "${dir}/model.h5" "${dir}/covariance.toml" -n 40
+              -o "${dir}/covariance-shards" --shard 0/2 --threads 1)
+  run_pararom(montecarlo "${dir}/model.h5" "${dir}/covariance.toml" -n 40
+              -o "${dir}/covariance-shards" --shard 1/2 --threads 2)
+  run_pararom(montecarlo-merge "${dir}/covariance-merged"
+              "${dir}/covariance-shards/montecarlo-shard-0-of-2.h5"
+              "${dir}/covariance-shards/montecarlo-shard-1-of-2.h5")
+  file(READ "${dir}/covariance/montecarlo.csv" covariance_csv)
+  file(READ "${dir}/covariance-merged/montecarlo.csv" covariance_merged_csv)
+  if(NOT code EQUAL 0 OR NOT covariance_csv STREQUAL covariance_merged_csv)
+    message(FATAL_ERROR "covariance shards merged differ from the whole study (${code}): ${out} ${err}")
+  endif()
   # Bad input: [aero] in a Monte-Carlo case, a missing model file, an unknown input.
   file(READ "${study}" text)
   file(WRITE "${dir}/aero.toml" "${text}\n[aero]\nmodel = \"analytic\"\n")
