@@ -2,6 +2,7 @@
 // The admissibility check and the residual norm shared by the steady and the dual-time solvers.
 // Private to rans.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -13,14 +14,17 @@ namespace rans {
 /// The first cell whose state is not admissible (non-finite, rho <= 0 or p <= 0), or -1. The
 /// turbulence variable may be negative (SA-neg) but must be finite.
 inline int first_inadmissible(const FlowState& s, const PerfectGas& gas) {
-  for (int c = 0; c < s.cell_count(); ++c) {
+  const int n = s.cell_count();
+  int first = n;  // the lowest bad cell, whichever thread finds it
+#pragma omp parallel for schedule(static) reduction(min : first)
+  for (int c = 0; c < n; ++c) {
     const Conserved q = s.at(c);
     bool finite = true;
     for (double v : q) finite = finite && std::isfinite(v);
     if (!s.turbulence.empty()) finite = finite && std::isfinite(s.turbulence[c]);
-    if (!finite || !(q[0] > 0.0) || !(gas.primitive(q).p > 0.0)) return c;
+    if (!finite || !(q[0] > 0.0) || !(gas.primitive(q).p > 0.0)) first = std::min(first, c);
   }
-  return -1;
+  return first < n ? first : -1;
 }
 
 /// What is wrong with cell c's state, for messages: "rho = ..., p = ..." or which variable is
@@ -58,7 +62,9 @@ inline double relaxation_scale(const Conserved& q, const BlockVector& dq, int c,
 /// near convergence are far below the bound and go through unscaled.
 inline void add_relaxed_update(FlowState& state, const BlockVector& dq, const PerfectGas& gas,
                                double max_relative_change) {
-  for (int c = 0; c < state.cell_count(); ++c) {
+  const int n = state.cell_count();
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < n; ++c) {
     const Conserved q = state.at(c);
     const double scale = relaxation_scale(q, dq, c, gas, max_relative_change);
     for (int k = 0; k < kFlowVariables; ++k) state.q[k][c] += scale * dq(4 * c + k);

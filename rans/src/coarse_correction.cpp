@@ -121,6 +121,7 @@ struct CoarseCorrection::Impl {
   /// would cost 24 bytes per cell).
   size_t fine_rows = 0, fine_entries = 0;
   std::uint64_t fine_hash = 0;
+  int built_overlap = -1;  ///< the halo's layers they were built with
   std::vector<Part> parts;
   int coarse_cycles = 1;
   Eigen::VectorXd fine_rhs;  ///< a copy of b, only for apply() in place
@@ -164,7 +165,6 @@ struct CoarseCorrection::Impl {
            built_overlap == overlap && p.row_start.size() == fine_rows &&
            p.columns.size() == fine_entries && hash(p) == fine_hash;
   }
-  int built_overlap = -1;
 
   void build(const SparsePattern& fine, int level_count, int cycles, int part_count, int overlap) {
     coarse_cycles = cycles;

@@ -173,6 +173,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
     double cfl_in_matrix = 0.0;  // the pseudo-time term currently on the diagonal
     for (int attempt = 0;; ++attempt) {
       BlockMatrix& lhs = matrix;
+#pragma omp parallel for schedule(static)
       for (int c = 0; c < n; ++c) {
         // area / dtau with dtau = CFL area / sum(lambda length).
         const double add =
@@ -226,6 +227,7 @@ SteadySummary solve_steady(Discretisation& disc, FlowState& state, const SteadyO
           summary.message = "singular turbulence operator at iteration " + std::to_string(it);
           return summary;
         }
+#pragma omp parallel for schedule(static)
         for (int c = 0; c < n; ++c) trial.turbulence[c] += dt(c);
       }
       const int bad = first_inadmissible(trial, disc.gas());

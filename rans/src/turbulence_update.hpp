@@ -23,7 +23,9 @@ class TurbulenceUpdate {
              const BlockVector& residual, BlockVector& delta, Gmres& krylov,
              const GmresOptions& options, const BlockIlu0& mean_flow) {
     disc.turbulence_jacobian(matrix_);
-    for (int c = 0; c < matrix_.rows(); ++c) matrix_.value(matrix_.diagonal(c)) += diagonal(c);
+    const int n = matrix_.rows();
+#pragma omp parallel for schedule(static)
+    for (int c = 0; c < n; ++c) matrix_.value(matrix_.diagonal(c)) += diagonal(c);
     if (!ilu_.factorise(matrix_, 0, &mean_flow.ordering())) return false;
     rhs_ = -residual;
     last_ = krylov.solve([&](ConstVectorRef x, VectorRef y) { matrix_.multiply(x, y); },
