@@ -412,9 +412,9 @@ TEST_CASE("Every dispersion input reaches the descent, in the direction its phys
   dynamics::MonteCarloOptions options;
   options.samples = 1;
   auto outcome = [&](const Expectation& e, double value) {
-    const auto r = dynamics::run_montecarlo(
-        model, initial, aero, flight, {dispersion(e.input, Distribution::normal, value, 0.0)},
-        options);
+    const auto r =
+        dynamics::run_montecarlo(model, initial, aero, flight,
+                                 {dispersion(e.input, Distribution::normal, value, 0.0)}, options);
     REQUIRE(r.size() == 1);
     INFO(e.input << " = " << value << ": " << r[0].failure);
     REQUIRE(r[0].failure.empty());
