@@ -3,15 +3,28 @@
 # the RANS campaign (training and held-out runs), pararom fit on the training runs, pararom
 # validate against the held-out sine and free response; the sines' harmonics beside the
 # shedding's fluctuation. About 20 minutes on 2 cores.
-# PARAROM and OUT may be set.
+# PARAROM and OUT may be set. FLEXIBLE=1: the same campaign on the canopy breathing by Eq. (4) at
+# the paper's subsonic dynamic pressure (density 0.0141 kg/m^3, as ../canopy-capsule-m03-coupled),
+# into out/canopy-capsule-m03-rom-flexible.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 PARAROM=${PARAROM:-$root/build/release/app/pararom}
-out=${OUT:-$root/out/canopy-capsule-m03-rom}
+campaign="$here/campaign.toml"
+if [ -n "${FLEXIBLE:-}" ]; then
+  out=${OUT:-$root/out/canopy-capsule-m03-rom-flexible}
+  mkdir -p "$out"
+  sed -e 's/^checkpoint_every = 100$/&\nflexible = true\ndensity_kg_m3 = 0.0141/' \
+      -e 's/^name = "canopy-capsule-m03-rom"$/name = "canopy-capsule-m03-rom-flexible"/' \
+      "$campaign" > "$out/campaign.toml"
+  grep -q '^flexible = true' "$out/campaign.toml" || { echo "run.sh: no checkpoint line" >&2; exit 1; }
+  campaign="$out/campaign.toml"
+else
+  out=${OUT:-$root/out/canopy-capsule-m03-rom}
+fi
 mkdir -p "$out"
 # A failed run (a diverging free response) is recorded with its reason; fit skips it.
-"$PARAROM" generate "$here/campaign.toml" -o "$out/campaign" ||
+"$PARAROM" generate "$campaign" -o "$out/campaign" ||
   echo "run.sh: a run of the campaign failed (see above); fitting the complete ones"
 # The sines' first harmonics against the shedding's fluctuation (Debian's /usr/bin/python3 with
 # python3-h5py, which scripts/setup.sh installs).
