@@ -31,6 +31,24 @@ std::vector<int> partition_rows(int n, int partitions) {
 
 }  // namespace
 
+template <typename Sum>
+std::vector<int> split_by_weight(const std::vector<Sum>& before, int parts) {
+  const int n = static_cast<int>(before.size()) - 1;
+  parts = std::max(1, std::min(parts, n));
+  std::vector<int> start(parts + 1, n);
+  start[0] = 0;
+  for (int p = 1; p < parts; ++p) {
+    const long long wanted = static_cast<long long>(before[n]) * p / parts;
+    const int at =
+        static_cast<int>(std::lower_bound(before.begin(), before.end(), wanted) - before.begin());
+    start[p] = std::clamp(at, start[p - 1] + 1, n - (parts - p));
+  }
+  return start;
+}
+
+template std::vector<int> split_by_weight(const std::vector<int>&, int);
+template std::vector<int> split_by_weight(const std::vector<long long>&, int);
+
 SparsePattern::SparsePattern(const std::vector<std::vector<int>>& neighbours) {
   const int n = static_cast<int>(neighbours.size());
   row_start.assign(1, 0);
@@ -115,13 +133,7 @@ void IluOrdering::build(const SparsePattern& p, int parts) {
       interior_before[i + 1] =
           interior_before[i] + (separator[i] ? 0 : p.row_start[i + 1] - p.row_start[i]);
     }
-    for (int r = 1; r < ranges; ++r) {
-      const long long wanted = interior_before[n] * r / ranges;
-      const int at = static_cast<int>(
-          std::lower_bound(interior_before.begin(), interior_before.end(), wanted) -
-          interior_before.begin());
-      range_start[r] = std::clamp(at, range_start[r - 1] + 1, n - (ranges - r));
-    }
+    range_start = split_by_weight(interior_before, ranges);
     classify();
   }
   rows.clear();

@@ -58,23 +58,6 @@ Graph aggregate_graph(const Graph& graph, const std::vector<int>& owner, int cou
   return coarse;
 }
 
-// Contiguous ranges of rows, one per part, with about the same number of blocks each (a
-// quadrilateral's row has one block more than a triangle's, and the mesh orders them in runs).
-std::vector<int> split_by_blocks(const SparsePattern& p, int parts) {
-  const int n = static_cast<int>(p.row_start.size()) - 1;
-  parts = std::max(1, std::min(parts, n));
-  std::vector<int> start(parts + 1, n);
-  start[0] = 0;
-  const long long total = p.row_start[n];
-  int row = 0;
-  for (int part = 1; part < parts; ++part) {
-    const long long wanted = total * part / parts;
-    while (row < n && p.row_start[row] < wanted) ++row;
-    start[part] = std::clamp(row, start[part - 1] + 1, n - (parts - part));
-  }
-  return start;
-}
-
 }  // namespace
 
 struct CoarseCorrection::Impl {
@@ -172,7 +155,9 @@ struct CoarseCorrection::Impl {
     fine_entries = fine.columns.size();
     fine_hash = hash(fine);
     built_overlap = overlap;
-    const std::vector<int> start = split_by_blocks(fine, part_count);
+    // About as many blocks in each part (a quadrilateral's row has one more than a triangle's,
+    // and the mesh numbers them in runs).
+    const std::vector<int> start = split_by_weight(fine.row_start, part_count);
     parts.clear();
     parts.resize(start.size() - 1);
     for (size_t p = 0; p < parts.size(); ++p) {

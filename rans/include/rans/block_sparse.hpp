@@ -64,6 +64,13 @@ struct SparsePattern {
   std::vector<int> row_start, columns, diagonal;
 };
 
+/// Contiguous ranges of n rows, [start[p], start[p + 1]) for p < parts, each non-empty, with about
+/// equal weight: `before` holds the n + 1 prefix sums of the rows' weights (before[i], the weight
+/// of the rows before i). The ILU's ranges weigh their interior rows' blocks, the multilevel
+/// preconditioner's parts every row's blocks (row_start itself).
+template <typename Sum>
+std::vector<int> split_by_weight(const std::vector<Sum>& before, int parts);
+
 /// Block CSR matrix; every row holds its diagonal block. Blocks are stored in single precision.
 class BlockMatrix {
  public:
