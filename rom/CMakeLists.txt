@@ -12,7 +12,8 @@ add_library(rom
   src/quasi_steady.cpp
   src/synthetic.cpp
   src/training_data.cpp
-  src/validation.cpp)
+  src/validation.cpp
+  src/wake_oscillator.cpp)
 target_include_directories(rom PUBLIC include PRIVATE src)
 target_link_libraries(rom PUBLIC dynamics datasets Eigen3::Eigen PRIVATE Ceres::ceres)
 pararom_target_settings(rom)

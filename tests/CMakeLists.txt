@@ -27,7 +27,8 @@ add_executable(pararom_tests
   rans/test_spalart_allmaras.cpp
   rans/test_unsteady.cpp
   rom/test_rom_fit.cpp
-  rom/test_rom_models.cpp)
+  rom/test_rom_models.cpp
+  rom/test_rom_wake.cpp)
 # The dynamics module's private vector kernels are tested against SUNDIALS' own serial ones.
 target_include_directories(pararom_tests PRIVATE . ${PROJECT_SOURCE_DIR}/dynamics/src)
 target_link_libraries(pararom_tests PRIVATE SUNDIALS::nvecserial_shared)

@@ -235,6 +235,11 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   synthetic->add_option("--mach", synthetic_options.machs, "training Mach numbers")
       ->capture_default_str();
+  bool synthetic_wake = false;
+  synthetic->add_flag("--wake", synthetic_wake,
+                      "a wake that sheds by itself on c_n (a van der Pol oscillator, St 0.19, "
+                      "amplitude 0.3, coupled to the rate), with lock-in sinusoids at k 1.1 in "
+                      "the training (pararom fit's wake-oscillator model)");
   bool synthetic_stable = false;
   synthetic->add_flag("--stable", synthetic_stable,
                       "a statically stable canopy (c_n = -0.45 sin alpha + 0.6 alpha^3, Eq. 5's "
@@ -252,6 +257,13 @@ int main(int argc, char** argv) {
                   "fit the indicial model to these forced motions only (step, ramp, sinusoid, "
                   "chirp, 3211)")
       ->delimiter(',');
+  double fit_wake_lock_in = 0.6;
+  fit->add_option("--wake-lock-in", fit_wake_lock_in,
+                  "the wake-oscillator model's forced part leaves out the sinusoids at k above "
+                  "this fraction of the shedding frequency (they set the wake's coupling); a "
+                  "large value keeps them all")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
 
   std::string validate_model, validate_dataset, validate_output = "validation", validate_thresholds;
   auto* validate = cli.add_subcommand(
@@ -367,6 +379,7 @@ int main(int argc, char** argv) {
     }
     if (*bench_rom) return app::run_bench_rom(rom_repeats, rom_trajectories, std::cout);
     if (*synthetic) {
+      if (synthetic_wake) synthetic_options.wake = {0.0, 1.2, 0.3, 0.3, 4.0, 0.0};
       if (synthetic_stable) {
         synthetic_options.c_n_alpha = -0.45;
         synthetic_options.c_n_cubic = 0.6;
@@ -374,7 +387,9 @@ int main(int argc, char** argv) {
       }
       return app::run_synthetic(synthetic_output, synthetic_options, command_line, std::cout);
     }
-    if (*fit) return app::run_fit(fit_dataset, fit_model, fit_motions, command_line, std::cout);
+    if (*fit)
+      return app::run_fit(fit_dataset, fit_model, fit_motions, command_line, std::cout,
+                          fit_wake_lock_in);
     if (*validate) {
       return app::run_validate(validate_model, validate_dataset, validate_output,
                                validate_thresholds, command_line, std::cout);

@@ -73,7 +73,7 @@ int run_synthetic(const fs::path& output, const rom::SyntheticOptions& options,
 
 int run_fit(const fs::path& dataset_file, const fs::path& model_file,
             const std::vector<std::string>& indicial_motions, const std::string& command_line,
-            std::ostream& out) {
+            std::ostream& out, double wake_lock_in_fraction) {
   // The model file must not replace the dataset it is fitted to.
   std::error_code same_error;
   if (fs::exists(model_file) && fs::equivalent(dataset_file, model_file, same_error)) {
@@ -88,6 +88,7 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
   try {
     rom::FitOptions options;
     options.indicial.motions = indicial_motions;
+    options.wake.lock_in_fraction = wake_lock_in_fraction;
     set = rom::fit_models(dataset, dataset_file.string(), options);
   } catch (const std::invalid_argument& e) {
     throw CaseError(fmt::format("{}: {}", dataset_file.string(), e.what()));
@@ -142,6 +143,40 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
     fmt::print(out, "  arx c_n at M {:.3f} from {}: order {}, simulation rms {:.3g}\n",
                set.arx->mach, fmt::join(set.arx->runs, ", "), set.arx->order,
                set.arx->simulation_rms);
+  }
+  if (set.wake) {
+    const auto& w = *set.wake;
+    fmt::print(out, "  wake-oscillator forced part without the lock-in runs ({})\n",
+               w.lock_in_runs.empty() ? std::string("none")
+                                      : fmt::format("{}", fmt::join(w.lock_in_runs, ", ")));
+    for (const auto& m : w.forced.per_mach) {
+      std::string params;
+      for (std::size_t i = 0; i < m.normal.parameters.size(); ++i) {
+        params += fmt::format("{}{} {}", i ? ", " : "", m.normal.parameter_names[i],
+                              plus_minus(m.normal, i));
+      }
+      fmt::print(out, "  wake-oscillator forced c_n at M {:.3f}: {} (rms residual {:.3g})\n",
+                 m.mach, params, m.normal.rms_residual);
+    }
+    for (const auto& m : w.per_mach) {
+      const auto& p = m.parameters;
+      fmt::print(out,
+                 "  wake-oscillator at M {:.3f}: shedding St {:.4f} (rms {:.3f}), w {:.4f}, "
+                 "C {:.4f}, eps {:.3f}, {} coupling {:+.4g} (shedding from {})\n",
+                 m.mach, m.shedding_frequency / (2.0 * std::numbers::pi), m.fluctuation_rms,
+                 p.frequency, p.amplitude, p.epsilon, m.coupling,
+                 m.coupling == "rate" ? p.rate_coupling : p.acceleration_coupling,
+                 fmt::join(m.shedding_runs, ", "));
+      for (const auto& r : m.runs) {
+        fmt::print(out,
+                   "  wake-oscillator {:<18} k {:.3f}{}: c_n in/out per rad RANS {:+.3f}/{:+.3f}, "
+                   "model {:+.3f}/{:+.3f} (forced part {:+.3f}/{:+.3f}); fluctuation rms RANS "
+                   "{:.3f}, model {:.3f}\n",
+                   r.run_id, r.reduced_frequency, r.lock_in ? " (lock-in)" : "", r.in_phase,
+                   r.out_of_phase, r.model_in_phase, r.model_out_of_phase, r.forced_in_phase,
+                   r.forced_out_of_phase, r.fluctuation_rms, r.model_fluctuation_rms);
+      }
+    }
   }
   for (const auto& n : set.notes) fmt::print(out, "  {}\n", n);
   fmt::print(out, "fit: {} model(s) in {:.2f} s into {}\n", set.models().size(), set.fit_time_s,

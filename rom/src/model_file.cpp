@@ -175,6 +175,50 @@ double* harmonic_field(HarmonicPoint& p, int i) {
   return fields[i];
 }
 
+datasets::Document indicial_document(const IndicialFit& fit) {
+  datasets::Document ind;
+  ind.numbers["fit_time_s"] = fit.fit_time_s;
+  ind.groups["normal_candidates"] = candidates_document(fit.normal_candidates);
+  ind.groups["axial_candidates"] = candidates_document(fit.axial_candidates);
+  for (std::size_t i = 0; i < fit.per_mach.size(); ++i) {
+    const auto& mf = fit.per_mach[i];
+    auto& g = ind.groups["mach" + std::to_string(i)];
+    g.numbers["mach"] = mf.mach;
+    g.texts["runs"] = join(mf.runs);
+    put_sum(g, "normal", mf.parameters.normal);
+    put_sum(g, "rate", mf.parameters.rate);
+    put_sum(g, "axial", mf.parameters.axial);
+    g.numbers["rate_derivative"] = mf.parameters.rate_derivative;
+    g.numbers["acceleration_derivative"] = mf.parameters.acceleration_derivative;
+    g.groups["normal_fit"] = coefficient_document(mf.normal);
+    g.groups["axial_fit"] = coefficient_document(mf.axial);
+  }
+  return ind;
+}
+
+IndicialFit indicial_from(const datasets::Document& group) {
+  IndicialFit fit;
+  fit.fit_time_s = group.number_or("fit_time_s", 0);
+  fit.normal_candidates = candidates_from(group.groups.at("normal_candidates"));
+  fit.axial_candidates = candidates_from(group.groups.at("axial_candidates"));
+  for (std::size_t i = 0; group.groups.count("mach" + std::to_string(i)) != 0; ++i) {
+    const auto& g = group.groups.at("mach" + std::to_string(i));
+    MachFit mf;
+    mf.mach = g.number_or("mach", 0);
+    mf.runs = split_lines(g.text_or("runs", ""));
+    mf.parameters.mach = mf.mach;
+    mf.parameters.normal = get_sum(g, "normal");
+    mf.parameters.rate = get_sum(g, "rate");
+    mf.parameters.axial = get_sum(g, "axial");
+    mf.parameters.rate_derivative = g.number_or("rate_derivative", 0);
+    mf.parameters.acceleration_derivative = g.number_or("acceleration_derivative", 0);
+    mf.normal = coefficient_from(g.groups.at("normal_fit"));
+    mf.axial = coefficient_from(g.groups.at("axial_fit"));
+    fit.per_mach.push_back(std::move(mf));
+  }
+  return fit;
+}
+
 }  // namespace
 
 std::vector<std::shared_ptr<const dynamics::AeroModel>> ModelSet::models() const {
@@ -190,6 +234,7 @@ std::vector<std::shared_ptr<const dynamics::AeroModel>> ModelSet::models() const
     out.push_back(std::make_shared<IndicialModel>(quasi_steady, p));
   }
   if (arx) out.push_back(std::make_shared<ArxModel>(*arx, quasi_steady));
+  if (wake) out.push_back(std::make_shared<WakeOscillatorModel>(wake->model(quasi_steady)));
   return out;
 }
 
@@ -263,6 +308,17 @@ ModelSet fit_models(const datasets::Dataset& dataset, const std::string& dataset
       set.notes.push_back(std::string("arx: not fitted: ") + e.what());
     }
   }
+  if (set.indicial) {
+    try {
+      std::vector<IndicialParameters> p;
+      for (const auto& m : set.indicial->per_mach) p.push_back(m.parameters);
+      set.wake =
+          fit_wake_oscillator(data.train, set.quasi_steady, IndicialModel(set.quasi_steady, p),
+                              options.indicial, options.wake);
+    } catch (const std::invalid_argument& e) {
+      set.notes.push_back(std::string("wake-oscillator: not fitted: ") + e.what());
+    }
+  }
   set.envelope = envelope_of(data, set.harmonics, set.quasi_steady);
   set.fit_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return set;
@@ -329,23 +385,46 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
     }
     fd.texts["runs"] = join(ids);
   }
-  if (m.indicial) {
-    auto& ind = d.groups["indicial"];
-    ind.numbers["fit_time_s"] = m.indicial->fit_time_s;
-    ind.groups["normal_candidates"] = candidates_document(m.indicial->normal_candidates);
-    ind.groups["axial_candidates"] = candidates_document(m.indicial->axial_candidates);
-    for (std::size_t i = 0; i < m.indicial->per_mach.size(); ++i) {
-      const auto& mf = m.indicial->per_mach[i];
-      auto& g = ind.groups["mach" + std::to_string(i)];
-      g.numbers["mach"] = mf.mach;
-      g.texts["runs"] = join(mf.runs);
-      put_sum(g, "normal", mf.parameters.normal);
-      put_sum(g, "rate", mf.parameters.rate);
-      put_sum(g, "axial", mf.parameters.axial);
-      g.numbers["rate_derivative"] = mf.parameters.rate_derivative;
-      g.numbers["acceleration_derivative"] = mf.parameters.acceleration_derivative;
-      g.groups["normal_fit"] = coefficient_document(mf.normal);
-      g.groups["axial_fit"] = coefficient_document(mf.axial);
+  if (m.indicial) d.groups["indicial"] = indicial_document(*m.indicial);
+  if (m.wake) {
+    auto& g = d.groups["wake"];
+    g.numbers["fit_time_s"] = m.wake->fit_time_s;
+    g.texts["forced_runs"] = join(m.wake->forced_runs);
+    g.texts["lock_in_runs"] = join(m.wake->lock_in_runs);
+    g.groups["forced"] = indicial_document(m.wake->forced);
+    for (std::size_t i = 0; i < m.wake->per_mach.size(); ++i) {
+      const auto& w = m.wake->per_mach[i];
+      auto& mg = g.groups["mach" + std::to_string(i)];
+      mg.numbers = {{"mach", w.parameters.mach},
+                    {"frequency", w.parameters.frequency},
+                    {"amplitude", w.parameters.amplitude},
+                    {"epsilon", w.parameters.epsilon},
+                    {"rate_coupling", w.parameters.rate_coupling},
+                    {"acceleration_coupling", w.parameters.acceleration_coupling},
+                    {"harmonic_cost", w.harmonic_cost},
+                    {"shedding_frequency", w.shedding_frequency},
+                    {"fluctuation_rms", w.fluctuation_rms}};
+      mg.texts["coupling"] = w.coupling;
+      mg.texts["shedding_runs"] = join(w.shedding_runs);
+      std::vector<std::string> ids;
+      for (const auto& r : w.runs) {
+        ids.push_back(r.run_id);
+        const std::pair<const char*, double> columns[] = {
+            {"reduced_frequency", r.reduced_frequency},
+            {"amplitude_rad", r.amplitude_rad},
+            {"lock_in", r.lock_in ? 1.0 : 0.0},
+            {"in_phase", r.in_phase},
+            {"out_of_phase", r.out_of_phase},
+            {"model_in_phase", r.model_in_phase},
+            {"model_out_of_phase", r.model_out_of_phase},
+            {"forced_in_phase", r.forced_in_phase},
+            {"forced_out_of_phase", r.forced_out_of_phase},
+            {"fluctuation_rms", r.fluctuation_rms},
+            {"model_fluctuation_rms", r.model_fluctuation_rms},
+            {"shedding_frequency", r.shedding_frequency}};
+        for (const auto& [name, value] : columns) mg.arrays[name].push_back(value);
+      }
+      mg.texts["runs"] = join(ids);
     }
   }
   if (m.arx) {
@@ -446,26 +525,54 @@ ModelSet read_model_file(const std::filesystem::path& file) {
       }
     }
     if (const auto ind = d.groups.find("indicial"); ind != d.groups.end()) {
-      IndicialFit fit;
-      fit.fit_time_s = ind->second.number_or("fit_time_s", 0);
-      fit.normal_candidates = candidates_from(ind->second.groups.at("normal_candidates"));
-      fit.axial_candidates = candidates_from(ind->second.groups.at("axial_candidates"));
-      for (std::size_t i = 0; ind->second.groups.count("mach" + std::to_string(i)) != 0; ++i) {
-        const auto& g = ind->second.groups.at("mach" + std::to_string(i));
-        MachFit mf;
-        mf.mach = g.number_or("mach", 0);
-        mf.runs = split_lines(g.text_or("runs", ""));
-        mf.parameters.mach = mf.mach;
-        mf.parameters.normal = get_sum(g, "normal");
-        mf.parameters.rate = get_sum(g, "rate");
-        mf.parameters.axial = get_sum(g, "axial");
-        mf.parameters.rate_derivative = g.number_or("rate_derivative", 0);
-        mf.parameters.acceleration_derivative = g.number_or("acceleration_derivative", 0);
-        mf.normal = coefficient_from(g.groups.at("normal_fit"));
-        mf.axial = coefficient_from(g.groups.at("axial_fit"));
-        fit.per_mach.push_back(std::move(mf));
+      m.indicial = indicial_from(ind->second);
+    }
+    if (const auto wake = d.groups.find("wake"); wake != d.groups.end()) {
+      const auto& g = wake->second;
+      WakeFit w;
+      w.fit_time_s = g.number_or("fit_time_s", 0);
+      w.forced_runs = split_lines(g.text_or("forced_runs", ""));
+      w.lock_in_runs = split_lines(g.text_or("lock_in_runs", ""));
+      w.forced = indicial_from(g.groups.at("forced"));
+      for (std::size_t i = 0; g.groups.count("mach" + std::to_string(i)) != 0; ++i) {
+        const auto& mg = g.groups.at("mach" + std::to_string(i));
+        WakeMachFit f;
+        f.parameters = {mg.number_or("mach", 0),          mg.number_or("frequency", 0),
+                        mg.number_or("amplitude", 0),     mg.number_or("epsilon", 0),
+                        mg.number_or("rate_coupling", 0), mg.number_or("acceleration_coupling", 0)};
+        f.mach = f.parameters.mach;
+        f.harmonic_cost = mg.number_or("harmonic_cost", 0);
+        f.shedding_frequency = mg.number_or("shedding_frequency", 0);
+        f.fluctuation_rms = mg.number_or("fluctuation_rms", 0);
+        f.coupling = mg.text_or("coupling", "");
+        f.shedding_runs = split_lines(mg.text_or("shedding_runs", ""));
+        const auto ids = split_lines(mg.text_or("runs", ""));
+        const auto column = [&](const char* name, std::size_t k) {
+          return mg.arrays.at(name).at(k);
+        };
+        for (std::size_t k = 0; k < ids.size(); ++k) {
+          WakeRunMatch r;
+          r.run_id = ids[k];
+          r.reduced_frequency = column("reduced_frequency", k);
+          r.amplitude_rad = column("amplitude_rad", k);
+          r.lock_in = column("lock_in", k) != 0.0;
+          r.in_phase = column("in_phase", k);
+          r.out_of_phase = column("out_of_phase", k);
+          r.model_in_phase = column("model_in_phase", k);
+          r.model_out_of_phase = column("model_out_of_phase", k);
+          r.forced_in_phase = column("forced_in_phase", k);
+          r.forced_out_of_phase = column("forced_out_of_phase", k);
+          r.fluctuation_rms = column("fluctuation_rms", k);
+          r.model_fluctuation_rms = column("model_fluctuation_rms", k);
+          r.shedding_frequency = column("shedding_frequency", k);
+          f.runs.push_back(r);
+        }
+        w.per_mach.push_back(std::move(f));
       }
-      m.indicial = std::move(fit);
+      if (w.per_mach.empty() || w.forced.per_mach.size() != w.per_mach.size()) {
+        throw std::invalid_argument("the wake-oscillator model's Mach groups are incomplete");
+      }
+      m.wake = std::move(w);
     }
     if (const auto arx = d.groups.find("arx"); arx != d.groups.end()) {
       const auto& g = arx->second;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -91,6 +92,12 @@ std::optional<std::string> SyntheticOptions::validate() const {
   if (!(noise >= 0.0) || !std::isfinite(noise)) return "noise must be a finite number >= 0";
   if (!(time_step > 0.0)) return "time_step must be positive";
   if (!(free_duration > 0.0)) return "free_duration must be positive";
+  if (wake.amplitude != 0.0) {
+    if (!(wake.amplitude > 0.0) || !(wake.frequency > 0.0) || !(wake.epsilon > 0.0)) {
+      return "the wake needs a positive amplitude, frequency and eps";
+    }
+    if (!(lock_in_reduced_frequency > 0.0)) return "lock_in_reduced_frequency must be positive";
+  }
   return std::nullopt;
 }
 
@@ -145,6 +152,21 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
     const std::string tag = "m" + std::to_string(static_cast<int>(std::lround(mach * 100)));
     // The truth: the indicial model on the known quasi-steady curves.
     const IndicialModel model(synthetic_quasi_steady(o), {synthetic_truth(o, mach)});
+    const bool with_wake = o.wake.amplitude > 0.0;
+    std::optional<WakeOscillatorModel> wake;
+    if (with_wake) {
+      WakeParameters w = o.wake;
+      w.mach = mach;
+      wake.emplace(model, std::vector<WakeParameters>{w});
+    }
+    std::mt19937_64 phases(o.seed + 7);
+    // Each run's wake starts on its cycle at a phase of its own.
+    const auto started_wake = [&] {
+      const double phase =
+          std::uniform_real_distribution<double>(0.0, 2.0 * std::numbers::pi)(phases);
+      return wake->starting_from(
+          {2.0 * std::cos(phase), -2.0 * o.wake.frequency * std::sin(phase)});
+    };
 
     const auto steady = [&](const std::string& id, const std::string& role, double theta_deg) {
       auto r = base_record(id, "steady", role, mach, o.time_step);
@@ -179,7 +201,13 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
         rate_fine.push_back(v.rate);
         accel_fine.push_back(v.acceleration);
       }
-      const auto loads = model.predict(s_fine, alpha_fine, rate_fine, mach, accel_fine);
+      OpenLoopPrediction loads;
+      if (with_wake) {
+        auto l = open_loop(started_wake(), s_fine, alpha_fine, rate_fine, mach, accel_fine, h);
+        loads = {std::move(l.c_a), std::move(l.c_n), std::move(l.c_m)};
+      } else {
+        loads = model.predict(s_fine, alpha_fine, rate_fine, mach, accel_fine);
+      }
       std::vector<double> s, theta, rate, accel, c_a, c_n, c_m;
       for (int k = 0; k <= n; ++k) {
         const int f = k * kFine;
@@ -220,6 +248,15 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
                                   .final_reduced_frequency = 0.5,
                                   .duration = 150.0};
     forced(tag + "-chirp", role_of("train"), chirp, 150.0);
+    if (with_wake) {
+      const double k = o.lock_in_reduced_frequency;
+      for (double deg : {5.0, 10.0}) {
+        dynamics::MotionProfile sine{
+            .kind = MotionKind::sinusoid, .amplitude_rad = deg * kDeg, .reduced_frequency = k};
+        forced(tag + "-lock-in-" + std::to_string(static_cast<int>(deg)) + "deg", role_of("train"),
+               sine, 4.0 * 2.0 * std::numbers::pi / k);
+      }
+    }
     dynamics::MotionProfile held_sine{
         .kind = MotionKind::sinusoid, .amplitude_rad = 8.0 * kDeg, .reduced_frequency = 0.3};
     forced(tag + "-sine-k30-8deg", role_of("heldout"), held_sine,
@@ -235,7 +272,8 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
     Equation5 eq{o.a1, o.a2, o.a3, o.free_theta0_deg * kDeg, o.free_rate0};
     std::vector<double> s;
     for (int k = 0; k * o.time_step <= o.free_duration + 1e-9; ++k) s.push_back(k * o.time_step);
-    auto free = free_equation5(model, eq, s, mach, o.time_step / kFine);
+    auto free = with_wake ? free_equation5(started_wake(), eq, s, mach, o.time_step / kFine)
+                          : free_equation5(model, eq, s, mach, o.time_step / kFine);
     s.resize(free.theta.size());
     for (auto* v : {&free.c_a, &free.c_n, &free.c_m}) {
       for (double& x : *v) x += noise();

@@ -7,8 +7,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dynamics/harmonic_analysis.hpp"
 #include "rom/simulation.hpp"
 #include "rom/training_data.hpp"
+#include "rom/wake_oscillator.hpp"
 
 namespace rom {
 namespace {
@@ -111,25 +113,37 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
     const bool required = t.required_models.empty() ||
                           std::find(t.required_models.begin(), t.required_models.end(), name) !=
                               t.required_models.end();
+    const auto* wake = dynamic_cast<const WakeOscillatorModel*>(model.get());
+    // A steady point against the wake model's mean: its wake at rest (y = 0), no wake load.
+    std::optional<WakeOscillatorModel> at_rest;
+    if (wake) at_rest.emplace(wake->starting_from({0.0, 0.0}));
+    const dynamics::AeroModel& steady_model =
+        at_rest ? static_cast<const dynamics::AeroModel&>(*at_rest) : *model;
     for (const auto& p : data.steady_heldout) {
       Comparison c;
       c.model = name;
       c.run_id = p.run_id;
       c.run_kind = c.mode = "steady";
       c.required = required;
-      std::vector<double> x(model->internal_state_count()), dx(x.size());
+      std::vector<double> x(steady_model.internal_state_count()), dx(x.size());
       dynamics::AeroInput in;
       in.angle_of_attack_rad = in.theta_rad = p.alpha_rad;
       in.mach = p.mach;
       in.speed_m_s = in.diameter_m = 1.0;
-      model->initial_internal_states(in, x);
-      const auto loads = model->evaluate(in, x, dx);
+      steady_model.initial_internal_states(in, x);
+      const auto loads = steady_model.evaluate(in, x, dx);
       add(c, "c_n error", loads.c_n - p.c_n, 0.0);
       add(c, "c_a error", loads.c_a - p.c_a, 0.0);
       c.quantity = "c_n";
       report.comparisons.push_back(std::move(c));
     }
     for (const auto& r : data.heldout) {
+      // The wake oscillator starts from the run's first samples (its phase), as the motion
+      // starts from the run's first theta and rate.
+      std::optional<WakeOscillatorModel> started;
+      if (wake) started.emplace(wake->starting_from(initial_wake_state(*wake, r)));
+      const dynamics::AeroModel& flown =
+          started ? static_cast<const dynamics::AeroModel&>(*started) : *model;
       Comparison c;
       c.model = name;
       c.run_id = r.id;
@@ -150,7 +164,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
                                         r.motion_kind == "sinusoid" ? r.reduced_frequency : 0.0);
                 l.c_a = fd->predict_c_a(r.alpha, r.mach);
               } else {
-                l = open_loop(*model, r.s, r.alpha, r.rate, r.mach, r.acceleration);
+                l = open_loop(flown, r.s, r.alpha, r.rate, r.mach, r.acceleration);
               }
               return l;
             },
@@ -171,6 +185,48 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
             add(c, "c_n harmonic amplitude error %", h.amplitude_error_percent,
                 t.amplitude_error_percent);
             add(c, "c_n harmonic phase error deg", h.phase_error_deg, t.phase_error_deg);
+            // What the first harmonic leaves (the wake's own fluctuation, in RANS): its rms,
+            // and the model's against it (reported only).
+            const double begin = s_end - cycles * period;
+            const double left_reference =
+                dynamics::first_harmonic(r.s, r.c_n, r.reduced_frequency, begin, s_end)
+                    .rms_residual;
+            const double left_model =
+                dynamics::first_harmonic(r.s, loads.c_n, r.reduced_frequency, begin, s_end)
+                    .rms_residual;
+            add(c, "c_n fluctuation rms (RANS)", left_reference, 0.0);
+            if (left_reference > 0.0) {
+              add(c, "c_n fluctuation rms error %",
+                  100.0 * (left_model - left_reference) / left_reference, 0.0);
+            }
+            // Its frequency, where the RANS fluctuation has a prominent spectral peak.
+            const auto peak_of = [&](const std::vector<double>& x) {
+              const auto fit = dynamics::first_harmonic(r.s, x, r.reduced_frequency, begin, s_end);
+              std::vector<double> left;
+              for (std::size_t k = 0; k < r.s.size(); ++k) {
+                if (r.s[k] < begin || r.s[k] > s_end) continue;
+                const double ks = r.reduced_frequency * r.s[k];
+                left.push_back(x[k] - fit.mean - fit.in_phase * std::sin(ks) -
+                               fit.quadrature * std::cos(ks));
+              }
+              const double ds =
+                  (s_end - begin) / std::max(1.0, static_cast<double>(left.size()) - 1.0);
+              return spectral_peak(left, ds, 4.0 * std::numbers::pi / (s_end - begin));
+            };
+            const auto peak_reference = peak_of(r.c_n);
+            const auto window = std::count_if(r.s.begin(), r.s.end(),
+                                              [&](double x) { return x >= begin && x <= s_end; });
+            if (window >= 64 && peak_reference.prominent()) {
+              const auto peak_model = peak_of(loads.c_n);
+              add(c, "c_n fluctuation St (RANS)",
+                  peak_reference.frequency / (2.0 * std::numbers::pi), 0.0);
+              if (peak_model.prominent()) {
+                add(c, "c_n fluctuation frequency error %",
+                    100.0 * (peak_model.frequency / peak_reference.frequency - 1.0), 0.0);
+              } else {
+                c.warnings.push_back("the model's c_n has no fluctuation of its own");
+              }
+            }
           }
         }
         add_cost(c, model_ms, r.wall_time_s);
@@ -183,8 +239,8 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
         SimulatedLoads loads;
         const double model_ms = timed_ms(
             [&] {
-              return r.translating ? free_response(*model, r.structure, r.translation, r.s, r.mach)
-                                   : free_response(*model, r.structure, r.s, r.mach);
+              return r.translating ? free_response(flown, r.structure, r.translation, r.s, r.mach)
+                                   : free_response(flown, r.structure, r.s, r.mach);
             },
             loads);
         std::vector<double> theta = loads.theta;

@@ -53,9 +53,11 @@ int run_synthetic(const std::filesystem::path& output, const rom::SyntheticOptio
 /// model from the forced runs of `indicial_motions` only, when given); prints the
 /// parameters with their uncertainties. Bad datasets (no held-out runs, nothing to fit) throw
 /// CaseError.
+/// `wake_lock_in_fraction`: the wake-oscillator model's forced part is fitted without the
+/// sinusoids at k above this fraction of the shedding frequency (rom::WakeFitOptions).
 int run_fit(const std::filesystem::path& dataset, const std::filesystem::path& model,
             const std::vector<std::string>& indicial_motions, const std::string& command_line,
-            std::ostream& out);
+            std::ostream& out, double wake_lock_in_fraction = 0.6);
 
 /// `pararom validate MODEL.h5 DATASET.h5`: every model against every held-out run, the report
 /// in OUTPUT_DIR (report.html, report.md, metrics.csv, plots/). Thresholds from

@@ -15,6 +15,7 @@
 #include "rom/frequency_domain.hpp"
 #include "rom/indicial_fit.hpp"
 #include "rom/quasi_steady.hpp"
+#include "rom/wake_oscillator.hpp"
 
 namespace rom {
 
@@ -38,8 +39,12 @@ struct FitOptions {
   IndicialFitOptions indicial;
   ArxOptions arx;
   QuasiSteadyOptions quasi_steady;
+  WakeFitOptions wake;
   double reference_reduced_frequency = 0.0;  ///< frequency-domain model's k*; <= 0: lowest
-  std::optional<std::string> validate() const { return indicial.validate(); }
+  std::optional<std::string> validate() const {
+    if (auto problem = indicial.validate()) return problem;
+    return wake.validate();
+  }
 };
 
 struct ModelSet {
@@ -54,11 +59,14 @@ struct ModelSet {
   double reference_reduced_frequency = 0.0;
   std::optional<IndicialFit> indicial;
   std::optional<ArxFit> arx;
+  /// The indicial model refitted without the lock-in runs, with the wake's oscillator (when
+  /// the training runs show a shedding).
+  std::optional<WakeFit> wake;
   std::vector<std::string> notes;  ///< model families not fitted, and why
   double fit_time_s = 0.0;
 
   /// The models the set holds, each flyable by the trajectory simulator: quasi-steady,
-  /// frequency-domain (when there were sinusoids), indicial and arx (when fitted).
+  /// frequency-domain (when there were sinusoids), indicial, arx and wake-oscillator (when fitted).
   std::vector<std::shared_ptr<const dynamics::AeroModel>> models() const;
 };
 

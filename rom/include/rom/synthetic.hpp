@@ -12,6 +12,7 @@
 
 #include "datasets/dataset_file.hpp"
 #include "rom/indicial.hpp"
+#include "rom/wake_oscillator.hpp"
 
 namespace rom {
 
@@ -40,6 +41,11 @@ struct SyntheticOptions {
   /// the oscillation rather than the slow aperiodic mode of the slowest lag) and length.
   double a1 = 0.3, a2 = 0.8, a3 = 1.0, free_theta0_deg = 0.0, free_rate0 = 0.04,
          free_duration = 150.0;
+  /// A wake oscillator on c_n (rom::WakeOscillatorModel), none while its amplitude is 0. With
+  /// one, every forced and free run starts its wake at a phase drawn from the seed, and the
+  /// training adds lock-in sinusoids of 5 and 10 deg at k = lock_in_reduced_frequency.
+  WakeParameters wake{};
+  double lock_in_reduced_frequency = 1.1;
   std::optional<std::string> validate() const;
 };
 
@@ -50,7 +56,8 @@ QuasiSteadyTable synthetic_quasi_steady(const SyntheticOptions& options);
 
 /// Writes the campaign into `file` (replacing it). Training runs: a steady sweep 0..20 deg, a
 /// 2-deg step, sinusoids k 0.1 / 0.2 / 0.4 of 5 deg, a chirp k 0.05 -> 0.5; held out: a steady
-/// point at 7 deg, a sinusoid k 0.3 of 8 deg, a 3211 of 3 deg, a free response.
+/// point at 7 deg, a sinusoid k 0.3 of 8 deg, a 3211 of 3 deg, a free response. With a wake, also
+/// the lock-in sinusoids (training).
 void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticOptions& options,
                              const datasets::Provenance& provenance);
 
