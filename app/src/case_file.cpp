@@ -275,8 +275,9 @@ MonteCarloCase parse_montecarlo_case(std::string_view text, const std::string& s
   mc.options.samples =
       static_cast<long>(t.required_number("samples", integers(1.0, 1e8), "descents"));
   mc.options.seed = static_cast<std::uint64_t>(t.number_or("seed", 1.0, {0.0, 9.0e15}, ""));
-  mc.model_family = t.choice("model", {"indicial", "quasi-steady", "frequency-domain", "arx"})
-                        .value_or("indicial");
+  mc.model_family =
+      t.choice("model", {"indicial", "quasi-steady", "frequency-domain", "arx", "wake-oscillator"})
+          .value_or("indicial");
   mc.disperse_rom_parameters =
       t.choice("rom_parameters", {"fitted", "covariance"}).value_or("fitted") == "covariance";
   if (mc.disperse_rom_parameters && mc.model_family != "indicial") {

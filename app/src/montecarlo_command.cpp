@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -27,6 +28,7 @@
 #include "rom/indicial.hpp"
 #include "rom/indicial_fit.hpp"
 #include "rom/model_file.hpp"
+#include "rom/wake_oscillator.hpp"
 
 namespace app {
 namespace fs = std::filesystem;
@@ -265,7 +267,10 @@ void write_study(const fs::path& dir, const Study& study, std::ostream& out) {
       "{} descents ({} in this shard), the **{}** model of `{}` (its parameters {}), seed {}, "
       "{:.2f} s on this machine. Command: `{}`.\n\n",
       c.options.samples, n, c.model_family, model_file.string(),
-      c.disperse_rom_parameters ? "drawn per sample from their covariance" : "as fitted",
+      c.disperse_rom_parameters ? "drawn per sample from their covariance"
+      : c.model_family == "wake-oscillator"
+          ? "as fitted; each descent starts the wake at a phase of its own, uniform over its cycle"
+          : "as fitted",
       c.options.seed, wall_s, command_line);
   md += "| outcome | samples | mean | sd | min | 1 % | 5 % | median | 95 % | 99 % | max |\n";
   md += "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
@@ -569,6 +574,16 @@ int run_montecarlo(const fs::path& model_file, const fs::path& case_file,
       return std::make_shared<const rom::IndicialModel>(
           set.quasi_steady,
           rom::sample_indicial_parameters(*set.indicial, [&random] { return random.normal(); }));
+    };
+  }
+  if (const auto* wake = dynamic_cast<const rom::WakeOscillatorModel*>(aero.get())) {
+    // The wake sheds by itself: each descent starts it on its cycle at a phase of its own,
+    // uniform over the cycle, drawn from the sample's stream after its physical inputs.
+    sample_model = [wake](dynamics::SampleRandom& random) {
+      const double phase = 2.0 * std::numbers::pi * random.uniform();
+      const double w = wake->wake().front().frequency;
+      return std::make_shared<const rom::WakeOscillatorModel>(
+          wake->starting_from({2.0 * std::cos(phase), -2.0 * w * std::sin(phase)}));
     };
   }
   const auto results = dynamics::run_montecarlo(

@@ -416,6 +416,48 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
     }
     fmt::print(h, "</table>\n");
   }
+  if (set.wake) {
+    const auto& w = *set.wake;
+    fmt::print(
+        h,
+        "<h3>wake-oscillator</h3><p>c_n = c_n,forced + (C/2) y, y'' + eps w (y^2 - 1) y' + "
+        "w^2 y = G_q q + G_a q' (s = t U / D): the wake's own side force as a van der Pol "
+        "oscillator coupled to the motion. The forced part is the indicial model refitted "
+        "without the lock-in sinusoids ({}); the shedding's frequency and amplitude come "
+        "from the spectral peak and rms of the c_n it leaves, eps and the coupling from the "
+        "training sinusoids' first harmonics. Each held-out run starts the wake from its "
+        "first 0.3 D/U of c_n (the wake's phase).</p>"
+        "<table><tr><th>Mach</th><th>shedding St</th><th>w</th><th>C</th><th>eps</th>"
+        "<th>coupling</th><th>gain</th><th>shedding from</th></tr>\n",
+        html_escape(w.lock_in_runs.empty() ? std::string("none")
+                                           : fmt::format("{}", fmt::join(w.lock_in_runs, ", "))));
+    for (const auto& m : w.per_mach) {
+      const auto& p = m.parameters;
+      fmt::print(h,
+                 "<tr><td>{:.3f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.3f}</td>"
+                 "<td>{}</td><td>{:+.4g}</td><td>{}</td></tr>\n",
+                 m.mach, m.shedding_frequency / (2.0 * std::numbers::pi), p.frequency, p.amplitude,
+                 p.epsilon, m.coupling,
+                 m.coupling == "rate" ? p.rate_coupling : p.acceleration_coupling,
+                 html_escape(fmt::format("{}", fmt::join(m.shedding_runs, ", "))));
+    }
+    fmt::print(h,
+               "</table><table><tr><th>run</th><th>k</th><th>c_n per rad, RANS (in / out)</th>"
+               "<th>model</th><th>forced part alone</th><th>fluctuation rms RANS / model</th>"
+               "</tr>\n");
+    for (const auto& m : w.per_mach) {
+      for (const auto& r : m.runs) {
+        fmt::print(h,
+                   "<tr><td>{}{}</td><td>{:.3f}</td><td>{:+.3f} / {:+.3f}</td><td>{:+.3f} / "
+                   "{:+.3f}</td><td>{:+.3f} / {:+.3f}</td><td>{:.3f} / {:.3f}</td></tr>\n",
+                   html_escape(r.run_id), r.lock_in ? " (lock-in)" : "", r.reduced_frequency,
+                   r.in_phase, r.out_of_phase, r.model_in_phase, r.model_out_of_phase,
+                   r.forced_in_phase, r.forced_out_of_phase, r.fluctuation_rms,
+                   r.model_fluctuation_rms);
+      }
+    }
+    fmt::print(h, "</table>\n");
+  }
   for (const auto& n : set.notes) fmt::print(h, "<p>{}</p>\n", html_escape(n));
   const auto& e = set.envelope;
   fmt::print(h,

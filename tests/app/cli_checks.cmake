@@ -620,6 +620,32 @@ elseif(CHECK STREQUAL "montecarlo")
   if(NOT code EQUAL 0 OR NOT covariance_csv STREQUAL covariance_merged_csv)
     message(FATAL_ERROR "covariance shards merged differ from the whole study (${code}): ${out} ${err}")
   endif()
+  # The wake-oscillator model: each descent starts its wake at a phase from its own stream, and
+  # shards on other thread counts merge to the whole study.
+  run_pararom(synthetic --stable --wake "${dir}/wake-data.h5")
+  run_pararom(fit "${dir}/wake-data.h5" -o "${dir}/wake-model.h5" ${motions})
+  if(NOT code EQUAL 0 OR NOT out MATCHES "wake-oscillator at M")
+    message(FATAL_ERROR "fit of a shedding campaign exited ${code} without a wake model: ${out} ${err}")
+  endif()
+  file(READ "${study}" text)
+  string(REPLACE "model = \"indicial\"" "model = \"wake-oscillator\"" wake_text "${text}")
+  file(WRITE "${dir}/wake.toml" "${wake_text}")
+  run_pararom(montecarlo "${dir}/wake-model.h5" "${dir}/wake.toml" -n 40 -o "${dir}/wake")
+  file(READ "${dir}/wake/report.md" wake_md)
+  if(NOT code EQUAL 0 OR NOT wake_md MATCHES "starts the wake at a phase of its own")
+    message(FATAL_ERROR "montecarlo with the wake-oscillator model exited ${code}: ${out} ${err}")
+  endif()
+  run_pararom(montecarlo "${dir}/wake-model.h5" "${dir}/wake.toml" -n 40 -o "${dir}/wake-shards"
+              --shard 0/2 --threads 1)
+  run_pararom(montecarlo "${dir}/wake-model.h5" "${dir}/wake.toml" -n 40 -o "${dir}/wake-shards"
+              --shard 1/2 --threads 2)
+  run_pararom(montecarlo-merge "${dir}/wake-merged" "${dir}/wake-shards/montecarlo-shard-0-of-2.h5"
+              "${dir}/wake-shards/montecarlo-shard-1-of-2.h5")
+  file(READ "${dir}/wake/montecarlo.csv" wake_csv)
+  file(READ "${dir}/wake-merged/montecarlo.csv" wake_merged_csv)
+  if(NOT code EQUAL 0 OR NOT wake_csv STREQUAL wake_merged_csv)
+    message(FATAL_ERROR "wake-oscillator shards merged differ from the whole study (${code}): ${out} ${err}")
+  endif()
   # Bad input: [aero] in a Monte-Carlo case, a missing model file, an unknown input.
   file(READ "${study}" text)
   file(WRITE "${dir}/aero.toml" "${text}\n[aero]\nmodel = \"analytic\"\n")
