@@ -168,13 +168,19 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
                  m.coupling == "rate" ? p.rate_coupling : p.acceleration_coupling,
                  fmt::join(m.shedding_runs, ", "));
       for (const auto& r : m.runs) {
+        std::string harmonic;
+        if (std::isfinite(r.in_phase)) {
+          harmonic = fmt::format(
+              "; c_n in/out per rad RANS {:+.3f}/{:+.3f}, model {:+.3f}/{:+.3f} (forced part "
+              "{:+.3f}/{:+.3f}); what the harmonic leaves: rms RANS {:.3f}, model {:.3f}",
+              r.in_phase, r.out_of_phase, r.model_in_phase, r.model_out_of_phase, r.forced_in_phase,
+              r.forced_out_of_phase, r.fluctuation_rms, r.model_fluctuation_rms);
+        }
         fmt::print(out,
-                   "  wake-oscillator {:<18} k {:.3f}{}: c_n in/out per rad RANS {:+.3f}/{:+.3f}, "
-                   "model {:+.3f}/{:+.3f} (forced part {:+.3f}/{:+.3f}); fluctuation rms RANS "
-                   "{:.3f}, model {:.3f}\n",
-                   r.run_id, r.reduced_frequency, r.lock_in ? " (lock-in)" : "", r.in_phase,
-                   r.out_of_phase, r.model_in_phase, r.model_out_of_phase, r.forced_in_phase,
-                   r.forced_out_of_phase, r.fluctuation_rms, r.model_fluctuation_rms);
+                   "  wake-oscillator {:<18} {} k {:.3f}{}: wake rms per period up to {:.3f}, "
+                   "model's error {:.3f}{}\n",
+                   r.run_id, r.motion_kind, r.reduced_frequency, r.lock_in ? " (lock-in)" : "",
+                   r.envelope_rms, r.envelope_error, harmonic);
       }
     }
   }

@@ -423,9 +423,10 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
         "<h3>wake-oscillator</h3><p>c_n = c_n,forced + (C/2) y, y'' + eps w (y^2 - 1) y' + "
         "w^2 y = G_q q + G_a q' (s = t U / D): the wake's own side force as a van der Pol "
         "oscillator coupled to the motion. The forced part is the indicial model refitted "
-        "without the lock-in sinusoids ({}); the shedding's frequency and amplitude come "
-        "from the spectral peak and rms of the c_n it leaves, eps and the coupling from the "
-        "training sinusoids' first harmonics. Each held-out run starts the wake from its "
+        "without the lock-in sinusoids ({}); the shedding's frequency comes from the "
+        "spectral peak of the c_n it leaves, eps, C and the coupling from the training "
+        "sinusoids' first harmonics and every forced run's wake envelope (its rms over each "
+        "shedding period). Each held-out run starts the wake from its "
         "first 0.3 D/U of c_n (the wake's phase).</p>"
         "<table><tr><th>Mach</th><th>shedding St</th><th>w</th><th>C</th><th>eps</th>"
         "<th>coupling</th><th>gain</th><th>shedding from</th></tr>\n",
@@ -442,18 +443,25 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
                  html_escape(fmt::format("{}", fmt::join(m.shedding_runs, ", "))));
     }
     fmt::print(h,
-               "</table><table><tr><th>run</th><th>k</th><th>c_n per rad, RANS (in / out)</th>"
-               "<th>model</th><th>forced part alone</th><th>fluctuation rms RANS / model</th>"
-               "</tr>\n");
+               "</table><table><tr><th>run</th><th>motion, k</th><th>wake rms per period, "
+               "largest (RANS)</th><th>model's envelope error (rms)</th><th>c_n per rad, RANS "
+               "(in / out)</th><th>model</th><th>forced part alone</th><th>what the harmonic "
+               "leaves, RANS / model (rms)</th></tr>\n");
     for (const auto& m : w.per_mach) {
       for (const auto& r : m.runs) {
+        const bool sine = std::isfinite(r.in_phase);
+        const auto pair = [&](double a, double b) {
+          return sine ? fmt::format("{:+.3f} / {:+.3f}", a, b) : std::string("—");
+        };
         fmt::print(h,
-                   "<tr><td>{}{}</td><td>{:.3f}</td><td>{:+.3f} / {:+.3f}</td><td>{:+.3f} / "
-                   "{:+.3f}</td><td>{:+.3f} / {:+.3f}</td><td>{:.3f} / {:.3f}</td></tr>\n",
-                   html_escape(r.run_id), r.lock_in ? " (lock-in)" : "", r.reduced_frequency,
-                   r.in_phase, r.out_of_phase, r.model_in_phase, r.model_out_of_phase,
-                   r.forced_in_phase, r.forced_out_of_phase, r.fluctuation_rms,
-                   r.model_fluctuation_rms);
+                   "<tr><td>{}{}</td><td>{} {:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{}</td>"
+                   "<td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                   html_escape(r.run_id), r.lock_in ? " (lock-in)" : "", html_escape(r.motion_kind),
+                   r.reduced_frequency, r.envelope_rms, r.envelope_error,
+                   pair(r.in_phase, r.out_of_phase), pair(r.model_in_phase, r.model_out_of_phase),
+                   pair(r.forced_in_phase, r.forced_out_of_phase),
+                   sine ? fmt::format("{:.3f} / {:.3f}", r.fluctuation_rms, r.model_fluctuation_rms)
+                        : std::string("—"));
       }
     }
     fmt::print(h, "</table>\n");

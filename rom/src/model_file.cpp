@@ -402,9 +402,13 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
                     {"rate_coupling", w.parameters.rate_coupling},
                     {"acceleration_coupling", w.parameters.acceleration_coupling},
                     {"harmonic_cost", w.harmonic_cost},
+                    {"envelope_cost", w.envelope_cost},
                     {"shedding_frequency", w.shedding_frequency},
                     {"fluctuation_rms", w.fluctuation_rms}};
       mg.texts["coupling"] = w.coupling;
+      std::vector<std::string> motions;
+      for (const auto& r : w.runs) motions.push_back(r.motion_kind);
+      mg.texts["motions"] = join(motions);
       mg.texts["shedding_runs"] = join(w.shedding_runs);
       std::vector<std::string> ids;
       for (const auto& r : w.runs) {
@@ -413,6 +417,8 @@ void write_model_file(const std::filesystem::path& file, const ModelSet& m) {
             {"reduced_frequency", r.reduced_frequency},
             {"amplitude_rad", r.amplitude_rad},
             {"lock_in", r.lock_in ? 1.0 : 0.0},
+            {"envelope_rms", r.envelope_rms},
+            {"envelope_error", r.envelope_error},
             {"in_phase", r.in_phase},
             {"out_of_phase", r.out_of_phase},
             {"model_in_phase", r.model_in_phase},
@@ -542,20 +548,25 @@ ModelSet read_model_file(const std::filesystem::path& file) {
                         mg.number_or("rate_coupling", 0), mg.number_or("acceleration_coupling", 0)};
         f.mach = f.parameters.mach;
         f.harmonic_cost = mg.number_or("harmonic_cost", 0);
+        f.envelope_cost = mg.number_or("envelope_cost", 0);
         f.shedding_frequency = mg.number_or("shedding_frequency", 0);
         f.fluctuation_rms = mg.number_or("fluctuation_rms", 0);
         f.coupling = mg.text_or("coupling", "");
         f.shedding_runs = split_lines(mg.text_or("shedding_runs", ""));
         const auto ids = split_lines(mg.text_or("runs", ""));
+        const auto motions = split_lines(mg.text_or("motions", ""));
         const auto column = [&](const char* name, std::size_t k) {
           return mg.arrays.at(name).at(k);
         };
         for (std::size_t k = 0; k < ids.size(); ++k) {
           WakeRunMatch r;
           r.run_id = ids[k];
+          r.motion_kind = k < motions.size() ? motions[k] : "";
           r.reduced_frequency = column("reduced_frequency", k);
           r.amplitude_rad = column("amplitude_rad", k);
           r.lock_in = column("lock_in", k) != 0.0;
+          r.envelope_rms = column("envelope_rms", k);
+          r.envelope_error = column("envelope_error", k);
           r.in_phase = column("in_phase", k);
           r.out_of_phase = column("out_of_phase", k);
           r.model_in_phase = column("model_in_phase", k);

@@ -304,13 +304,26 @@ WakeOscillatorModel WakeFit::model(const QuasiSteadyTable& table) const {
 
 namespace {
 
-struct SineData {
+struct RunData {
   const RunSignals* run = nullptr;
-  std::vector<double> forced;                             // the forced part's c_n
+  std::vector<double> forced;             // the forced part's c_n
+  std::pair<double, double> start{0, 0};  // the unexplained load and slope at the start
+  std::vector<std::pair<std::size_t, std::size_t>> windows;  // one shedding period each
+  std::vector<double> envelope;  // RANS: the unexplained c_n's rms in each window
+  bool sine = false;             // a sinusoid with a whole cycle after its transient
   double forced_in = 0, forced_out = 0, in = 0, out = 0;  // per rad
   double begin = 0, end = 0;
-  std::pair<double, double> start{0, 0};  // the unexplained load and slope at the start
 };
+
+// The rms about its mean of x over [lo, hi).
+double window_rms(const std::vector<double>& x, std::size_t lo, std::size_t hi) {
+  const double n = static_cast<double>(hi - lo);
+  double m = 0.0;
+  for (std::size_t k = lo; k < hi; ++k) m += x[k] / n;
+  double ss = 0.0;
+  for (std::size_t k = lo; k < hi; ++k) ss += (x[k] - m) * (x[k] - m);
+  return std::sqrt(ss / n);
+}
 
 // c_n's first harmonic per radian of theta over [begin, end].
 std::pair<double, double> per_rad(const RunSignals& r, const std::vector<double>& c_n, double begin,
@@ -453,73 +466,128 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
     }
     const double shedding = median(peaks), rms = median(rmss);
 
-    // The sinusoids' harmonics: RANS, and the forced part's.
-    std::vector<SineData> sines;
+    // Every forced run's wake envelope (the rms over each shedding period of the c_n the forced
+    // part leaves), and the sinusoids' first harmonics: RANS, and the forced part's.
+    const double period = 2.0 * kPi / shedding;
+    std::vector<RunData> runs;
     for (const auto* r : forced_runs) {
-      if (!at_this_mach(*r) || r->motion_kind != "sinusoid" || !(r->reduced_frequency > 0.0)) {
-        continue;
-      }
-      SineData d;
+      if (!at_this_mach(*r)) continue;
+      RunData d;
       d.run = r;
-      try {
-        const auto response = dynamics::analyse_forced_sinusoid(
-            r->s, r->theta, r->c_n, r->reduced_frequency, r->start_time);
-        d.begin = response.s_begin;
-        d.end = response.s_end;
-      } catch (const std::invalid_argument&) {
-        continue;  // less than a whole cycle
-      }
       d.forced = forced.predict(r->s, r->alpha, r->rate, r->mach, r->acceleration).c_n;
-      std::tie(d.in, d.out) = per_rad(*r, r->c_n, d.begin, d.end);
-      std::tie(d.forced_in, d.forced_out) = per_rad(*r, d.forced, d.begin, d.end);
       std::vector<double> unexplained(r->s.size());
       for (std::size_t k = 0; k < unexplained.size(); ++k) unexplained[k] = r->c_n[k] - d.forced[k];
       d.start = start_line(r->s, unexplained, 0.3);
-      sines.push_back(std::move(d));
+      for (double a = r->s.front(); a + period <= r->s.back() + 1e-9; a += period) {
+        const auto lo =
+            static_cast<std::size_t>(std::lower_bound(r->s.begin(), r->s.end(), a) - r->s.begin());
+        const auto hi = static_cast<std::size_t>(
+            std::lower_bound(r->s.begin(), r->s.end(), a + period) - r->s.begin());
+        if (hi - lo < 8) continue;
+        d.windows.emplace_back(lo, hi);
+        d.envelope.push_back(window_rms(unexplained, lo, hi));
+      }
+      if (r->motion_kind == "sinusoid" && r->reduced_frequency > 0.0) {
+        try {
+          const auto response = dynamics::analyse_forced_sinusoid(
+              r->s, r->theta, r->c_n, r->reduced_frequency, r->start_time);
+          d.sine = true;
+          d.begin = response.s_begin;
+          d.end = response.s_end;
+          std::tie(d.in, d.out) = per_rad(*r, r->c_n, d.begin, d.end);
+          std::tie(d.forced_in, d.forced_out) = per_rad(*r, d.forced, d.begin, d.end);
+        } catch (const std::invalid_argument&) {
+          // less than a whole cycle: its envelope only
+        }
+      }
+      if (d.sine || !d.windows.empty()) runs.push_back(std::move(d));
     }
-    if (sines.empty()) {
+    if (std::none_of(runs.begin(), runs.end(), [](const RunData& d) { return d.sine; })) {
       throw std::invalid_argument("no training sinusoid at M " + std::to_string(mf.mach) +
                                   " to fit the wake's coupling to");
     }
+    // The saturated wake's rms: the upper quartile of the windows away from lock-in.
+    std::vector<double> saturated;
+    for (const auto& d : runs) {
+      if (lock_in(*d.run, first_estimate)) continue;
+      saturated.insert(saturated.end(), d.envelope.begin(), d.envelope.end());
+    }
+    std::sort(saturated.begin(), saturated.end());
+    const double saturated_rms = saturated.empty() ? rms : saturated[(3 * saturated.size()) / 4];
 
-    // The parameters for (eps, coupling kind, gain): w and C follow from the measured frequency
-    // and rms through the uncoupled cycle at this eps.
-    const auto parameters = [&](double eps, bool acceleration, double gain) {
+    // The parameters for (eps, coupling kind, gain, scale of C): w follows from the measured
+    // frequency through the uncoupled cycle at this eps, C from the saturated rms.
+    const auto parameters = [&](double eps, bool acceleration, double gain, double scale) {
       const Cycle cycle = unit_cycle(eps);
       WakeParameters p;
       p.mach = mf.mach;
       p.epsilon = eps;
       p.frequency = shedding / cycle.frequency;
-      p.amplitude = 2.0 * rms / cycle.rms;
+      p.amplitude = scale * 2.0 * saturated_rms / cycle.rms;
       (acceleration ? p.acceleration_coupling : p.rate_coupling) = gain;
       return p;
     };
-    const auto cost = [&](const WakeParameters& p) {
-      double total = 0.0;
-      for (const auto& d : sines) {
-        const auto& r = *d.run;
-        const WakeState start = state_from(p, d.start.first, d.start.second);
-        const auto y = simulate_wake(p, r.s, r.rate, r.acceleration, start, 0.05);
-        if (!std::isfinite(y.back())) return std::numeric_limits<double>::infinity();
-        std::vector<double> c(y.size());
-        for (std::size_t k = 0; k < y.size(); ++k) c[k] = d.forced[k] + 0.5 * p.amplitude * y[k];
-        const auto [in, out] = per_rad(r, c, d.begin, d.end);
-        const double a = r.amplitude_rad;
-        total += a * a * ((in - d.in) * (in - d.in) + (out - d.out) * (out - d.out));
-      }
-      return total;
+    // What a candidate does on one run: its c_n, the harmonic's error (absolute, squared) and
+    // the envelope's (mean square over the windows).
+    struct Fitness {
+      std::vector<double> c_n;
+      double harmonic = 0.0, envelope = 0.0;
+      double in = 0.0, out = 0.0;
     };
-    // Grid: eps 0.05..1.6, gains 0 and +-10^(-2..2) in quarter decades, both couplings.
+    const auto fitness = [&](const WakeParameters& p, const RunData& d, double step) {
+      Fitness f;
+      const auto& r = *d.run;
+      const WakeState start = state_from(p, d.start.first, d.start.second);
+      const auto y = simulate_wake(p, r.s, r.rate, r.acceleration, start, step);
+      if (!std::isfinite(y.back())) {
+        f.harmonic = f.envelope = std::numeric_limits<double>::infinity();
+        return f;
+      }
+      f.c_n.resize(y.size());
+      std::vector<double> wake_load(y.size());
+      for (std::size_t k = 0; k < y.size(); ++k) {
+        wake_load[k] = 0.5 * p.amplitude * y[k];
+        f.c_n[k] = d.forced[k] + wake_load[k];
+      }
+      for (std::size_t w = 0; w < d.windows.size(); ++w) {
+        const double e =
+            window_rms(wake_load, d.windows[w].first, d.windows[w].second) - d.envelope[w];
+        f.envelope += e * e / static_cast<double>(d.windows.size());
+      }
+      if (d.sine) {
+        std::tie(f.in, f.out) = per_rad(r, f.c_n, d.begin, d.end);
+        const double a = r.amplitude_rad;
+        f.harmonic = a * a * ((f.in - d.in) * (f.in - d.in) + (f.out - d.out) * (f.out - d.out));
+      }
+      return f;
+    };
+    struct Cost {
+      double harmonic = 0.0, envelope = 0.0;
+      double total() const { return harmonic + envelope; }
+    };
+    const auto cost = [&](const WakeParameters& p) {
+      Cost c;
+      for (const auto& d : runs) {
+        const auto f = fitness(p, d, 0.05);
+        c.harmonic += f.harmonic;
+        c.envelope += f.envelope;
+      }
+      return c;
+    };
+    // Grid: eps 0.05..1.6, gains 0 and +-10^(-2..2) in quarter decades, both couplings; then a
+    // pattern search in (log eps, log |gain|, log scale of C).
     struct Point {
       double log_eps = 0.0, log_gain = 0.0;
       int sign = 0;
       bool acceleration = false;
-      double cost = INFINITY;
+      double log_scale = 0.0;
+      Cost cost{std::numeric_limits<double>::infinity(), 0.0};
     };
     const auto evaluate_point = [&](Point& pt) {
       const double gain = pt.sign == 0 ? 0.0 : pt.sign * std::pow(10.0, pt.log_gain);
-      pt.cost = cost(parameters(std::pow(10.0, pt.log_eps), pt.acceleration, gain));
-      return pt.cost;
+      pt.cost = cost(parameters(std::pow(10.0, pt.log_eps), pt.acceleration, gain,
+                                std::pow(10.0, pt.log_scale)));
+      return pt.cost.total();
     };
     Point best;
     for (const double eps : {0.05, 0.1, 0.2, 0.4, 0.8, 1.6}) {
@@ -527,24 +595,27 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
         for (int sign = -1; sign <= 1; ++sign) {
           for (int step = 0; step <= (sign == 0 ? 0 : 16); ++step) {
             Point pt{std::log10(eps), -2.0 + 0.25 * step, sign, acceleration};
-            if (evaluate_point(pt) < best.cost) best = pt;
+            if (evaluate_point(pt) < best.cost.total()) best = pt;
           }
         }
       }
     }
-    // Pattern search about the best point in (log eps, log |gain|), the steps halved when no
-    // neighbour improves.
-    double d_eps = 0.15, d_gain = 0.125;
-    for (int pass = 0; pass < 40 && (d_eps > 0.005 || d_gain > 0.005); ++pass) {
+    double d_eps = 0.15, d_gain = 0.125, d_scale = 0.05;
+    for (int pass = 0; pass < 60 && (d_eps > 0.005 || d_gain > 0.005); ++pass) {
       bool improved = false;
-      const std::array<std::pair<double, double>, 4> moves = {
-          std::pair{d_eps, 0.0}, {-d_eps, 0.0}, {0.0, d_gain}, {0.0, -d_gain}};
-      for (const auto& [de, dg] : moves) {
-        if (best.sign == 0 && dg != 0.0) continue;
+      const std::array<std::array<double, 3>, 6> moves = {{{d_eps, 0.0, 0.0},
+                                                           {-d_eps, 0.0, 0.0},
+                                                           {0.0, d_gain, 0.0},
+                                                           {0.0, -d_gain, 0.0},
+                                                           {0.0, 0.0, d_scale},
+                                                           {0.0, 0.0, -d_scale}}};
+      for (const auto& move : moves) {
+        if (best.sign == 0 && move[1] != 0.0) continue;
         Point pt = best;
-        pt.log_eps = std::clamp(pt.log_eps + de, std::log10(0.01), std::log10(3.0));
-        pt.log_gain += dg;
-        if (evaluate_point(pt) < best.cost) {
+        pt.log_eps = std::clamp(pt.log_eps + move[0], std::log10(0.01), std::log10(3.0));
+        pt.log_gain += move[1];
+        pt.log_scale = std::clamp(pt.log_scale + move[2], -0.5, 0.5);
+        if (evaluate_point(pt) < best.cost.total()) {
           best = pt;
           improved = true;
         }
@@ -552,41 +623,44 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
       if (!improved) {
         d_eps *= 0.5;
         d_gain *= 0.5;
+        d_scale *= 0.5;
       }
     }
     const double gain = best.sign == 0 ? 0.0 : best.sign * std::pow(10.0, best.log_gain);
-    wf.parameters = parameters(std::pow(10.0, best.log_eps), best.acceleration, gain);
+    wf.parameters = parameters(std::pow(10.0, best.log_eps), best.acceleration, gain,
+                               std::pow(10.0, best.log_scale));
     wf.coupling = best.acceleration ? "acceleration" : "rate";
     wf.shedding_frequency = shedding;
-    wf.fluctuation_rms = rms;
-    wf.harmonic_cost = best.cost;
+    wf.fluctuation_rms = saturated_rms;
+    wf.harmonic_cost = best.cost.harmonic;
+    wf.envelope_cost = best.cost.envelope;
 
-    // What the fitted model does on every sinusoid.
-    for (const auto& d : sines) {
+    // What the fitted model does on every forced run.
+    for (const auto& d : runs) {
       const auto& r = *d.run;
-      const WakeState start = state_from(wf.parameters, d.start.first, d.start.second);
-      const auto y = simulate_wake(wf.parameters, r.s, r.rate, r.acceleration, start, 0.02);
-      std::vector<double> c(y.size());
-      for (std::size_t k = 0; k < y.size(); ++k) {
-        c[k] = d.forced[k] + 0.5 * wf.parameters.amplitude * y[k];
-      }
+      const auto f = fitness(wf.parameters, d, 0.02);
       WakeRunMatch m;
       m.run_id = r.id;
+      m.motion_kind = r.motion_kind;
       m.reduced_frequency = r.reduced_frequency;
       m.amplitude_rad = r.amplitude_rad;
       m.lock_in = lock_in(r, first_estimate);
-      m.in_phase = d.in;
-      m.out_of_phase = d.out;
-      std::tie(m.model_in_phase, m.model_out_of_phase) = per_rad(r, c, d.begin, d.end);
-      m.forced_in_phase = d.forced_in;
-      m.forced_out_of_phase = d.forced_out;
-      // What the harmonic leaves, in RANS and in the model.
-      const auto leaves = [&](const std::vector<double>& x) {
-        const auto h = dynamics::first_harmonic(r.s, x, r.reduced_frequency, d.begin, d.end);
-        return h.rms_residual;
-      };
-      m.fluctuation_rms = leaves(r.c_n);
-      m.model_fluctuation_rms = leaves(c);
+      m.envelope_error = std::sqrt(f.envelope);
+      for (const double e : d.envelope) m.envelope_rms = std::max(m.envelope_rms, e);
+      if (d.sine) {
+        m.in_phase = d.in;
+        m.out_of_phase = d.out;
+        m.model_in_phase = f.in;
+        m.model_out_of_phase = f.out;
+        m.forced_in_phase = d.forced_in;
+        m.forced_out_of_phase = d.forced_out;
+        // What the harmonic leaves, in RANS and in the model.
+        const auto leaves = [&](const std::vector<double>& x) {
+          return dynamics::first_harmonic(r.s, x, r.reduced_frequency, d.begin, d.end).rms_residual;
+        };
+        m.fluctuation_rms = leaves(r.c_n);
+        m.model_fluctuation_rms = leaves(f.c_n);
+      }
       std::vector<double> unexplained(r.s.size());
       for (std::size_t k = 0; k < unexplained.size(); ++k) unexplained[k] = r.c_n[k] - d.forced[k];
       const auto kept = after(r, unexplained, options.transient);

@@ -11,6 +11,7 @@
 // coupling of the motion's rate and acceleration into the wake (lock-in). c_a and c_m are the
 // indicial model's. The wake starts from a given (y, y') (by default at its cycle's crest).
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -83,16 +84,20 @@ struct WakeFitOptions {
   std::optional<std::string> validate() const;
 };
 
-/// A forced training run's first harmonic at its forcing frequency, RANS against the fitted
-/// model, and the fluctuation that harmonic leaves.
+/// What the fitted model does on a forced training run: the wake's envelope, and for sinusoids
+/// the first harmonic at the forcing frequency against RANS and what that harmonic leaves.
 struct WakeRunMatch {
-  std::string run_id;
+  std::string run_id, motion_kind;
   double reduced_frequency = 0.0, amplitude_rad = 0.0;
-  bool lock_in = false;                                   ///< one of the runs that set the coupling
-  double in_phase = 0.0, out_of_phase = 0.0;              ///< RANS, per radian of forcing
-  double model_in_phase = 0.0, model_out_of_phase = 0.0;  ///< the wake model's
-  double forced_in_phase = 0.0, forced_out_of_phase = 0.0;    ///< its forced part alone
-  double fluctuation_rms = 0.0, model_fluctuation_rms = 0.0;  ///< what the harmonic leaves
+  bool lock_in = false;  ///< one of the runs left out of the forced part
+  /// The largest rms of the unexplained c_n over one shedding period (RANS), and the rms of the
+  /// model's error in that envelope over the run's periods.
+  double envelope_rms = 0.0, envelope_error = 0.0;
+  /// Sinusoids only (NaN for the other motions), per radian of forcing.
+  double in_phase = NAN, out_of_phase = NAN;                  ///< RANS
+  double model_in_phase = NAN, model_out_of_phase = NAN;      ///< the wake model's
+  double forced_in_phase = NAN, forced_out_of_phase = NAN;    ///< its forced part alone
+  double fluctuation_rms = NAN, model_fluctuation_rms = NAN;  ///< what the harmonic leaves
   double shedding_frequency = 0.0;  ///< the spectral peak of the unexplained c_n, per unit s
 };
 
@@ -102,9 +107,12 @@ struct WakeMachFit {
   /// The shedding's angular frequency per unit s as measured (the median spectral peak; the
   /// oscillator's cycle has it, so St = shedding_frequency / 2 pi).
   double shedding_frequency = 0.0;
-  double fluctuation_rms = 0.0;  ///< the median rms of the unexplained c_n that set C
-  std::string coupling;  ///< "rate" or "acceleration": the one that matched the harmonics best
+  /// The saturated wake's rms (the upper quartile of the envelopes away from lock-in), from
+  /// which C started.
+  double fluctuation_rms = 0.0;
+  std::string coupling;        ///< "rate" or "acceleration": the one that matched the runs best
   double harmonic_cost = 0.0;  ///< sum over the sines of |H_model - H_RANS|^2
+  double envelope_cost = 0.0;  ///< sum over the forced runs of the envelope's mean square error
   /// The runs whose unexplained c_n gave the shedding's frequency and amplitude.
   std::vector<std::string> shedding_runs;
   std::vector<WakeRunMatch> runs;
@@ -124,9 +132,11 @@ struct WakeFit {
 ///     whose forcing is away from that peak; C is sqrt(2) times the median of their rms;
 ///  2. the forced part is the indicial model refitted without the lock-in sinusoids (k above
 ///     lock_in_fraction w), so that it does not also carry what the wake does at lock-in;
-///  3. eps and the coupling (rate or acceleration) by the first harmonics of every training
-///     sinusoid's c_n, simulated open loop from the run's wake state: a grid search, then a
-///     local refinement of the best point.
+///  3. eps, C and the coupling (rate or acceleration) by what every forced training run does,
+///     simulated open loop from the run's wake state: the sinusoids' first harmonics of c_n
+///     and every run's envelope (the wake's rms over each shedding period, which shows how the
+///     wake grows from the run's start and where it saturates); a grid search in eps and the
+///     gain, then a pattern search in eps, the gain and C.
 /// Throws std::invalid_argument with a reason when the runs cannot show a shedding (no forced
 /// run with 64 samples after the transient, no spectral peak below the Nyquist frequency, no
 /// sinusoid).
