@@ -220,11 +220,13 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
               const auto peak_model = peak_of(loads.c_n);
               add(c, "c_n fluctuation St (RANS)",
                   peak_reference.frequency / (2.0 * std::numbers::pi), 0.0);
-              if (peak_model.prominent()) {
+              if (peak_model.prominent() && left_model >= 0.1 * left_reference) {
                 add(c, "c_n fluctuation frequency error %",
                     100.0 * (peak_model.frequency / peak_reference.frequency - 1.0), 0.0);
               } else {
-                c.warnings.push_back("the model's c_n has no fluctuation of its own");
+                c.warnings.push_back(
+                    "the model's c_n has no fluctuation of its own (what its first harmonic "
+                    "leaves is under a tenth of RANS's, or has no spectral peak)");
               }
             }
           }
