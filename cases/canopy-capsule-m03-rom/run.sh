@@ -6,10 +6,26 @@
 # PARAROM and OUT may be set. FLEXIBLE=1: the same campaign on the canopy breathing by Eq. (4) at
 # the paper's subsonic dynamic pressure (density 0.0141 kg/m^3, as ../canopy-capsule-m03-coupled),
 # into out/canopy-capsule-m03-rom-flexible.
+# `run.sh timestep`: the shedding at 2 deg held, at dt U/D = 0.1, 0.05 and 0.025 (timestep.toml,
+# shedding.py), into out/canopy-capsule-m03-rom-timestep; about 10 minutes on 2 cores.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 PARAROM=${PARAROM:-$root/build/release/app/pararom}
+if [ "${1:-}" = timestep ]; then
+  out=${OUT:-$root/out/canopy-capsule-m03-rom-timestep}
+  mkdir -p "$out"
+  sets=()
+  for dt in 0.1 0.05 0.025; do
+    sed -e "s/^time_step_convective = .*/time_step_convective = $dt/" \
+        -e "s/^name = .*/name = \"canopy-capsule-m03-rom-timestep-$dt\"/" \
+        "$here/timestep.toml" > "$out/timestep-$dt.toml"
+    "$PARAROM" generate "$out/timestep-$dt.toml" -o "$out/dt-$dt" | grep -v " step " || true
+    sets+=("$out/dt-$dt/dataset.h5")
+  done
+  /usr/bin/python3 "$here/shedding.py" "${sets[@]}" | tee "$out/shedding.txt"
+  exit 0
+fi
 campaign="$here/campaign.toml"
 if [ -n "${FLEXIBLE:-}" ]; then
   out=${OUT:-$root/out/canopy-capsule-m03-rom-flexible}
