@@ -9,6 +9,9 @@
 # the fine, medium and coarse levels (not part of all: about an hour; LEVELS="medium coarse" for
 # a subset, LEVELS=extra-fine for the fourth level, 57 072 cells, about an hour alone).
 # perturbed: the fine level's steady wake turned by 2 deg at t = 0 (perturbed.toml; about 35 min).
+# rough-start: unsteady-nk.toml from a start of 60 pseudo-time iterations only (about 2 orders:
+# a strongly perturbed wake, as the fine level's shedding run started from), on LEVELS (default
+# "coarse medium": about 8 min; extra-fine about an hour).
 # The steady levels form the consistent family by default: gradient_stencil = "vertices"
 # (node-neighbour gradients on triangles), wall_refinement = true (the boundary layer's first cell
 # and growth follow the level too) and freeze_limiter_on_stall = 100 (the coarse level's 0 deg
@@ -16,7 +19,8 @@
 # the case file as it is (compact stencil, fixed first cell, limiter never frozen), the family of
 # the README's earlier tables; each can be set alone.
 # ANGLES="10" for a subset of the angles (default "0 10").
-# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|all]   (default: all)
+# Usage: bash cases/canopy-m03-sa/run.sh [steady|unsteady|unsteady-nk|perturbed|rough-start|all]
+#   (default: all)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 pararom="${PARAROM:-$here/../../build/release/app/pararom}"
@@ -78,6 +82,15 @@ if [ "$what" = perturbed ]; then
     sed -e "s/^level = .*/level = \"$level\"/" -e "s/^name = .*/name = \"canopy-m03-sa-perturbed-$level\"/" \
         "$here/perturbed.toml" > "$out/perturbed-$level.toml"
     "$pararom" steady "$out/perturbed-$level.toml" -o "$out/perturbed-$level" | tail -n 4
+  done
+  exit 0
+fi
+if [ "$what" = rough-start ]; then
+  for level in ${LEVELS:-coarse medium}; do
+    sed -e "s/^level = .*/level = \"$level\"/" -e "s/^name = .*/name = \"canopy-m03-sa-rough-start-$level\"/" \
+        -e "s/^max_iterations = .*/max_iterations = 60/" \
+        "$here/unsteady-nk.toml" > "$out/rough-start-$level.toml"
+    "$pararom" steady "$out/rough-start-$level.toml" -o "$out/rough-start-$level" | tail -n 5
   done
   exit 0
 fi
