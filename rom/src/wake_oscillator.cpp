@@ -374,10 +374,10 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
   }
   if (forced_runs.empty()) throw std::invalid_argument("no forced training runs");
 
-  // 1. The load the reference model leaves, run by run: its spectral peak and rms.
+  // 1. The load the reference model leaves, run by run: its spectral peak.
   struct Left {
     const RunSignals* run;
-    double peak = 0.0, rms = 0.0;
+    double peak = 0.0;
     bool usable = false;
   };
   std::vector<Left> left;
@@ -392,7 +392,6 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
       const double span = sample_step(*r) * static_cast<double>(kept.size());
       const auto peak = spectral_peak(kept, sample_step(*r), 4.0 * kPi / span);
       l.peak = peak.frequency;
-      l.rms = rms_about_mean(kept);
       l.usable = peak.prominent();
     }
     left.push_back(l);
@@ -454,7 +453,7 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
       const double span = sample_step(*r) * static_cast<double>(kept.size());
       const auto peak = spectral_peak(kept, sample_step(*r), 4.0 * kPi / span);
       if (!peak.prominent()) continue;
-      Left l{r, peak.frequency, 0.0, true};
+      Left l{r, peak.frequency, true};
       if (dominated_by_forcing(l)) continue;
       peaks.push_back(peak.frequency);
       rmss.push_back(rms_about_mean(kept));
