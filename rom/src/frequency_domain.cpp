@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dynamics/harmonic_analysis.hpp"
+#include "held_linear.hpp"
 
 namespace rom {
 namespace {
@@ -29,13 +30,8 @@ HarmonicPoint mix(const HarmonicPoint& lo, const HarmonicPoint& hi, double w) {
 
 // Linear in k over the points of one Mach (sorted by k), held outside.
 HarmonicPoint along_k(const std::vector<HarmonicPoint>& at_mach, double k) {
-  if (at_mach.size() == 1 || k <= at_mach.front().reduced_frequency) return at_mach.front();
-  if (k >= at_mach.back().reduced_frequency) return at_mach.back();
-  std::size_t i = 1;
-  while (at_mach[i].reduced_frequency < k) ++i;
-  const auto &lo = at_mach[i - 1], &hi = at_mach[i];
-  const double w = (k - lo.reduced_frequency) / (hi.reduced_frequency - lo.reduced_frequency);
-  return mix(lo, hi, w);
+  return detail::held_linear(
+      at_mach, k, [](const HarmonicPoint& p) { return p.reduced_frequency; }, mix);
 }
 
 }  // namespace
@@ -110,12 +106,8 @@ FrequencyDomainModel::FrequencyDomainModel(std::vector<HarmonicPoint> points, do
 HarmonicPoint FrequencyDomainModel::at(double reduced_frequency, double mach) const {
   std::vector<HarmonicPoint> per_mach;
   for (const auto& g : by_mach_) per_mach.push_back(along_k(g, reduced_frequency));
-  if (per_mach.size() == 1 || mach <= per_mach.front().mach) return per_mach.front();
-  if (mach >= per_mach.back().mach) return per_mach.back();
-  std::size_t i = 1;
-  while (per_mach[i].mach < mach) ++i;
-  const double w = (mach - per_mach[i - 1].mach) / (per_mach[i].mach - per_mach[i - 1].mach);
-  return mix(per_mach[i - 1], per_mach[i], w);
+  return detail::held_linear(
+      per_mach, mach, [](const HarmonicPoint& p) { return p.mach; }, mix);
 }
 
 dynamics::AeroCoefficients FrequencyDomainModel::evaluate(const dynamics::AeroInput& input,

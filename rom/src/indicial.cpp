@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "held_linear.hpp"
 #include "lag_filter.hpp"
 
 namespace rom {
@@ -89,20 +90,19 @@ int IndicialModel::internal_state_count() const {
 }
 
 IndicialParameters IndicialModel::at_mach(double mach) const {
-  if (parameters_.size() == 1 || mach <= parameters_.front().mach) return parameters_.front();
-  if (mach >= parameters_.back().mach) return parameters_.back();
-  std::size_t i = 1;
-  while (parameters_[i].mach < mach) ++i;
-  const auto &lo = parameters_[i - 1], &hi = parameters_[i];
-  const double w = (mach - lo.mach) / (hi.mach - lo.mach);
-  IndicialParameters p;
-  p.mach = mach;
-  p.normal = blend(lo.normal, hi.normal, w);
-  p.rate = blend(lo.rate, hi.rate, w);
-  p.axial = blend(lo.axial, hi.axial, w);
-  p.rate_derivative = (1 - w) * lo.rate_derivative + w * hi.rate_derivative;
-  p.acceleration_derivative = (1 - w) * lo.acceleration_derivative + w * hi.acceleration_derivative;
-  return p;
+  return detail::held_linear(
+      parameters_, mach, [](const IndicialParameters& p) { return p.mach; },
+      [mach](const IndicialParameters& lo, const IndicialParameters& hi, double w) {
+        IndicialParameters p;
+        p.mach = mach;
+        p.normal = blend(lo.normal, hi.normal, w);
+        p.rate = blend(lo.rate, hi.rate, w);
+        p.axial = blend(lo.axial, hi.axial, w);
+        p.rate_derivative = (1 - w) * lo.rate_derivative + w * hi.rate_derivative;
+        p.acceleration_derivative =
+            (1 - w) * lo.acceleration_derivative + w * hi.acceleration_derivative;
+        return p;
+      });
 }
 
 void IndicialModel::initial_internal_states(const dynamics::AeroInput& input,

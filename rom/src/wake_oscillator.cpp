@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "dynamics/harmonic_analysis.hpp"
+#include "held_linear.hpp"
 
 namespace rom {
 namespace {
@@ -219,19 +220,17 @@ WakeOscillatorModel::WakeOscillatorModel(IndicialModel forced, std::vector<WakeP
 }
 
 WakeParameters WakeOscillatorModel::at_mach(double mach) const {
-  if (wake_.size() == 1 || mach <= wake_.front().mach) return wake_.front();
-  if (mach >= wake_.back().mach) return wake_.back();
-  std::size_t i = 1;
-  while (wake_[i].mach < mach) ++i;
-  const auto &lo = wake_[i - 1], &hi = wake_[i];
-  const double w = (mach - lo.mach) / (hi.mach - lo.mach);
-  const auto mix = [w](double a, double b) { return (1 - w) * a + w * b; };
-  return {mach,
-          mix(lo.frequency, hi.frequency),
-          mix(lo.amplitude, hi.amplitude),
-          mix(lo.epsilon, hi.epsilon),
-          mix(lo.rate_coupling, hi.rate_coupling),
-          mix(lo.acceleration_coupling, hi.acceleration_coupling)};
+  return detail::held_linear(
+      wake_, mach, [](const WakeParameters& p) { return p.mach; },
+      [mach](const WakeParameters& lo, const WakeParameters& hi, double w) {
+        const auto mix = [w](double a, double b) { return (1 - w) * a + w * b; };
+        return WakeParameters{mach,
+                              mix(lo.frequency, hi.frequency),
+                              mix(lo.amplitude, hi.amplitude),
+                              mix(lo.epsilon, hi.epsilon),
+                              mix(lo.rate_coupling, hi.rate_coupling),
+                              mix(lo.acceleration_coupling, hi.acceleration_coupling)};
+      });
 }
 
 WakeOscillatorModel WakeOscillatorModel::starting_from(WakeState initial) const {
