@@ -627,10 +627,13 @@ elseif(CHECK STREQUAL "montecarlo")
   if(NOT code EQUAL 0 OR NOT out MATCHES "wake-oscillator at M")
     message(FATAL_ERROR "fit of a shedding campaign exited ${code} without a wake model: ${out} ${err}")
   endif()
-  # --wake-lock-in: a fraction above every sine's k keeps them all in the forced part; 0 is refused.
-  run_pararom(fit "${dir}/wake-data.h5" -o "${dir}/wake-all.h5" --wake-lock-in 100 ${motions})
-  if(NOT code EQUAL 0 OR NOT out MATCHES "forced part without the lock-in runs \\(none\\)")
-    message(FATAL_ERROR "fit --wake-lock-in 100 exited ${code}: ${out} ${err}")
+  # --wake-lock-in: a fraction above every sine's k keeps them all in the forced part (a second
+  # fit: the Release build only, 1.5 minutes under the sanitizers); 0 is refused.
+  if(NOT SANITIZED)
+    run_pararom(fit "${dir}/wake-data.h5" -o "${dir}/wake-all.h5" --wake-lock-in 100)
+    if(NOT code EQUAL 0 OR NOT out MATCHES "forced part without the lock-in runs \\(none\\)")
+      message(FATAL_ERROR "fit --wake-lock-in 100 exited ${code}: ${out} ${err}")
+    endif()
   endif()
   run_pararom(fit "${dir}/wake-data.h5" -o "${dir}/wake-none.h5" --wake-lock-in 0)
   if(NOT code EQUAL 2 OR NOT err MATCHES "--wake-lock-in")

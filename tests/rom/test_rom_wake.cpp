@@ -17,6 +17,15 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// The synthetic campaign's fit takes 1.5 minutes under the sanitizers: there it is left to the
+// Release suite, and the CLI check cli.montecarlo runs the same fit (pararom fit of `synthetic
+// --stable --wake`) under them.
+#ifdef PARAROM_SANITIZE_BUILD
+constexpr bool kFullFits = false;
+#else
+constexpr bool kFullFits = true;
+#endif
+
 // A forced part with no load at all (a flat quasi-steady table, no lags).
 rom::IndicialModel no_forced_load() {
   std::vector<rom::SteadyPoint> points;
@@ -92,6 +101,7 @@ TEST_CASE("The spectral peak finds a tone in noise and none in white or red nois
 TEST_CASE("The wake fit recovers a known wake's shedding and coupling from a synthetic campaign") {
   // The truth: St 0.19 (w 1.2), C 0.3, eps 0.3, the rate coupled with G_q 4; every run's wake
   // starts at a phase of its own, and the training holds lock-in sines of 5 and 10 deg at k 1.1.
+  if (!kFullFits) return;
   rom::SyntheticOptions options;
   options.wake = {0.3, 1.2, 0.3, 0.3, 4.0, 0.0};
   const support::ScratchDirectory scratch("rom-wake");
