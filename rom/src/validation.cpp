@@ -188,20 +188,19 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
             // What the first harmonic leaves (the wake's own fluctuation, in RANS): its rms,
             // and the model's against it (reported only).
             const double begin = s_end - cycles * period;
-            const double left_reference =
-                dynamics::first_harmonic(r.s, r.c_n, r.reduced_frequency, begin, s_end)
-                    .rms_residual;
-            const double left_model =
-                dynamics::first_harmonic(r.s, loads.c_n, r.reduced_frequency, begin, s_end)
-                    .rms_residual;
+            const auto harmonic_reference =
+                dynamics::first_harmonic(r.s, r.c_n, r.reduced_frequency, begin, s_end);
+            const auto harmonic_model =
+                dynamics::first_harmonic(r.s, loads.c_n, r.reduced_frequency, begin, s_end);
+            const double left_reference = harmonic_reference.rms_residual;
+            const double left_model = harmonic_model.rms_residual;
             add(c, "c_n fluctuation rms (RANS)", left_reference, 0.0);
             if (left_reference > 0.0) {
               add(c, "c_n fluctuation rms error %",
                   100.0 * (left_model - left_reference) / left_reference, 0.0);
             }
             // Its frequency, where the RANS fluctuation has a prominent spectral peak.
-            const auto peak_of = [&](const std::vector<double>& x) {
-              const auto fit = dynamics::first_harmonic(r.s, x, r.reduced_frequency, begin, s_end);
+            const auto peak_of = [&](const std::vector<double>& x, const dynamics::Harmonic& fit) {
               std::vector<double> left;
               for (std::size_t k = 0; k < r.s.size(); ++k) {
                 if (r.s[k] < begin || r.s[k] > s_end) continue;
@@ -213,11 +212,11 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
                   (s_end - begin) / std::max(1.0, static_cast<double>(left.size()) - 1.0);
               return spectral_peak(left, ds, 4.0 * std::numbers::pi / (s_end - begin));
             };
-            const auto peak_reference = peak_of(r.c_n);
+            const auto peak_reference = peak_of(r.c_n, harmonic_reference);
             const auto window = std::count_if(r.s.begin(), r.s.end(),
                                               [&](double x) { return x >= begin && x <= s_end; });
             if (window >= 64 && peak_reference.prominent()) {
-              const auto peak_model = peak_of(loads.c_n);
+              const auto peak_model = peak_of(loads.c_n, harmonic_model);
               add(c, "c_n fluctuation St (RANS)",
                   peak_reference.frequency / (2.0 * std::numbers::pi), 0.0);
               if (peak_model.prominent() && left_model >= 0.1 * left_reference) {

@@ -7,6 +7,7 @@
 #include <complex>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "dynamics/harmonic_analysis.hpp"
@@ -306,6 +307,7 @@ namespace {
 struct RunData {
   const RunSignals* run = nullptr;
   std::vector<double> forced;             // the forced part's c_n
+  std::vector<double> left;               // the c_n it leaves
   std::pair<double, double> start{0, 0};  // the unexplained load and slope at the start
   std::vector<std::pair<std::size_t, std::size_t>> windows;  // one shedding period each
   std::vector<double> envelope;  // RANS: the unexplained c_n's rms in each window
@@ -336,13 +338,12 @@ std::pair<double, double> per_rad(const RunSignals& r, const std::vector<double>
   return {h.real() / amp, h.imag() / amp};
 }
 
-double rms_about_mean(const std::vector<double>& x) {
-  if (x.empty()) return 0.0;
-  double m = 0.0;
-  for (double v : x) m += v / static_cast<double>(x.size());
-  double ss = 0.0;
-  for (double v : x) ss += (v - m) * (v - m);
-  return std::sqrt(ss / static_cast<double>(x.size()));
+// The c_n of run r that `model` leaves.
+std::vector<double> left_by(const RunSignals& r, const IndicialModel& model) {
+  const auto c = model.predict(r.s, r.alpha, r.rate, r.mach, r.acceleration).c_n;
+  std::vector<double> left(r.s.size());
+  for (std::size_t k = 0; k < left.size(); ++k) left[k] = r.c_n[k] - c[k];
+  return left;
 }
 
 // The samples of x with s > s0 + transient (the shedding's statistics leave the start out).
@@ -358,6 +359,22 @@ double sample_step(const RunSignals& r) {
   std::vector<double> d;
   for (std::size_t k = 1; k < r.s.size(); ++k) d.push_back(r.s[k] - r.s[k - 1]);
   return median(d);
+}
+
+// The spectral peak and rms of `left` (a run's unexplained c_n) after the transient, above the
+// frequency with `periods` periods in that window; none with fewer than 64 samples there.
+struct PeakAfter {
+  SpectralPeak peak;
+  double rms = 0.0;
+};
+std::optional<PeakAfter> peak_after(const RunSignals& r, const std::vector<double>& left,
+                                    double transient, double periods) {
+  const auto kept = after(r, left, transient);
+  if (kept.size() < 64) return std::nullopt;
+  const double ds = sample_step(r);
+  const double span = ds * static_cast<double>(kept.size());
+  return PeakAfter{spectral_peak(kept, ds, periods * 2.0 * kPi / span),
+                   window_rms(kept, 0, kept.size())};
 }
 
 }  // namespace
@@ -381,17 +398,11 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
   };
   std::vector<Left> left;
   for (const auto* r : forced_runs) {
-    const auto c = reference.predict(r->s, r->alpha, r->rate, r->mach, r->acceleration).c_n;
-    std::vector<double> x(r->s.size());
-    for (std::size_t k = 0; k < x.size(); ++k) x[k] = r->c_n[k] - c[k];
-    const auto kept = after(*r, x, options.transient);
     Left l{r};
-    if (kept.size() >= 64) {
-      // Above the forcing of slow motions: a peak must have at least two periods in the window.
-      const double span = sample_step(*r) * static_cast<double>(kept.size());
-      const auto peak = spectral_peak(kept, sample_step(*r), 4.0 * kPi / span);
-      l.peak = peak.frequency;
-      l.usable = peak.prominent();
+    // Above the forcing of slow motions: a peak must have at least two periods in the window.
+    if (const auto p = peak_after(*r, left_by(*r, reference), options.transient, 2.0)) {
+      l.peak = p->peak.frequency;
+      l.usable = p->peak.prominent();
     }
     left.push_back(l);
   }
@@ -440,22 +451,28 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
     const auto at_this_mach = [&](const RunSignals& r) {
       return std::abs(r.mach - mf.mach) <= indicial.mach_tolerance;
     };
+    // The forced part's c_n on every run at this Mach, and what it leaves.
+    std::vector<RunData> all;
+    for (const auto* r : forced_runs) {
+      if (!at_this_mach(*r)) continue;
+      RunData d;
+      d.run = r;
+      d.forced = forced.predict(r->s, r->alpha, r->rate, r->mach, r->acceleration).c_n;
+      d.left.resize(r->s.size());
+      for (std::size_t k = 0; k < d.left.size(); ++k) d.left[k] = r->c_n[k] - d.forced[k];
+      d.start = start_line(r->s, d.left, 0.3);
+      all.push_back(std::move(d));
+    }
     // The shedding from the runs away from lock-in, against the forced part.
     std::vector<double> peaks, rmss;
-    for (const auto* r : forced_runs) {
-      if (!at_this_mach(*r) || lock_in(*r, first_estimate)) continue;
-      const auto c = forced.predict(r->s, r->alpha, r->rate, r->mach, r->acceleration).c_n;
-      std::vector<double> x(r->s.size());
-      for (std::size_t k = 0; k < x.size(); ++k) x[k] = r->c_n[k] - c[k];
-      const auto kept = after(*r, x, options.transient);
-      if (kept.size() < 64) continue;
-      const double span = sample_step(*r) * static_cast<double>(kept.size());
-      const auto peak = spectral_peak(kept, sample_step(*r), 4.0 * kPi / span);
-      if (!peak.prominent()) continue;
-      Left l{r, peak.frequency, true};
-      if (dominated_by_forcing(l)) continue;
-      peaks.push_back(peak.frequency);
-      rmss.push_back(rms_about_mean(kept));
+    for (const auto& d : all) {
+      const auto* r = d.run;
+      if (lock_in(*r, first_estimate)) continue;
+      const auto p = peak_after(*r, d.left, options.transient, 2.0);
+      if (!p || !p->peak.prominent()) continue;
+      if (dominated_by_forcing(Left{r, p->peak.frequency, true})) continue;
+      peaks.push_back(p->peak.frequency);
+      rmss.push_back(p->rms);
       wf.shedding_runs.push_back(r->id);
     }
     if (peaks.empty()) {
@@ -468,14 +485,8 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
     // part leaves), and the sinusoids' first harmonics: RANS, and the forced part's.
     const double period = 2.0 * kPi / shedding;
     std::vector<RunData> runs;
-    for (const auto* r : forced_runs) {
-      if (!at_this_mach(*r)) continue;
-      RunData d;
-      d.run = r;
-      d.forced = forced.predict(r->s, r->alpha, r->rate, r->mach, r->acceleration).c_n;
-      std::vector<double> unexplained(r->s.size());
-      for (std::size_t k = 0; k < unexplained.size(); ++k) unexplained[k] = r->c_n[k] - d.forced[k];
-      d.start = start_line(r->s, unexplained, 0.3);
+    for (auto& d : all) {
+      const auto* r = d.run;
       for (double a = r->s.front(); a + period <= r->s.back() + 1e-9; a += period) {
         const auto lo =
             static_cast<std::size_t>(std::lower_bound(r->s.begin(), r->s.end(), a) - r->s.begin());
@@ -483,7 +494,7 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
             std::lower_bound(r->s.begin(), r->s.end(), a + period) - r->s.begin());
         if (hi - lo < 8) continue;
         d.windows.emplace_back(lo, hi);
-        d.envelope.push_back(window_rms(unexplained, lo, hi));
+        d.envelope.push_back(window_rms(d.left, lo, hi));
       }
       if (r->motion_kind == "sinusoid" && r->reduced_frequency > 0.0) {
         try {
@@ -659,11 +670,8 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
         m.fluctuation_rms = leaves(r.c_n);
         m.model_fluctuation_rms = leaves(f.c_n);
       }
-      std::vector<double> unexplained(r.s.size());
-      for (std::size_t k = 0; k < unexplained.size(); ++k) unexplained[k] = r.c_n[k] - d.forced[k];
-      const auto kept = after(r, unexplained, options.transient);
-      m.shedding_frequency =
-          kept.size() >= 64 ? spectral_peak(kept, sample_step(r), 0.0).frequency : 0.0;
+      const auto p = peak_after(r, d.left, options.transient, 0.0);
+      m.shedding_frequency = p ? p->peak.frequency : 0.0;
       wf.runs.push_back(m);
     }
     fit.per_mach.push_back(std::move(wf));
