@@ -8,6 +8,7 @@
 # into out/canopy-capsule-m03-rom-flexible.
 # `run.sh timestep`: the shedding at 2 deg held, at dt U/D = 0.1, 0.05 and 0.025 (timestep.toml,
 # shedding.py), into out/canopy-capsule-m03-rom-timestep; about 10 minutes on 2 cores.
+# LIMITER_UPDATES=m: the sub-iterations hold the limiter after the first m of each step.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -20,6 +21,11 @@ if [ "${1:-}" = timestep ]; then
     sed -e "s/^time_step_convective = .*/time_step_convective = $dt/" \
         -e "s/^name = .*/name = \"canopy-capsule-m03-rom-timestep-$dt\"/" \
         "$here/timestep.toml" > "$out/timestep-$dt.toml"
+    if [ -n "${LIMITER_UPDATES:-}" ]; then
+      sed -i "s/^cfl = 100.0$/&\nlimiter_updates = $LIMITER_UPDATES/" "$out/timestep-$dt.toml"
+      grep -q "^limiter_updates = " "$out/timestep-$dt.toml" ||
+        { echo "run.sh: no cfl line in timestep.toml" >&2; exit 1; }
+    fi
     "$PARAROM" generate "$out/timestep-$dt.toml" -o "$out/dt-$dt" | grep -v " step " || true
     sets+=("$out/dt-$dt/dataset.h5")
   done
