@@ -8,7 +8,8 @@
 # into out/canopy-capsule-m03-rom-flexible.
 # `run.sh timestep`: the shedding at 2 deg held, at dt U/D = 0.1, 0.05 and 0.025 (timestep.toml,
 # shedding.py), into out/canopy-capsule-m03-rom-timestep; about 10 minutes on 2 cores.
-# LIMITER_UPDATES=m: the sub-iterations hold the limiter after the first m of each step.
+# LIMITER_UPDATES=m: the sub-iterations hold the limiter after the first m of each step;
+# DTS="0.1 0.05 0.025 0.01": the time steps (those three by default; 0.01 adds about 6 minutes).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -17,7 +18,7 @@ if [ "${1:-}" = timestep ]; then
   out=${OUT:-$root/out/canopy-capsule-m03-rom-timestep}
   mkdir -p "$out"
   sets=()
-  for dt in 0.1 0.05 0.025; do
+  for dt in ${DTS:-0.1 0.05 0.025}; do
     sed -e "s/^time_step_convective = .*/time_step_convective = $dt/" \
         -e "s/^name = .*/name = \"canopy-capsule-m03-rom-timestep-$dt\"/" \
         "$here/timestep.toml" > "$out/timestep-$dt.toml"
