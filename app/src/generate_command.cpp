@@ -560,6 +560,7 @@ class Campaign {
     record.texts["inner_solver"] = rans::to_string(u.dual_time.inner);
     record.numbers["sub_iteration_cfl"] = u.dual_time.cfl;
     record.numbers["limiter_updates"] = u.dual_time.limiter_updates;
+    record.numbers["turbulence_relaxation"] = u.dual_time.turbulence_relaxation;
     record.numbers["duration_convective"] = steps * ds;
     record.numbers["mach"] = c_.flow.freestream.mach;
     std::unique_ptr<coupling::FreePitch> pitch;

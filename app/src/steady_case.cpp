@@ -240,7 +240,7 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
       table(root, "unsteady", source_name, false,
             {"time_step_convective", "steps", "sub_iterations", "sub_iteration_drop_orders", "cfl",
              "average_from_step", "inner_solver", "newton_krylov_iterations", "limiter_updates",
-             "start_alpha_deg"});
+             "turbulence_relaxation", "start_alpha_deg"});
   if (unsteady.present()) {
     SteadyCase::Unsteady u;
     u.time_step_convective =
@@ -270,6 +270,9 @@ SteadyCase parse_steady_tables(const toml::table& root, std::string_view text,
     u.dual_time.limiter_updates = static_cast<int>(
         unsteady.number_or("limiter_updates", u.dual_time.limiter_updates, integers(0.0, 1000.0),
                            "sub-iterations that recompute the limiter (0: all)"));
+    u.dual_time.turbulence_relaxation =
+        unsteady.number_or("turbulence_relaxation", u.dual_time.turbulence_relaxation,
+                           {0.0, 1.0, true, false}, "fraction of each sub-iteration's update");
     if (campaign && unsteady.has("average_from_step")) {
       unsteady.problem("average_from_step", "not for campaigns");
     }

@@ -148,11 +148,14 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     fmt::print(
         out,
         "  time-accurate: {} dual-time steps of dt U / L = {:g}, up to {} sub-iterations "
-        "({}, pseudo-time CFL {:g}{})\n",
+        "({}, pseudo-time CFL {:g}{}{})\n",
         u.steps, u.time_step_convective, u.dual_time.sub_iterations,
         rans::to_string(u.dual_time.inner), u.dual_time.cfl,
         u.dual_time.limiter_updates > 0
             ? fmt::format(", limiter held after {} sub-iterations", u.dual_time.limiter_updates)
+            : std::string(),
+        u.dual_time.turbulence_relaxation < 1.0
+            ? fmt::format(", turbulence updates relaxed by {:g}", u.dual_time.turbulence_relaxation)
             : std::string());
     rans::DualTimeIntegrator integrator(disc, u.dual_time);
     integrator.start(state);
@@ -329,6 +332,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
     run.texts["inner_solver"] = rans::to_string(c.unsteady->dual_time.inner);
     run.numbers["sub_iteration_cfl"] = c.unsteady->dual_time.cfl;
     run.numbers["limiter_updates"] = c.unsteady->dual_time.limiter_updates;
+    run.numbers["turbulence_relaxation"] = c.unsteady->dual_time.turbulence_relaxation;
   }
   datasets::write_run(h5, run);
 

@@ -8,8 +8,9 @@
 # into out/canopy-capsule-m03-rom-flexible.
 # `run.sh timestep`: the shedding at 2 deg held, at dt U/D = 0.1, 0.05 and 0.025 (timestep.toml,
 # shedding.py), into out/canopy-capsule-m03-rom-timestep; about 10 minutes on 2 cores.
-# LIMITER_UPDATES=m: the sub-iterations hold the limiter after the first m of each step;
-# DTS="0.1 0.05 0.025 0.01": the time steps (those three by default; 0.01 adds about 6 minutes).
+# LIMITER_UPDATES, TURBULENCE_RELAXATION, SUB_ITERATIONS, SUB_ITERATION_DROP_ORDERS: those
+# [unsteady] keys for every step; DTS="0.1 0.05 0.025 0.01": the time steps (those three by
+# default; 0.01 adds about 6 minutes).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -22,11 +23,14 @@ if [ "${1:-}" = timestep ]; then
     sed -e "s/^time_step_convective = .*/time_step_convective = $dt/" \
         -e "s/^name = .*/name = \"canopy-capsule-m03-rom-timestep-$dt\"/" \
         "$here/timestep.toml" > "$out/timestep-$dt.toml"
-    if [ -n "${LIMITER_UPDATES:-}" ]; then
-      sed -i "s/^cfl = 100.0$/&\nlimiter_updates = $LIMITER_UPDATES/" "$out/timestep-$dt.toml"
-      grep -q "^limiter_updates = " "$out/timestep-$dt.toml" ||
+    # The inner iterations' settings, each on a line of [unsteady] after its cfl line.
+    for key in limiter_updates turbulence_relaxation sub_iterations sub_iteration_drop_orders; do
+      value=$(printenv "${key^^}" || true)
+      [ -n "$value" ] || continue
+      sed -i -e "/^$key = /d" -e "s/^cfl = 100.0$/&\n$key = $value/" "$out/timestep-$dt.toml"
+      grep -q "^$key = $value$" "$out/timestep-$dt.toml" ||
         { echo "run.sh: no cfl line in timestep.toml" >&2; exit 1; }
-    fi
+    done
     "$PARAROM" generate "$out/timestep-$dt.toml" -o "$out/dt-$dt" | grep -v " step " || true
     sets+=("$out/dt-$dt/dataset.h5")
   done

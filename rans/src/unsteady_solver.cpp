@@ -25,6 +25,9 @@ std::optional<std::string> DualTimeOptions::validate() const {
   if (!(cfl > 0.0)) return "cfl must be > 0";
   if (!(max_relative_change > 0.0)) return "max_relative_change must be > 0";
   if (limiter_updates < 0) return "limiter_updates must be >= 0";
+  if (!(turbulence_relaxation > 0.0 && turbulence_relaxation <= 1.0)) {
+    return "turbulence_relaxation must be in (0, 1]";
+  }
   if (!(upstream_check_distance >= 0.0)) return "upstream_check_distance must be >= 0";
   if (newton_linear.restart < 1 || newton_linear.max_iterations < 1) {
     return "the Newton-Krylov solve needs at least one Krylov iteration";
@@ -299,7 +302,8 @@ StepReport DualTimeIntegrator::step(const SubIterationHook& hook) {
     report.cut_cells +=
         add_admissible_update(iterate, dq_, disc_.gas(), options_.max_relative_change);
     if (turbulence_) {
-      for (int c = 0; c < n; ++c) iterate.turbulence[c] += d_turbulence_(c);
+      const double w = options_.turbulence_relaxation;
+      for (int c = 0; c < n; ++c) iterate.turbulence[c] += w * d_turbulence_(c);
     }
     if (const int c = first_inadmissible(iterate, disc_.gas()); c >= 0) {
       report.admissible = false;

@@ -376,6 +376,7 @@ cfl = 1e4
 inner_solver = "newton-krylov"
 newton_krylov_iterations = 25
 limiter_updates = 2
+turbulence_relaxation = 0.5
 start_alpha_deg = 2.5
 )";
   const app::SteadyCase c = app::parse_steady_case(text, "inner.toml", ".");
@@ -386,6 +387,7 @@ start_alpha_deg = 2.5
   CHECK(c.unsteady->dual_time.newton_linear.max_iterations == 25);
   CHECK(c.unsteady->dual_time.newton_linear.restart == 25);
   CHECK(c.unsteady->dual_time.limiter_updates == 2);
+  CHECK(c.unsteady->dual_time.turbulence_relaxation == 0.5);
   auto message = [&](const std::string& old_text, const std::string& new_text) {
     return message_after(text, old_text, new_text, [](const std::string& t) {
       (void)app::parse_steady_case(t, "inner.toml", ".");
@@ -394,6 +396,10 @@ start_alpha_deg = 2.5
   CHECK_THAT(message("\"newton-krylov\"", "\"newton\""),
              Contains("inner_solver") && Contains("\"defect-correction\", \"newton-krylov\""));
   CHECK_THAT(message("limiter_updates = 2", "limiter_updates = -1"), Contains("limiter_updates"));
+  CHECK_THAT(message("turbulence_relaxation = 0.5", "turbulence_relaxation = 0"),
+             Contains("turbulence_relaxation") && Contains("> 0"));
+  CHECK_THAT(message("turbulence_relaxation = 0.5", "turbulence_relaxation = 1.5"),
+             Contains("turbulence_relaxation") && Contains("<= 1"));
   CHECK_THAT(message("start_alpha_deg = 2.5", "start_alpha_deg = 400"),
              Contains("start_alpha_deg"));
   CHECK_THAT(message("newton_krylov_iterations = 25", "newton_krylov_iterations = 0"),
@@ -405,6 +411,7 @@ start_alpha_deg = 2.5
   REQUIRE(plain.unsteady);
   CHECK(plain.unsteady->dual_time.inner == rans::InnerSolver::defect_correction);
   CHECK(plain.unsteady->dual_time.limiter_updates == 0);
+  CHECK(plain.unsteady->dual_time.turbulence_relaxation == 1.0);
   CHECK_FALSE(plain.unsteady->start_alpha_rad);
 }
 

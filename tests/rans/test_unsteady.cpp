@@ -216,11 +216,59 @@ TEST_CASE("Holding the limiter after the first sub-iterations lets a step conver
   CHECK_FALSE(plate.disc.limiter_frozen());
 }
 
+TEST_CASE("A relaxed turbulence update moves the model by its fraction and keeps the step") {
+  PlateStep plate;
+  rans::DualTimeOptions whole;
+  whole.inner = rans::InnerSolver::newton_krylov;
+  whole.cfl = 1e4;
+  whole.limiter_updates = 2;
+  whole.sub_iterations = 1;
+  rans::DualTimeOptions relaxed = whole;
+  relaxed.turbulence_relaxation = 0.5;
+  // One sub-iteration: both updates come from the start's residual, so the relaxed one moves
+  // the model half as far (to round-off: measured 2e-10 of the update), and the mean flow the
+  // same.
+  const auto one_whole = plate.step(whole).second;
+  const auto one_relaxed = plate.step(relaxed).second;
+  double moved = 0.0, misfit = 0.0, mean_flow = 0.0;
+  for (size_t c = 0; c < one_whole.turbulence.size(); ++c) {
+    const double d = one_whole.turbulence[c] - plate.start.turbulence[c];
+    moved = std::max(moved, std::abs(d));
+    misfit =
+        std::max(misfit, std::abs(one_relaxed.turbulence[c] - plate.start.turbulence[c] - 0.5 * d));
+    mean_flow = std::max(mean_flow, std::abs(one_relaxed.q[0][c] - one_whole.q[0][c]));
+  }
+  INFO("model moved up to " << moved << ", the relaxed update off half of it by " << misfit);
+  REQUIRE(moved > 0.0);
+  CHECK(misfit <= 1e-6 * moved);
+  CHECK(mean_flow == 0.0);
+  // Converged: the same step with either (the relaxation changes the path, not the fixed point).
+  // The model's R* falls slowest (measured: 2 decades in 30 sub-iterations with the whole update,
+  // 3.5 relaxed), so 80: the states then differ by 1.2e-6 of the model's step (30: 2.2e-4).
+  whole.sub_iterations = relaxed.sub_iterations = 80;
+  const auto [whole_drop, converged_whole] = plate.step(whole);
+  const auto [relaxed_drop, converged_relaxed] = plate.step(relaxed);
+  double step = 0.0, difference = 0.0;
+  for (size_t c = 0; c < converged_whole.turbulence.size(); ++c) {
+    step = std::max(step, std::abs(converged_whole.turbulence[c] - plate.start.turbulence[c]));
+    difference = std::max(
+        difference, std::abs(converged_relaxed.turbulence[c] - converged_whole.turbulence[c]));
+  }
+  INFO("R* fell " << whole_drop << " and " << relaxed_drop << " decades; the model's step " << step
+                  << ", the two converged states differ by " << difference);
+  CHECK(difference <= 1e-5 * step);
+}
+
 TEST_CASE("Dual-time options and the inner solver's names are checked") {
   rans::DualTimeOptions o;
   o.limiter_updates = -1;
   CHECK(o.validate());
   o.limiter_updates = 0;
+  o.turbulence_relaxation = 0.0;
+  CHECK(o.validate());
+  o.turbulence_relaxation = 1.5;
+  CHECK(o.validate());
+  o.turbulence_relaxation = 1.0;
   o.newton_linear.max_iterations = 0;
   CHECK(o.validate());
   CHECK(rans::inner_solver_from_string("newton-krylov") == rans::InnerSolver::newton_krylov);

@@ -50,6 +50,13 @@ struct DualTimeOptions {
   /// holds R* near its first value; one held from a sub-iterate close to the new level lets the
   /// step converge, at the cost of evaluating the limiter that far from it.
   int limiter_updates = 0;
+  /// The fraction of each sub-iteration's turbulence-model update that is applied (1: all of it).
+  /// The model is updated beside the mean flow from the same residual evaluation, each with the
+  /// other frozen; where the two feed back on each other strongly (a separating shear layer:
+  /// the capsule's shoulder in cases/canopy-capsule-m03-rom) the pair can oscillate from
+  /// sub-iteration to sub-iteration instead of converging. Relaxing the model's update damps
+  /// that. A converged step is the same with any value; only the path to it changes.
+  double turbulence_relaxation = 1.0;
   GmresOptions linear;
   InnerSolver inner = InnerSolver::defect_correction;
   /// The Krylov solve of a Newton-Krylov sub-iteration (its products cost a residual each).
