@@ -226,8 +226,7 @@ TEST_CASE("A relaxed turbulence update moves the model by its fraction and keeps
   rans::DualTimeOptions relaxed = whole;
   relaxed.turbulence_relaxation = 0.5;
   // One sub-iteration: both updates come from the start's residual, so the relaxed one moves
-  // the model half as far (to round-off: measured 2e-10 of the update), and the mean flow the
-  // same.
+  // the model half as far (measured: within 2e-10 of the update), and the mean flow the same.
   const auto one_whole = plate.step(whole).second;
   const auto one_relaxed = plate.step(relaxed).second;
   double moved = 0.0, misfit = 0.0, mean_flow = 0.0;
