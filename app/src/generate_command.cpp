@@ -24,6 +24,7 @@
 #include "coupling/free_pitch.hpp"
 #include "datasets/checkpoint.hpp"
 #include "datasets/dataset_file.hpp"
+#include "dual_time_record.hpp"
 #include "dynamics/atmosphere.hpp"
 #include "dynamics/equations_of_motion.hpp"
 #include "dynamics/harmonic_analysis.hpp"
@@ -557,10 +558,7 @@ class Campaign {
     record.numbers["time_step_convective"] = ds;
     record.numbers["time_step_s"] = ds * tau;
     record.numbers["sub_iterations"] = u.dual_time.sub_iterations;
-    record.texts["inner_solver"] = rans::to_string(u.dual_time.inner);
-    record.numbers["sub_iteration_cfl"] = u.dual_time.cfl;
-    record.numbers["limiter_updates"] = u.dual_time.limiter_updates;
-    record.numbers["turbulence_relaxation"] = u.dual_time.turbulence_relaxation;
+    record_inner_iterations(u.dual_time, record);
     record.numbers["duration_convective"] = steps * ds;
     record.numbers["mach"] = c_.flow.freestream.mach;
     std::unique_ptr<coupling::FreePitch> pitch;

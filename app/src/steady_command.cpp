@@ -13,6 +13,7 @@
 #include "app/steady_case.hpp"
 #include "case_mesh.hpp"
 #include "datasets/dataset_file.hpp"
+#include "dual_time_record.hpp"
 #include "flow_picture.hpp"
 #include "rans/gmsh_io.hpp"
 #include "rans/structured_meshes.hpp"
@@ -329,10 +330,7 @@ int run_steady(const fs::path& case_file, const fs::path& output_dir_arg,
       run.series.push_back(hist_turbulence_drop);
       run.numbers["turbulence_sub_iteration_drop.median"] = median(hist_turbulence_drop.values);
     }
-    run.texts["inner_solver"] = rans::to_string(c.unsteady->dual_time.inner);
-    run.numbers["sub_iteration_cfl"] = c.unsteady->dual_time.cfl;
-    run.numbers["limiter_updates"] = c.unsteady->dual_time.limiter_updates;
-    run.numbers["turbulence_relaxation"] = c.unsteady->dual_time.turbulence_relaxation;
+    record_inner_iterations(c.unsteady->dual_time, run);
   }
   datasets::write_run(h5, run);
 
