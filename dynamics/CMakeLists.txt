@@ -1,4 +1,5 @@
 add_library(dynamics
+  src/aero_model.cpp
   src/analytic_aero_model.cpp
   src/atmosphere.cpp
   src/cvode_solver.cpp

@@ -37,12 +37,9 @@ double AnalyticQuasiSteadyModel::axial_coefficient(double mach) const {
 
 AeroCoefficients AnalyticQuasiSteadyModel::evaluate(const AeroInput& input, std::span<const double>,
                                                     std::span<double>) const {
-  double alpha = input.angle_of_attack_rad;
-  if (options_.rotation_incidence && input.speed_m_s > 0.0) {
-    // The canopy moves at -arm theta' across the riser: its incidence grows by arm theta' / V.
-    alpha += std::atan(input.canopy_arm_m * input.theta_rate_rad_s / input.speed_m_s);
-  }
-  return {axial_coefficient(input.mach), options_.c_n_alpha_per_rad * alpha,
+  const PointFlow flow = flow_for(input);
+  const double alpha = flow.angle_of_attack_rad;
+  return {axial_coefficient(flow.mach), options_.c_n_alpha_per_rad * alpha,
           options_.c_m_alpha_per_rad * alpha};
 }
 

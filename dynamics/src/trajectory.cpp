@@ -163,11 +163,13 @@ bool TrajectorySimulator::Impl::derivatives(double t, std::span<const double> y,
   const auto internal = y.subspan(kMotionStates);
   const auto internal_rate = dydt.subspan(kMotionStates);
   const AeroCoefficients c = aero_.evaluate(input, internal, internal_rate);
-  // Quasi-static breathing (Eq. 4) scales the reference area; c_a plays the paper's c_d.
-  const double diameter =
-      model_.flexible ? breathing_shape(model_.system, input.dynamic_pressure_pa, c.c_a).diameter_m
-                      : model_.system.canopy_diameter_m;
-  const double q_s = input.dynamic_pressure_pa * ParachuteSystem::reference_area_m2(diameter);
+  // The coefficients are on the dynamic pressure of the point whose flow the model takes (the
+  // canopy's own for the analytic model). Quasi-static breathing (Eq. 4) scales the reference
+  // area; c_a plays the paper's c_d.
+  const double q = aero_.flow_for(input).dynamic_pressure_pa;
+  const double diameter = model_.flexible ? breathing_shape(model_.system, q, c.c_a).diameter_m
+                                          : model_.system.canopy_diameter_m;
+  const double q_s = q * ParachuteSystem::reference_area_m2(diameter);
   const AxisLoads loads{q_s * c.c_a, q_s * c.c_n};
   const double k =
       pendulum_stiffness_per_s2(masses, model_.system.riser_length_m, air.gravity_m_s2);

@@ -1,7 +1,9 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "dynamics/flexibility.hpp"
 #include "support/descent_fixtures.hpp"
@@ -218,4 +220,134 @@ TEST_CASE("The largest |theta| and theta's extrema are found between outputs, an
   // Both runs follow the same path: the end states agree to 1e-6 of the amplitude (the
   // tolerances are 1e-11 relative, 1e-9 rad absolute).
   CHECK_THAT(a.final_state.theta_rad, WithinAbs(b.final_state.theta_rad, 1e-6 * amplitude));
+}
+
+namespace {
+
+// Two bodies joined by a rigid, massless riser of length L, written from Newton's laws without
+// the centre-of-mass formulation the simulator integrates: the payload (m_p, weight m_p g, no
+// load) at r_P, the canopy (inertia m_c + m_a, weight m_c g) at r_C = r_P - L e(theta) with
+// e = (cos theta, sin theta) in (x, z) and n = de/dtheta. The canopy's load comes from the flow
+// it sees, v_C = v_P - L theta' n: F = -F_A e - F_N n with F_A = q_C S c_a(M_C) and
+// F_N = q_C S c_n_alpha alpha_C. With the riser's tension T along e,
+//   m_p a_P = m_p g x - T e,   M a_C = m_c g x + F + T e,   a_C = a_P - L theta'' n + L theta'^2 e,
+// whose n and e projections give theta'' and T. `canopy_flow` false takes the flow of the
+// total mass centre G instead (the former input), to show the difference is not small.
+struct TwoBodyState {
+  double x, z, u, w, theta, rate;  // payload position and velocity, riser angle and rate
+};
+
+struct TwoBody {
+  double m_p, m_c, m_a, length, g, rho, sound, area, c_n_alpha;
+  std::vector<double> mach, c_a;
+  bool canopy_flow = true;
+
+  double axial(double m) const {
+    if (m <= mach.front()) return c_a.front();
+    if (m >= mach.back()) return c_a.back();
+    const double w = (m - mach[0]) / (mach[1] - mach[0]);
+    return (1.0 - w) * c_a[0] + w * c_a[1];
+  }
+
+  TwoBodyState rate_of(const TwoBodyState& s) const {
+    const double c = std::cos(s.theta), sn = std::sin(s.theta);
+    const double mc = m_c + m_a, mt = m_p + mc;
+    // The velocity whose flow gives the load: the canopy's, or G's.
+    const double arm = canopy_flow ? length : length * mc / mt;
+    const double vx = s.u + arm * s.rate * sn, vz = s.w - arm * s.rate * c;
+    const double speed = std::hypot(vx, vz);
+    const double alpha = s.theta - std::atan2(vz, vx);
+    const double q = 0.5 * rho * speed * speed;
+    const double f_a = q * area * axial(speed / sound), f_n = q * area * c_n_alpha * alpha;
+    const double f_x = -f_a * c + f_n * sn, f_z = -f_a * sn - f_n * c;  // F = -F_A e - F_N n
+    const double f_e = f_x * c + f_z * sn, f_nn = -f_x * sn + f_z * c;
+    // n projection: mc (g x.n - L theta'') = m_c g x.n + F.n
+    const double theta_acc = ((mc - m_c) * g * -sn - f_nn) / (mc * length);
+    // e projection: mc (g cos - T / m_p + L theta'^2) = m_c g cos + F.e + T
+    const double tension =
+        (mc * g * c + mc * length * s.rate * s.rate - m_c * g * c - f_e) / (1.0 + mc / m_p);
+    return {s.u, s.w, g - tension / m_p * c, -tension / m_p * sn, s.rate, theta_acc};
+  }
+
+  // Classical RK4 at a fixed step.
+  TwoBodyState advance(TwoBodyState s, double duration, double dt) const {
+    const auto axpy = [](const TwoBodyState& a, double h, const TwoBodyState& k) {
+      return TwoBodyState{a.x + h * k.x, a.z + h * k.z,         a.u + h * k.u,
+                          a.w + h * k.w, a.theta + h * k.theta, a.rate + h * k.rate};
+    };
+    const int steps = static_cast<int>(std::lround(duration / dt));
+    for (int i = 0; i < steps; ++i) {
+      const auto k1 = rate_of(s), k2 = rate_of(axpy(s, dt / 2, k1)),
+                 k3 = rate_of(axpy(s, dt / 2, k2)), k4 = rate_of(axpy(s, dt, k3));
+      s = TwoBodyState{s.x + dt / 6 * (k1.x + 2 * k2.x + 2 * k3.x + k4.x),
+                       s.z + dt / 6 * (k1.z + 2 * k2.z + 2 * k3.z + k4.z),
+                       s.u + dt / 6 * (k1.u + 2 * k2.u + 2 * k3.u + k4.u),
+                       s.w + dt / 6 * (k1.w + 2 * k2.w + 2 * k3.w + k4.w),
+                       s.theta + dt / 6 * (k1.theta + 2 * k2.theta + 2 * k3.theta + k4.theta),
+                       s.rate + dt / 6 * (k1.rate + 2 * k2.rate + 2 * k3.rate + k4.rate)};
+    }
+    return s;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("The analytic model flies on the canopy's own flow as a two-body integration does") {
+  // An Earth descent from 68 m/s with theta 30 deg: the rotation changes the canopy's incidence,
+  // speed and Mach number by tens of percent at the swing's fastest.
+  const double rho = 1.225, g = 9.80665;
+  auto model = support::constant_air_descent(Formulation::consistent, rho, g);
+  dynamics::AnalyticAeroOptions aero_options;
+  aero_options.mach = {0.0, 0.3};
+  aero_options.c_a = {0.55, 0.75};
+  aero_options.c_n_alpha_per_rad = -0.3;
+  aero_options.rotation_incidence = true;
+  const dynamics::AnalyticQuasiSteadyModel aero(aero_options);
+  const double duration = 10.0;
+  dynamics::TrajectorySimulator simulator(model, aero, precise(duration));
+  dynamics::InitialConditions initial;
+  initial.altitude_m = 3000.0;
+  initial.speed_m_s = 68.0;
+  initial.theta_rad = 30.0 * std::numbers::pi / 180.0;
+  const auto result = simulator.run(initial);
+  REQUIRE(result.termination == dynamics::Termination::end_time);
+
+  const auto& s = model.system;
+  const dynamics::Atmosphere air(model.atmosphere);
+  TwoBody reference{s.payload_mass_kg,
+                    s.canopy_mass_kg,
+                    *s.added_mass_kg,
+                    s.riser_length_m,
+                    g,
+                    rho,
+                    air.at(0.0).speed_of_sound_m_s,
+                    dynamics::ParachuteSystem::reference_area_m2(s.canopy_diameter_m),
+                    aero_options.c_n_alpha_per_rad,
+                    aero_options.mach,
+                    aero_options.c_a};
+  // G moves at 68 m/s along x with theta' = 0, so the payload does too.
+  const TwoBodyState start{0.0, 0.0, 68.0, 0.0, initial.theta_rad, 0.0};
+  const auto& h = result.history;
+  const double mc = s.canopy_mass_kg + *s.added_mass_kg, mt = mc + s.payload_mass_kg;
+  double largest_flow_effect = 0.0;
+  TwoBodyState on_canopy = start, on_g = start;
+  reference.canopy_flow = false;
+  for (std::size_t i = 1; i < h.time_s.size(); ++i) {
+    const double dt = h.time_s[i] - h.time_s[i - 1];
+    reference.canopy_flow = true;
+    on_canopy = reference.advance(on_canopy, dt, 1e-4);
+    reference.canopy_flow = false;
+    on_g = reference.advance(on_g, dt, 1e-4);
+    largest_flow_effect = std::max(largest_flow_effect, std::abs(on_canopy.theta - on_g.theta));
+    // The simulator's theta and G's velocity, u_G = u_P - (M / m_t) L theta' n.
+    const double c = std::cos(on_canopy.theta), sn = std::sin(on_canopy.theta);
+    const double u_g = on_canopy.u + mc / mt * s.riser_length_m * on_canopy.rate * sn;
+    const double w_g = on_canopy.w - mc / mt * s.riser_length_m * on_canopy.rate * c;
+    INFO("t " << h.time_s[i]);
+    REQUIRE_THAT(h.theta_rad[i], WithinAbs(on_canopy.theta, 1e-6));
+    REQUIRE_THAT(h.x_rate_m_s[i], WithinAbs(u_g, 1e-5));
+    REQUIRE_THAT(h.z_rate_m_s[i], WithinAbs(w_g, 1e-5));
+  }
+  // The canopy's own flow matters here: G's flow would move theta by more than 2 degrees.
+  CHECK(largest_flow_effect > 2.0 * std::numbers::pi / 180.0);
 }

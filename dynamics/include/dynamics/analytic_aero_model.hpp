@@ -1,6 +1,7 @@
 #pragma once
-// An analytic quasi-steady AeroModel: c_a(M) tabulated in Mach, c_n = c_n_alpha * alpha_c, with
-// alpha_c the canopy's local incidence (angle of attack plus the rotation's canopy_arm theta'/V).
+// An analytic quasi-steady AeroModel: c_a(M_C) tabulated in Mach, c_n = c_n_alpha * alpha_C, with
+// alpha_C and M_C the incidence and Mach number of the flow the canopy itself sees (canopy_flow in
+// aero_model.hpp), and the loads on the canopy's dynamic pressure.
 // The stand-in until ROMs are fitted from RANS; also the model of the analytic tests.
 
 #include <optional>
@@ -18,7 +19,8 @@ struct AnalyticAeroOptions {
   /// dC_N/d alpha (1/rad); negative is statically stable (restoring, by the sign of F_N).
   double c_n_alpha_per_rad = -0.15;
   double c_m_alpha_per_rad = 0.0;
-  /// Include the rotation-induced incidence canopy_arm theta' / V (pendulum aerodynamic damping).
+  /// Take the canopy's own flow (incidence, Mach, dynamic pressure), which carries the rotation
+  /// (the pendulum's aerodynamic damping); false: the reference point's flow.
   bool rotation_incidence = true;
   std::optional<std::string> validate() const;
 };
@@ -31,6 +33,9 @@ class AnalyticQuasiSteadyModel final : public AeroModel {
   void initial_internal_states(const AeroInput&, std::span<double>) const override {}
   AeroCoefficients evaluate(const AeroInput& input, std::span<const double> states,
                             std::span<double> state_rates) const override;
+  FlowPoint flow_point() const override {
+    return options_.rotation_incidence ? FlowPoint::canopy : FlowPoint::reference;
+  }
   /// c_a at a Mach number (the table, linear between breakpoints).
   double axial_coefficient(double mach) const;
 
