@@ -42,13 +42,11 @@ rom::ValidationThresholds thresholds_for(const std::string& case_text,
   }
 }
 
+// A parameter with its standard deviation, or "not determined" (never a number the data do not
+// support).
 std::string plus_minus(const rom::CoefficientFit& f, std::size_t i) {
-  const std::size_t n = f.parameters.size();
-  if (f.is_undetermined(f.parameter_names[i])) {
-    return fmt::format("{:.4g} (not determined by the training runs)", f.parameters[i]);
-  }
-  if (f.covariance.size() != n * n) return fmt::format("{:.4g}", f.parameters[i]);
-  return fmt::format("{:.4g} ± {:.2g}", f.parameters[i], std::sqrt(f.covariance[i * n + i]));
+  if (!f.is_determined(i)) return "not determined by the training runs";
+  return fmt::format("{:.4g} ± {:.2g}", f.parameters[i], f.standard_deviation(i));
 }
 
 }  // namespace
@@ -227,10 +225,10 @@ int run_validate(const fs::path& model_file, const fs::path& dataset_file,
   for (const auto& s : report.skipped) fmt::print(out, "  skipped: {}\n", s);
   const auto written =
       write_rom_report(output_dir, set, report, thresholds, model_file, dataset_file, command_line);
+  for (const auto& u : report.unchecked_required)
+    fmt::print(out, "  not checked (required): {}\n", u);
   fmt::print(out, "validate: {} comparisons against held-out runs; {}\n", report.comparisons.size(),
-             report.all_required_pass ? "every required model passes"
-                                      : fmt::format("{} comparison(s) of required models FAIL",
-                                                    report.required_failures));
+             rom::verdict(report));
   fmt::print(out, "report: {}\n", written.string());
   return report.all_required_pass ? 0 : 1;
 }

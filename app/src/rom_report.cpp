@@ -225,10 +225,7 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
              "comparison (open loop on the RANS motion for forced runs, closed loop through "
              "the run's structural equation for free runs), never a one-step-ahead fit error.\n\n",
              model_file.string(), dataset_file.string());
-  fmt::print(md, "Verdict: **{}**\n\n",
-             report.all_required_pass ? "every required model passes"
-                                      : fmt::format("{} comparison(s) of required models fail",
-                                                    report.required_failures));
+  fmt::print(md, "Verdict: **{}**\n\n", rom::verdict(report));
   fmt::print(
       md,
       "| model | run | mode | result | metrics (threshold) | notes |\n|---|---|---|---|---|---|\n");
@@ -268,11 +265,8 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
              "from its initial "
              "conditions for free runs.</p>\n",
              html_escape(model_file.string()), html_escape(dataset_file.string()));
-  fmt::print(h, "<p class='{}'><b>{}</b></p>\n", report.all_required_pass ? "pass" : "fail",
-             report.all_required_pass
-                 ? "Every required model passes its thresholds."
-                 : fmt::format("{} comparison(s) of required models fail their thresholds.",
-                               report.required_failures));
+  fmt::print(h, "<p class='{}'><b>Verdict: {}.</b></p>\n",
+             report.all_required_pass ? "pass" : "fail", html_escape(rom::verdict(report)));
   fmt::print(h,
              "<h2>Metrics</h2><table><tr><th>model</th><th>run</th><th>mode</th><th>result"
              "</th><th>metrics (threshold)</th><th>notes</th></tr>\n");
@@ -380,16 +374,16 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
       for (const auto* f : {&m.normal, &m.axial}) {
         const std::size_t n = f->parameters.size();
         for (std::size_t i = 0; i < n; ++i) {
-          const bool undetermined = f->is_undetermined(f->parameter_names[i]);
-          const std::string sd = undetermined ? std::string("not determined by the training runs")
-                                 : f->covariance.size() == n * n
-                                     ? fmt::format("{:.2g}", std::sqrt(f->covariance[i * n + i]))
-                                     : std::string("—");
+          const bool determined = f->is_determined(i);
+          const std::string value =
+              determined ? fmt::format("{:.5g}", f->parameters[i]) : std::string("not determined");
+          const std::string sd = determined ? fmt::format("{:.2g}", f->standard_deviation(i))
+                                            : std::string("by the training runs");
           fmt::print(h,
-                     "<tr{}><td>{:.3f}</td><td>{}</td><td>{}</td><td>{:.5g}</td><td>{}</td>"
+                     "<tr{}><td>{:.3f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
                      "</tr>\n",
-                     undetermined ? " class='fail'" : "", m.mach, f == &m.normal ? "c_n" : "c_a",
-                     f->parameter_names[i], f->parameters[i], sd);
+                     determined ? "" : " class='fail'", m.mach, f == &m.normal ? "c_n" : "c_a",
+                     f->parameter_names[i], value, sd);
         }
         fmt::print(h,
                    "<tr class='info'><td colspan='5'>{} fit: RMS residual {:.3g} over {} "

@@ -52,6 +52,11 @@ Harmonic first_harmonic(const std::vector<double>& s, const std::vector<double>&
   return h;
 }
 
+int whole_cycles_after_transient(double s_last, double k, double s0, double transient_cycles) {
+  const double available = (s_last - s0) * k / (2.0 * std::numbers::pi);
+  return static_cast<int>(std::floor(available - transient_cycles + 1e-9));
+}
+
 ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
                                        const std::vector<double>& theta,
                                        const std::vector<double>& c_n, double k, double s0,
@@ -61,8 +66,7 @@ ForcedResponse analyse_forced_sinusoid(const std::vector<double>& s,
   }
   if (!(k > 0.0)) throw std::invalid_argument("forced-response analysis: k must be > 0");
   const double period = 2.0 * std::numbers::pi / k;
-  const double available = (s.back() - s0) / period;
-  const int cycles = static_cast<int>(std::floor(available - transient_cycles + 1e-9));
+  const int cycles = whole_cycles_after_transient(s.back(), k, s0, transient_cycles);
   if (cycles < 1) {
     throw std::invalid_argument("forced-response analysis: less than one whole cycle after the " +
                                 std::to_string(transient_cycles) + "-cycle transient");

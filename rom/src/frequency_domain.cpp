@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 #include "dynamics/harmonic_analysis.hpp"
@@ -37,10 +39,23 @@ HarmonicPoint along_k(const std::vector<HarmonicPoint>& at_mach, double k) {
 }  // namespace
 
 std::vector<HarmonicPoint> harmonic_points(const std::vector<RunSignals>& runs,
-                                           double transient_cycles) {
+                                           double transient_cycles,
+                                           std::vector<std::string>* notes) {
   std::vector<HarmonicPoint> points;
   for (const auto& r : runs) {
     if (r.kind != "forced" || r.motion_kind != "sinusoid" || !(r.reduced_frequency > 0.0)) continue;
+    if (notes != nullptr && !r.s.empty() &&
+        dynamics::whole_cycles_after_transient(r.s.back(), r.reduced_frequency, r.start_time,
+                                               transient_cycles) < 1) {
+      std::ostringstream note;
+      note.precision(3);
+      note << "frequency-domain: run " << r.id << " (k " << r.reduced_frequency << ") has "
+           << (r.s.back() - r.start_time) * r.reduced_frequency / (2.0 * std::numbers::pi)
+           << " cycles, less than one whole cycle after the " << transient_cycles
+           << "-cycle transient: no harmonic point; the time-history fits use it";
+      notes->push_back(note.str());
+      continue;
+    }
     dynamics::ForcedResponse response;
     try {
       response = dynamics::analyse_forced_sinusoid(r.s, r.theta, r.c_n, r.reduced_frequency,

@@ -615,14 +615,29 @@ ParameterCovariance least_squares_covariance(const std::vector<double>& normal_m
   return out;
 }
 
+double CoefficientFit::standard_deviation(std::size_t i) const {
+  const std::size_t n = parameters.size();
+  if (i >= n || covariance.size() != n * n) return NAN;
+  const double variance = covariance[i * n + i];
+  return variance >= 0.0 ? std::sqrt(variance) : NAN;
+}
+
+bool CoefficientFit::is_determined(std::size_t i) const {
+  if (i >= parameters.size() || is_undetermined(parameter_names[i])) return false;
+  const double sigma = standard_deviation(i);
+  return std::isfinite(sigma) && 1.96 * sigma < std::abs(parameters[i]);
+}
+
 std::string undetermined_parameters(const IndicialFit& fit) {
   std::string out;
   for (const MachFit& m : fit.per_mach) {
     for (const bool normal : {true, false}) {
       const CoefficientFit& c = normal ? m.normal : m.axial;
-      if (c.undetermined.empty()) continue;
       std::string names;
-      for (const auto& name : c.undetermined) names += (names.empty() ? "" : ", ") + name;
+      for (std::size_t i = 0; i < c.parameters.size(); ++i) {
+        if (!c.is_determined(i)) names += (names.empty() ? "" : ", ") + c.parameter_names[i];
+      }
+      if (names.empty()) continue;
       char mach[32];
       std::snprintf(mach, sizeof mach, "%.3g", m.mach);
       out += (out.empty() ? "" : "; ") + std::string(normal ? "c_n" : "c_a") + " at M " + mach +

@@ -50,8 +50,7 @@ TrainingEnvelope envelope_of(const SplitDataset& data, const std::vector<Harmoni
     const auto [lo, hi] = std::minmax_element(r.alpha.begin(), r.alpha.end());
     e.alpha_min_rad = std::min(e.alpha_min_rad, *lo);
     e.alpha_max_rad = std::max(e.alpha_max_rad, *hi);
-    e.amplitude_max_rad =
-        std::max(e.amplitude_max_rad, std::max(*hi - r.alpha.front(), r.alpha.front() - *lo));
+    e.amplitude_max_rad = std::max(e.amplitude_max_rad, excursion_about_centre(r.alpha));
     for (double q : r.rate) e.rate_max = std::max(e.rate_max, std::abs(q));
   }
   if (!table.empty()) {  // the quasi-steady curves' range (mirrored sweeps included)
@@ -287,7 +286,7 @@ ModelSet fit_models(const datasets::Dataset& dataset, const std::string& dataset
       set.quasi_steady_leave_one_out.push_back(loo);
     }
   }
-  set.harmonics = harmonic_points(data.train);
+  set.harmonics = harmonic_points(data.train, 1.0, &set.notes);
   set.reference_reduced_frequency = options.reference_reduced_frequency;
   if (!set.harmonics.empty() && !(set.reference_reduced_frequency > 0.0)) {
     set.reference_reduced_frequency = set.harmonics.front().reduced_frequency;

@@ -94,7 +94,13 @@ RunSignals unsteady_signals(const datasets::RunRecord& run, const datasets::Data
   r.id = run.id;
   r.kind = run.kind;
   r.role = run.role;
-  r.mach = number_or(run.numbers, "mach", number_or(dataset.case_attributes.numbers, "mach", 0.0));
+  // A time history's own Mach number: the case's could belong to another run of the campaign.
+  const auto mach = run.numbers.find("mach");
+  if (mach == run.numbers.end() || !std::isfinite(mach->second) || !(mach->second >= 0.0)) {
+    throw std::invalid_argument("run " + run.id + ": a " + run.kind +
+                                " run without its Mach number (attribute mach)");
+  }
+  r.mach = mach->second;
   r.wall_time_s = number_or(run.numbers, "wall_time_s", 0.0);
   r.motion_kind = text_or(run.texts, "motion_kind");
   r.reduced_frequency = number_or(run.numbers, "reduced_frequency", 0.0);
@@ -290,6 +296,12 @@ SplitDataset split_dataset(const datasets::Dataset& dataset) {
     }
   }
   return out;
+}
+
+double excursion_about_centre(const std::vector<double>& angle) {
+  if (angle.empty()) return 0.0;
+  const auto [lo, hi] = std::minmax_element(angle.begin(), angle.end());
+  return 0.5 * (*hi - *lo);
 }
 
 }  // namespace rom

@@ -66,7 +66,7 @@ void envelope_warnings(const TrainingEnvelope& e, const RunSignals& r, Compariso
                          " deg leaves the trained " + fixed(e.alpha_min_rad / kDeg, 1) + ".." +
                          fixed(e.alpha_max_rad / kDeg, 1) + " deg");
   }
-  const double excursion = std::max(*hi - r.alpha.front(), r.alpha.front() - *lo);
+  const double excursion = excursion_about_centre(r.alpha);
   if (r.kind == "forced" && e.amplitude_max_rad > 0.0 && excursion > 1.05 * e.amplitude_max_rad) {
     c.warnings.push_back("forced excursion " + fixed(excursion / kDeg, 1) +
                          " deg above the trained " + fixed(e.amplitude_max_rad / kDeg, 1) +
@@ -98,6 +98,20 @@ std::optional<std::string> ValidationThresholds::validate() const {
   return std::nullopt;
 }
 
+std::string verdict(const ValidationReport& report) {
+  if (report.all_required_pass) return "every required model passes";
+  const int failed = report.required_failures - static_cast<int>(report.unchecked_required.size());
+  std::string out;
+  if (failed > 0) out = std::to_string(failed) + " comparison(s) of required models fail";
+  if (!report.unchecked_required.empty()) {
+    out += (out.empty() ? "" : "; ") + std::string("required model(s) not checked: ");
+    for (std::size_t i = 0; i < report.unchecked_required.size(); ++i) {
+      out += (i ? "; " : "") + report.unchecked_required[i];
+    }
+  }
+  return out;
+}
+
 ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& dataset,
                                  const ValidationThresholds& t) {
   if (const auto problem = t.validate()) throw std::invalid_argument(*problem);
@@ -119,7 +133,17 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
     if (wake) at_rest.emplace(wake->starting_from({0.0, 0.0}));
     const dynamics::AeroModel& steady_model =
         at_rest ? static_cast<const dynamics::AeroModel&>(*at_rest) : *model;
+    // An ARX model is identified at one Mach number and describes no other.
+    const auto* arx = dynamic_cast<const ArxModel*>(model.get());
+    const auto applies_at = [&](const std::string& run_id, double mach) {
+      if (arx == nullptr || std::abs(mach - arx->fit().mach) <= 1e-3) return true;
+      report.skipped.push_back(run_id + ": arx not applied (fitted at M " +
+                               fixed(arx->fit().mach, 3) + " only, the run is at M " +
+                               fixed(mach, 3) + ")");
+      return false;
+    };
     for (const auto& p : data.steady_heldout) {
+      if (!applies_at(p.run_id, p.mach)) continue;
       Comparison c;
       c.model = name;
       c.run_id = p.run_id;
@@ -138,6 +162,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
       report.comparisons.push_back(std::move(c));
     }
     for (const auto& r : data.heldout) {
+      if (!applies_at(r.id, r.mach)) continue;
       // The wake oscillator starts from the run's first samples (its phase), as the motion
       // starts from the run's first theta and rate.
       std::optional<WakeOscillatorModel> started;
@@ -306,6 +331,27 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
       report.all_required_pass = false;
       ++report.required_failures;
     }
+  }
+  // A required model that was never compared has not passed: it is named, and fails the verdict.
+  std::vector<std::string> required = t.required_models;
+  if (required.empty()) {
+    for (const auto& m : models) required.push_back(m->name());
+  }
+  for (const auto& name : required) {
+    const bool present =
+        std::any_of(models.begin(), models.end(), [&](const auto& m) { return m->name() == name; });
+    const bool compared = std::any_of(report.comparisons.begin(), report.comparisons.end(),
+                                      [&](const Comparison& c) { return c.model == name; });
+    if (compared) continue;
+    std::string why = present ? "no held-out run it could be compared on" : "not in the model file";
+    if (!present) {
+      for (const auto& note : set.notes) {
+        if (note.rfind(name + ":", 0) == 0) why += " (" + note + ")";
+      }
+    }
+    report.unchecked_required.push_back(name + ": " + why);
+    report.all_required_pass = false;
+    ++report.required_failures;
   }
   std::sort(report.skipped.begin(), report.skipped.end());
   report.skipped.erase(std::unique(report.skipped.begin(), report.skipped.end()),

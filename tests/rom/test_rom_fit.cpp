@@ -311,7 +311,7 @@ TEST_CASE("A free pendulum run of a campaign is flown closed loop with the case'
   run.status = datasets::RunStatus::complete;
   run.texts["equation"] = "pendulum (Eq. 1, consistent), F_N = c_n q pi D^2 / 4";
   const double tau = 4.4 / 100.0, ds = 0.5;
-  run.numbers = {{"time_step_convective", ds}, {"time_step_s", ds * tau}};
+  run.numbers = {{"time_step_convective", ds}, {"time_step_s", ds * tau}, {"mach", 0.43}};
   std::vector<double> s, theta, zeros;
   for (int k = 0; k <= 2000; ++k) {
     s.push_back(k * ds);

@@ -55,6 +55,10 @@ struct ForcedResponse {
   double cycle_a1_max() const;
 };
 
+/// The number of whole cycles of 2 pi / k between `transient_cycles` cycles after the motion's
+/// start `s0` and the last sample `s_last` (may be 0 or negative for a short run).
+int whole_cycles_after_transient(double s_last, double k, double s0, double transient_cycles);
+
 /// Analyses a forced sinusoid: whole cycles of 2 pi / k ending at the last sample and starting
 /// after `transient_cycles` cycles from the motion's start `s0` (at least one cycle is used).
 /// Throws std::invalid_argument when less than one whole cycle remains.

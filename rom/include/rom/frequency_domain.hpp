@@ -33,9 +33,12 @@ struct HarmonicPoint {
 };
 
 /// The harmonic numbers of every forced sinusoid in `runs` (after `transient_cycles`); runs of
-/// other motions are skipped.
+/// other motions are skipped. A sinusoid with less than one whole cycle after the transient gives
+/// no point: with `notes` it is named there (the other fitters still use it as a time history),
+/// without, it is an error (std::invalid_argument naming the run).
 std::vector<HarmonicPoint> harmonic_points(const std::vector<RunSignals>& runs,
-                                           double transient_cycles = 1.0);
+                                           double transient_cycles = 1.0,
+                                           std::vector<std::string>* notes = nullptr);
 
 class FrequencyDomainModel final : public dynamics::AeroModel {
  public:

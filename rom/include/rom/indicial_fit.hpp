@@ -56,6 +56,12 @@ struct CoefficientFit {
   bool is_undetermined(const std::string& name) const {
     return std::find(undetermined.begin(), undetermined.end(), name) != undetermined.end();
   }
+  /// Whether parameter i is known from the data: not undetermined, with a finite standard
+  /// deviation whose 95 % interval (+-1.96 sigma) leaves out zero. An interval wider than the
+  /// value says the data cannot tell it from 0, and it is reported as not determined.
+  bool is_determined(std::size_t i) const;
+  /// The standard deviation of parameter i (NaN without a covariance).
+  double standard_deviation(std::size_t i) const;
   int samples = 0;
   double rms_residual = 0.0;
   std::vector<std::pair<std::string, double>> run_rms;  ///< per training run

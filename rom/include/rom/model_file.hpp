@@ -23,7 +23,7 @@ namespace rom {
 struct TrainingEnvelope {
   double mach_min = 0.0, mach_max = 0.0;
   double alpha_min_rad = 0.0, alpha_max_rad = 0.0;  ///< steady sweep and forced motions
-  double amplitude_max_rad = 0.0;                   ///< largest forced excursion from the mean
+  double amplitude_max_rad = 0.0;                   ///< largest forced excursion about its centre
   double reduced_frequency_min = 0.0, reduced_frequency_max = 0.0;  ///< forced sinusoids
   double rate_max = 0.0;  ///< largest |d theta / ds| of the forced runs
 };

@@ -51,4 +51,8 @@ struct SplitDataset {
 /// run whose series are inconsistent (lengths differ, no time axis).
 SplitDataset split_dataset(const datasets::Dataset& dataset);
 
+/// A motion's excursion about its own centre: half the range of `angle` (a +-3 deg 3211 gives
+/// 3 deg whichever sample it starts from); 0 for an empty series.
+double excursion_about_centre(const std::vector<double>& angle);
+
 }  // namespace rom

@@ -52,9 +52,16 @@ struct Comparison {
 struct ValidationReport {
   std::vector<Comparison> comparisons;
   std::vector<std::string> skipped;  ///< held-out runs no model could be checked on, and why
+  /// Required models that were not checked at all: absent from the model file (not fitted), or
+  /// with no held-out run they could be compared on; each makes the verdict fail.
+  std::vector<std::string> unchecked_required;
   bool all_required_pass = true;
   int required_failures = 0;
 };
+
+/// The verdict in one sentence without a full stop: "every required model passes", or how many
+/// comparisons of required models fail and which required models were not checked.
+std::string verdict(const ValidationReport& report);
 
 /// Throws std::invalid_argument when the dataset has no complete held-out runs.
 ValidationReport validate_models(const ModelSet& models, const datasets::Dataset& dataset,
