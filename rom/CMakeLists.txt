@@ -8,6 +8,7 @@ add_library(rom
   src/indicial_fit.cpp
   src/metrics.cpp
   src/model_file.cpp
+  src/noise_model.cpp
   src/simulation.cpp
   src/quasi_steady.cpp
   src/synthetic.cpp

@@ -26,6 +26,7 @@ add_executable(pararom_tests
   rans/test_moving_mesh.cpp
   rans/test_spalart_allmaras.cpp
   rans/test_unsteady.cpp
+  rom/test_noise_model.cpp
   rom/test_rom_checks.cpp
   rom/test_rom_fit.cpp
   rom/test_rom_models.cpp

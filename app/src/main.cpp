@@ -230,6 +230,10 @@ int main(int argc, char** argv) {
   synthetic->add_option("output", synthetic_output, "dataset file to write")->required();
   synthetic->add_option("--noise", synthetic_options.noise, "noise on the loads (std. dev.)")
       ->capture_default_str();
+  synthetic
+      ->add_option("--noise-correlation", synthetic_options.noise_correlation,
+                   "AR(1) coefficient of the noise on each load series, 0 (white) to < 1")
+      ->capture_default_str();
   synthetic->add_option("--seed", synthetic_options.seed, "random seed")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

@@ -49,6 +49,14 @@ std::string plus_minus(const rom::CoefficientFit& f, std::size_t i) {
   return fmt::format("{:.4g} ± {:.2g}", f.parameters[i], f.standard_deviation(i));
 }
 
+// The residuals' noise model and whiteness, under a coefficient's parameters.
+void print_noise(std::ostream& out, const rom::CoefficientFit& f) {
+  const rom::NoiseModel noise{f.noise_ar, 0.0, 0.0};
+  fmt::print(out, "    residuals: {}; {}", f.residual_whiteness.describe(), noise.describe());
+  if (!f.noise_ar.empty()) fmt::print(out, ", whitened: {}", f.whitened_whiteness.describe());
+  fmt::print(out, "\n");
+}
+
 }  // namespace
 
 int run_synthetic(const fs::path& output, const rom::SyntheticOptions& options,
@@ -123,6 +131,7 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
       }
       fmt::print(out, "  indicial c_n at M {:.3f}: {} (rms residual {:.3g})\n", m.mach, params,
                  m.normal.rms_residual);
+      print_noise(out, m.normal);
       params.clear();
       for (std::size_t i = 0; i < m.axial.parameters.size(); ++i) {
         params += fmt::format("{}{} {}", i ? ", " : "", m.axial.parameter_names[i],
@@ -130,6 +139,7 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
       }
       fmt::print(out, "  indicial c_a at M {:.3f}: {} (rms residual {:.3g})\n", m.mach, params,
                  m.axial.rms_residual);
+      print_noise(out, m.axial);
     }
   }
   if (set.arx) {

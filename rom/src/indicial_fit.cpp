@@ -13,11 +13,13 @@
 #include <stdexcept>
 
 #include "lag_filter.hpp"
+#include "rom/noise_model.hpp"
 
 namespace rom {
 namespace {
 
 constexpr int kMaxTerms = 4;
+constexpr std::size_t kMaxNoiseOrder = 8;
 
 double scalar(double x) { return x; }
 template <typename J>
@@ -49,6 +51,11 @@ struct LoadResidual {
     }
     return 1.0;
   }
+  /// The noise model's AR coefficients: each run's residuals are filtered by it (prewhitened)
+  /// before they are returned, the first `noise_ar.size()` samples scaled by
+  /// noise_start_scale. Empty: the plain residuals.
+  std::vector<double> noise_ar;
+  double noise_start_scale = 1.0;
   /// Per-sample factors sqrt(w_k) of the robust (Huber) iterations; empty: 1.
   std::vector<std::pair<const RunSignals*, std::vector<double>>> sample_weights;
   const std::vector<double>* sample_weights_of(const RunSignals* run) const {
@@ -102,6 +109,9 @@ struct LoadResidual {
       const auto& target = structure.normal ? run->c_n : run->c_a;
       const double scale = run_weight(run);
       const std::vector<double>* robust = sample_weights_of(run);
+      const std::size_t p_ar = std::min<std::size_t>(noise_ar.size(), kMaxNoiseOrder);
+      T history[kMaxNoiseOrder];
+      for (auto& e : history) e = T(0.0);
       for (std::size_t k = 0; k < run->s.size(); ++k) {
         if (k > 0) {
           const double h = run->s[k] - run->s[k - 1];
@@ -125,7 +135,19 @@ struct LoadResidual {
           for (int j = 0; j < m; ++j) rate_e += c[j] * v[j];
           load += rate_derivative * rate_e + acceleration_derivative * run->acceleration[k];
         }
-        residuals[r++] = (load - target[k]) * (robust ? scale * (*robust)[k] : scale);
+        const T raw = (load - target[k]) * (robust ? scale * (*robust)[k] : scale);
+        if (p_ar == 0) {
+          residuals[r++] = raw;
+          continue;
+        }
+        // e_k - sum_j phi_j e_(k-j), e the raw residuals of this run (history[0] the last).
+        T white = k < p_ar ? raw * noise_start_scale : raw;
+        if (k >= p_ar) {
+          for (std::size_t j = 0; j < p_ar; ++j) white -= noise_ar[j] * history[j];
+        }
+        for (std::size_t j = p_ar - 1; j > 0; --j) history[j] = history[j - 1];
+        history[0] = raw;
+        residuals[r++] = white;
       }
     }
     return true;
@@ -342,13 +364,14 @@ double median_abs(std::vector<double> r) {
 
 struct GroupResult {
   CoefficientFit fit;
-  double rss = 0.0;
+  double rss = 0.0;  ///< of the whitened residuals (the plain ones for white noise)
+  int noise_order = 0;
   std::vector<double> p_physical;
 };
 
 GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSteadyTable& table,
                       double mach, const Structure& st, const IndicialFitOptions& options) {
-  LoadResidual functor{runs, &table, mach, st, {}, {}};
+  LoadResidual functor{runs, &table, mach, st, {}, {}, 1.0, {}};
   if (options.equal_run_weights) {
     double mean = 0.0;
     for (const auto* r : runs) mean += static_cast<double>(r->s.size());
@@ -389,11 +412,45 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
       best = next;
     }
   }
+  // Coloured noise: an AR model of the residuals, and the fit repeated on the residuals it
+  // whitens (feasible generalised least squares, twice, each from the fit before).
+  const auto per_run = [&](const std::vector<double>& all) {
+    std::vector<std::vector<double>> out;
+    std::size_t k = 0;
+    for (const auto* run : runs) {
+      out.emplace_back(all.begin() + static_cast<long>(k),
+                       all.begin() + static_cast<long>(k + run->s.size()));
+      k += run->s.size();
+    }
+    return out;
+  };
+  NoiseModel noise;
+  for (int pass = 0; options.max_noise_order > 0 && std::isfinite(best.cost) && pass < 2; ++pass) {
+    const NoiseModel next =
+        fit_noise_model(per_run(residuals_at(unweighted, count, best.p)), options.max_noise_order);
+    if (next.ar.empty() && noise.ar.empty()) break;  // white: the plain fit stands
+    noise = next;
+    functor.noise_ar = noise.ar;
+    functor.noise_start_scale = noise.start_scale();
+    Solution whitened = solve(functor, best.p, 0.0, options.max_iterations);
+    if (!std::isfinite(whitened.cost)) break;
+    best = whitened;
+  }
+  LoadResidual scored = unweighted;  // the plain residuals whitened by the noise model
+  scored.noise_ar = noise.ar;
+  scored.noise_start_scale = noise.start_scale();
   GroupResult g;
+  g.noise_order = noise.order();
   const auto r = residuals_at(unweighted, count, best.p);
-  for (double v : r) g.rss += v * v;
+  const auto w = noise.ar.empty() ? r : residuals_at(scored, count, best.p);
+  for (double v : w) g.rss += v * v;
+  g.fit.noise_ar = noise.ar;
+  g.fit.residual_whiteness = ljung_box(per_run(r));
+  g.fit.whitened_whiteness = ljung_box(per_run(w), 20, noise.order());
   g.fit.samples = count;
-  g.fit.rms_residual = std::sqrt(g.rss / std::max(count, 1));
+  double plain_rss = 0.0;
+  for (double v : r) plain_rss += v * v;
+  g.fit.rms_residual = std::sqrt(plain_rss / std::max(count, 1));
   g.fit.converged = best.converged;
   g.fit.message = best.message;
   g.fit.parameter_names = parameter_names(st);
@@ -407,8 +464,9 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
   physical(st, best.p, g.p_physical, jacobian);
   g.fit.parameters = g.p_physical;
   const int size = st.parameter_count();
-  const double sigma2 = g.rss / std::max(count - size, 1);
-  const auto c = internal_covariance(functor, best.p, sigma2);
+  // sigma_w^2 (J_w' J_w)^+ of the whitened problem (the plain one's without a noise model).
+  const double sigma2 = g.rss / std::max(count - size - noise.order(), 1);
+  const auto c = internal_covariance(scored, best.p, sigma2);
   if (!c.covariance.empty()) {
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
         internal(c.covariance.data(), size, size);
@@ -447,6 +505,9 @@ std::optional<std::string> IndicialFitOptions::validate() const {
   }
   if (!(mach_tolerance > 0.0)) return "mach_tolerance must be positive";
   if (max_iterations < 1) return "max_iterations must be at least 1";
+  if (max_noise_order < 0 || max_noise_order > static_cast<int>(kMaxNoiseOrder)) {
+    return "max_noise_order must be 0 to " + std::to_string(kMaxNoiseOrder);
+  }
   for (const auto& m : motions) {
     if (m != "step" && m != "ramp" && m != "sinusoid" && m != "chirp" && m != "3211") {
       return "unknown motion '" + m + "' (the motions: step, ramp, sinusoid, chirp, 3211)";
@@ -511,8 +572,10 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
         per_group.push_back(fit_group(groups[g], table, machs[g], st, options));
         const double n_samples = per_group.back().fit.samples;
         c.rss += per_group.back().rss;
+        // On the whitened residuals: a Gaussian likelihood of the innovations, the noise
+        // model's coefficients counted with the structure's.
         c.bic += n_samples * std::log(std::max(per_group.back().rss, 1e-300) / n_samples) +
-                 c.parameters * std::log(n_samples);
+                 (c.parameters + per_group.back().noise_order) * std::log(n_samples);
       }
       candidates.push_back(c);
       results.push_back(std::move(per_group));

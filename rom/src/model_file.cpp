@@ -75,6 +75,16 @@ datasets::Document coefficient_document(const CoefficientFit& f) {
   d.numbers["rms_residual"] = f.rms_residual;
   d.numbers["converged"] = f.converged ? 1.0 : 0.0;
   d.texts["message"] = f.message;
+  if (!f.noise_ar.empty()) d.arrays["noise_ar"] = f.noise_ar;
+  for (const auto& [prefix, t] : {std::pair{"ljung_box", &f.residual_whiteness},
+                                  std::pair{"ljung_box_whitened", &f.whitened_whiteness}}) {
+    const std::string p = prefix;
+    d.numbers[p + "_statistic"] = t->statistic;
+    d.numbers[p + "_lags"] = t->lags;
+    d.numbers[p + "_critical_value"] = t->critical_value;
+    d.numbers[p + "_lag1_correlation"] = t->lag1_correlation;
+    d.numbers[p + "_effective_fraction"] = t->effective_fraction;
+  }
   std::vector<std::string> ids;
   std::vector<double> rms;
   for (const auto& [id, v] : f.run_rms) {
@@ -96,6 +106,17 @@ CoefficientFit coefficient_from(const datasets::Document& d) {
   f.rms_residual = d.number_or("rms_residual", 0.0);
   f.converged = d.number_or("converged", 0.0) != 0.0;
   f.message = d.text_or("message", "");
+  if (d.arrays.count("noise_ar") != 0) f.noise_ar = d.arrays.at("noise_ar");
+  for (const auto& [prefix, t] : {std::pair{"ljung_box", &f.residual_whiteness},
+                                  std::pair{"ljung_box_whitened", &f.whitened_whiteness}}) {
+    const std::string p = prefix;
+    t->statistic = d.number_or(p + "_statistic", 0.0);
+    t->lags = static_cast<int>(d.number_or(p + "_lags", 0.0));
+    t->critical_value = d.number_or(p + "_critical_value", 0.0);
+    t->white = t->statistic <= t->critical_value;
+    t->lag1_correlation = d.number_or(p + "_lag1_correlation", 0.0);
+    t->effective_fraction = d.number_or(p + "_effective_fraction", 1.0);
+  }
   const auto ids = split_lines(d.text_or("runs", ""));
   const auto& rms = d.arrays.at("run_rms_residual");
   for (std::size_t i = 0; i < ids.size() && i < rms.size(); ++i)

@@ -30,11 +30,19 @@ class Noise {
  public:
   Noise(std::uint64_t seed, double sigma) : engine_(seed), normal_(0.0, sigma), sigma_(sigma) {}
   double operator()() { return sigma_ > 0.0 ? normal_(engine_) : 0.0; }
-  /// Gaussian noise, and with probability `fraction` an outlier of +-`size` on top.
-  double with_outliers(double fraction, double size) {
-    double v = (*this)();
-    if (fraction > 0.0 && uniform_(engine_) < fraction) v += uniform_(engine_) < 0.5 ? size : -size;
+  /// The next sample of an AR(1) sequence with coefficient rho whose last sample is `state`
+  /// (nullopt: the sequence's first, drawn from the stationary distribution).
+  double coloured(std::optional<double>& state, double rho) {
+    const double draw = (*this)();
+    const double v = state ? rho * *state + std::sqrt(1.0 - rho * rho) * draw : draw;
+    state = v;
     return v;
+  }
+  /// With probability `fraction` an outlier of +-`size` (0 otherwise; no draw at fraction 0).
+  double outlier(double fraction, double size) {
+    if (fraction > 0.0 && uniform_(engine_) < fraction)
+      return uniform_(engine_) < 0.5 ? size : -size;
+    return 0.0;
   }
 
  private:
@@ -90,6 +98,9 @@ std::optional<std::string> SyntheticOptions::validate() const {
     if (const auto p = phi->validate()) return "indicial function: " + *p;
   }
   if (!(noise >= 0.0) || !std::isfinite(noise)) return "noise must be a finite number >= 0";
+  if (!(noise_correlation >= 0.0 && noise_correlation < 1.0)) {
+    return "noise_correlation must be >= 0 and < 1";
+  }
   if (!(time_step > 0.0)) return "time_step must be positive";
   if (!(free_duration > 0.0)) return "free_duration must be positive";
   if (wake.amplitude != 0.0) {
@@ -137,6 +148,7 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
   attributes.numbers["canopy_diameter_m"] = kDiameter;
   attributes.numbers["speed_m_s"] = kSpeed;
   attributes.numbers["synthetic.noise"] = o.noise;
+  attributes.numbers["synthetic.noise_correlation"] = o.noise_correlation;
   attributes.texts["coefficient_reference"] = "synthetic (known nonlinear indicial model)";
   attributes.texts["source"] = "pararom synthetic";
   datasets::create_file(file, provenance, attributes, true);
@@ -209,15 +221,18 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
         loads = model.predict(s_fine, alpha_fine, rate_fine, mach, accel_fine);
       }
       std::vector<double> s, theta, rate, accel, c_a, c_n, c_m;
+      std::optional<double> e_a, e_n, e_m;  // each series' own coloured sequence
       for (int k = 0; k <= n; ++k) {
         const int f = k * kFine;
         s.push_back(s_fine[f]);
         theta.push_back(alpha_fine[f]);
         rate.push_back(rate_fine[f]);
         accel.push_back(accel_fine[f]);
-        c_a.push_back(loads.c_a[f] + noise());
-        c_n.push_back(loads.c_n[f] + noise.with_outliers(o.outlier_fraction, o.outlier_size));
-        c_m.push_back(loads.c_m[f] + noise());
+        const double rho = o.noise_correlation;
+        c_a.push_back(loads.c_a[f] + noise.coloured(e_a, rho));
+        c_n.push_back(loads.c_n[f] + noise.coloured(e_n, rho) +
+                      noise.outlier(o.outlier_fraction, o.outlier_size));
+        c_m.push_back(loads.c_m[f] + noise.coloured(e_m, rho));
       }
       auto r = base_record(id, "forced", role, mach, o.time_step);
       r.texts["motion"] = motion.describe();
@@ -276,7 +291,8 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
                           : free_equation5(model, eq, s, mach, o.time_step / kFine);
     s.resize(free.theta.size());
     for (auto* v : {&free.c_a, &free.c_n, &free.c_m}) {
-      for (double& x : *v) x += noise();
+      std::optional<double> e;
+      for (double& x : *v) x += noise.coloured(e, o.noise_correlation);
     }
     auto r = base_record(tag + "-free", "free", role_of("heldout"), mach, o.time_step);
     r.texts["equation"] = "eq5";

@@ -556,3 +556,64 @@ TEST_CASE("A lag the training runs cannot see is reported undetermined, not as e
   CHECK(rom::read_model_file(scratch / "model.h5").indicial->per_mach.at(0).normal.undetermined ==
         normal.undetermined);
 }
+
+TEST_CASE(
+    "Under AR(1) noise of rho 0.95 the 95 % intervals cover the truth about 95 % of the time") {
+  if (!kFullFits) return;
+  // 12 synthetic campaigns (seeds 1-12), c_n and c_a noise 0.002 with rho 0.95: the fit with
+  // its AR noise model against the same fit taking the residuals as white. The truth: Jones'
+  // a = 0.165, 0.335, b = 0.0455, 0.3; C_Nq 0.35; C_Nqdot -0.5; c_a a 0.5, b 0.2.
+  const std::vector<std::pair<std::string, double>> truth_n = {
+      {"a1", 0.165}, {"a2", 0.335}, {"b1", 0.0455}, {"b2", 0.3}, {"C_Nq", 0.35}, {"C_Nqdot", -0.5}};
+  const std::vector<std::pair<std::string, double>> truth_a = {{"a1", 0.5}, {"b1", 0.2}};
+  int covered = 0, covered_white = 0, intervals = 0, within_5 = 0, determined = 0;
+  const auto count = [&](const rom::CoefficientFit& f,
+                         const std::vector<std::pair<std::string, double>>& truth, int& hits,
+                         bool score_accuracy) {
+    REQUIRE(f.parameter_names.size() == truth.size());
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      REQUIRE(f.parameter_names[i] == truth[i].first);
+      const double sd = f.standard_deviation(i);
+      if (std::abs(f.parameters[i] - truth[i].second) <= 1.96 * sd) ++hits;
+      if (score_accuracy && f.is_determined(i)) {
+        ++determined;
+        if (std::abs(f.parameters[i] - truth[i].second) <= 0.05 * std::abs(truth[i].second)) {
+          ++within_5;
+        }
+      }
+    }
+  };
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    rom::SyntheticOptions options;
+    options.seed = seed;
+    options.noise_correlation = 0.95;
+    const auto [data, table] = synthetic_training(options, "coverage");
+    rom::IndicialFitOptions o;
+    o.try_rate_lag = false;
+    o.max_normal_terms = 2;
+    o.max_axial_terms = 1;
+    const auto fit = rom::fit_indicial(data.train, table, o);
+    o.max_noise_order = 0;
+    const auto white = rom::fit_indicial(data.train, table, o);
+    const auto& m = fit.per_mach.at(0);
+    REQUIRE(m.normal.noise_ar.size() == 1);
+    CHECK(m.normal.noise_ar[0] == Approx(0.95).margin(0.02));
+    CHECK_FALSE(m.normal.residual_whiteness.white);
+    CHECK(m.normal.whitened_whiteness.white ==
+          (m.normal.whitened_whiteness.statistic <= m.normal.whitened_whiteness.critical_value));
+    REQUIRE(m.parameters.normal.terms() == 2);
+    REQUIRE(white.per_mach.at(0).parameters.normal.terms() == 2);
+    count(m.normal, truth_n, covered, true);
+    count(m.axial, truth_a, covered, true);
+    count(white.per_mach.at(0).normal, truth_n, covered_white, false);
+    count(white.per_mach.at(0).axial, truth_a, covered_white, false);
+    intervals += static_cast<int>(truth_n.size() + truth_a.size());
+  }
+  const double coverage = static_cast<double>(covered) / intervals;
+  const double coverage_white = static_cast<double>(covered_white) / intervals;
+  INFO("coverage " << coverage << " (white noise assumed: " << coverage_white << "); within 5 % "
+                   << within_5 << " of " << determined << " determined");
+  CHECK(coverage >= 0.85);
+  CHECK(coverage <= 0.99);
+  CHECK(coverage_white < 0.75);  // the plain covariance is overconfident by about sqrt(39)
+}

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rom/indicial.hpp"
+#include "rom/noise_model.hpp"
 #include "rom/training_data.hpp"
 
 namespace rom {
@@ -27,6 +28,10 @@ struct IndicialFitOptions {
   bool equal_run_weights = false;
   double mach_tolerance = 1e-3;
   int max_iterations = 200;
+  /// The largest order of the AR noise model fitted to the residuals (the order by BIC); with
+  /// coloured residuals the fit is repeated on the residuals the model whitens, and the
+  /// covariance and the choice of terms come from those. 0: residuals taken as white.
+  int max_noise_order = 4;
   /// The forced motions to fit from (motion_kind: "step", "ramp", "sinusoid", "chirp", "3211");
   /// empty: all.
   std::vector<std::string> motions;
@@ -63,7 +68,11 @@ struct CoefficientFit {
   /// The standard deviation of parameter i (NaN without a covariance).
   double standard_deviation(std::size_t i) const;
   int samples = 0;
-  double rms_residual = 0.0;
+  double rms_residual = 0.0;  ///< of the plain residuals
+  /// The residuals' noise model (AR coefficients, empty: white) and the Ljung-Box tests of the
+  /// plain residuals and of those it whitens.
+  std::vector<double> noise_ar;
+  WhitenessTest residual_whiteness, whitened_whiteness;
   std::vector<std::pair<std::string, double>> run_rms;  ///< per training run
   bool converged = false;
   std::string message;  ///< Ceres' summary line

@@ -2,7 +2,8 @@
 // Datasets with known answers, for developing and testing the fitters and the validation without
 // RANS: the runs of a campaign (a steady sweep, forced steps, sinusoids, a chirp, a 3211 and a
 // free Eq. (5) response) computed from a known nonlinear indicial model, with Gaussian noise on
-// the loads. Written through `datasets` like a campaign of `pararom generate`.
+// the loads, white or coloured (AR(1)). Written through `datasets` like a campaign of `pararom
+// generate`.
 
 #include <cstdint>
 #include <filesystem>
@@ -32,6 +33,10 @@ struct SyntheticOptions {
   /// Per unit Mach above the first: the parameters drift (b scaled by 1 + mach_drift dM).
   double mach_drift = 0.5;
   double noise = 0.002;  ///< standard deviation of the noise on c_a, c_n, c_m
+  /// The noise's AR(1) coefficient rho on each series of a run, e_k = rho e_(k-1) +
+  /// sqrt(1 - rho^2) sigma w_k from a stationary start (the marginal deviation stays `noise`);
+  /// 0: white.
+  double noise_correlation = 0.0;
   /// Outliers on the forced runs' c_n (a glitch in a load history): this fraction of the samples
   /// carries +-outlier_size on top of the noise.
   double outlier_fraction = 0.0, outlier_size = 0.0;
