@@ -66,7 +66,7 @@ std::optional<std::string> write_mach_picture(const fs::path& png, const rans::D
   {
     std::ofstream out(script);
     fmt::print(out,
-               "set terminal pngcairo size 1400,900 font ',14'\n"
+               "set terminal pngcairo noenhanced size 1400,900 font ',14'\n"
                "set output '{}'\n"
                "set title '{}'\n"
                "set size ratio -1\n"

@@ -80,7 +80,7 @@ std::string plot_outcome(const fs::path& dir, const Outcome& o, double limit_deg
   const fs::path script = dir / "plots" / (std::string(o.name) + ".gp");
   {
     std::ofstream g(script);
-    g << "set terminal pngcairo size 1100,420 font 'sans,10'\n";
+    g << "set terminal pngcairo noenhanced size 1100,420 font 'sans,10'\n";
     g << "set output '" << png.string() << "'\n";
     g << "set multiplot layout 1,2\n";
     g << "set grid\nset xlabel '" << quote(o.label) << "'\n";

@@ -112,4 +112,16 @@ std::string quote(const std::string& s) {
   return out;
 }
 
+std::string model_colour(const std::string& model) {
+  // Colour-blind-safe (Okabe and Ito), one per family, the same in every plot.
+  static const std::pair<const char*, const char*> kColours[] = {
+      {"quasi-steady", "#E69F00"},    {"frequency-domain", "#56B4E9"},
+      {"indicial", "#009E73"},        {"arx", "#D55E00"},
+      {"wake-oscillator", "#CC79A7"}, {"analytic-quasi-steady", "#0072B2"}};
+  for (const auto& [name, colour] : kColours) {
+    if (model == name) return colour;
+  }
+  return "#999999";
+}
+
 }  // namespace app

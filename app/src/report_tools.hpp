@@ -16,6 +16,9 @@ bool have_gnuplot();
 bool gnuplot(const std::filesystem::path& script, const std::filesystem::path& png);
 /// The text with quotes and backslashes blanked, for gnuplot titles.
 std::string quote(const std::string& s);
+/// The colour of a model family in every plot (a gnuplot rgb string such as "#009E73"); grey
+/// for a name it does not know.
+std::string model_colour(const std::string& model);
 /// Writes `text` into `file` through a temporary beside it, renamed when complete: CaseError
 /// naming the file when it cannot be written (the old file is then left as it was).
 void write_text_file(const std::filesystem::path& file, const std::string& text);

@@ -49,7 +49,8 @@ std::optional<Plot> run_plot(const fs::path& dir, const std::string& run_id,
   const fs::path script = dir / "plots" / (run_id + ".gp");
   {
     std::ofstream g(script);
-    fmt::print(g, "set terminal pngcairo size 1000,640 font 'sans,10'\nset output '{}'\n",
+    fmt::print(g,
+               "set terminal pngcairo noenhanced size 1000,640 font 'sans,10'\nset output '{}'\n",
                png.string());
     fmt::print(g, "set multiplot layout 2,1 title \"{} ({}): RANS vs ROM\"\n", quote(run_id),
                quote(first->mode));
@@ -57,14 +58,15 @@ std::optional<Plot> run_plot(const fs::path& dir, const std::string& run_id,
     std::string curves =
         fmt::format("'{}' u 1:($2*{}) w l lw 2 lc rgb 'black' t 'RANS'", data.string(), scale);
     for (std::size_t i = 0; i < cs.size(); ++i) {
-      curves += fmt::format(", '' u 1:(${}*{}) w l lw 1.5 t '{}'", i + 3, scale, cs[i]->model);
+      curves += fmt::format(", '' u 1:(${}*{}) w l lw 1.5 lc rgb '{}' t '{}'", i + 3, scale,
+                            model_colour(cs[i]->model), cs[i]->model);
     }
     fmt::print(g, "plot {}\n", curves);
     fmt::print(g, "set xlabel 's = t U / D'\nset ylabel 'ROM - RANS'\n");
     curves.clear();
     for (std::size_t i = 0; i < cs.size(); ++i) {
-      curves += fmt::format("{}'{}' u 1:((${}-$2)*{}) w l lw 1.2 t '{}'", i ? ", " : "",
-                            data.string(), i + 3, scale, cs[i]->model);
+      curves += fmt::format("{}'{}' u 1:((${}-$2)*{}) w l lw 1.2 lc rgb '{}' t '{}'", i ? ", " : "",
+                            data.string(), i + 3, scale, model_colour(cs[i]->model), cs[i]->model);
     }
     fmt::print(g, "plot {}\nunset multiplot\n", curves);
   }
@@ -73,78 +75,108 @@ std::optional<Plot> run_plot(const fs::path& dir, const std::string& run_id,
               "plots/" + run_id + ".png"};
 }
 
-// In-phase and out-of-phase c_n per radian against k: the RANS training sinusoids, and the
-// indicial model's response to 1-degree sinusoids computed here.
+// In-phase and out-of-phase c_n per radian against k at each training Mach number: the RANS
+// training sinusoids (black, one point type per Mach), and the indicial model's response to
+// 1-degree sinusoids at that Mach computed here (its colour, one dash type per Mach).
 std::optional<Plot> frequency_plot(const fs::path& dir, const rom::ModelSet& set) {
   if (set.harmonics.empty()) return std::nullopt;
-  const fs::path points = dir / "plots" / "frequency_points.dat";
-  {
-    std::ofstream out(points);
-    for (const auto& h : set.harmonics) {
-      fmt::print(out, "{:.6g} {:.6g} {:.6g}\n", h.reduced_frequency, h.in_phase_per_rad,
-                 h.out_of_phase_per_rad);
+  std::vector<double> machs;
+  for (const auto& h : set.harmonics) {
+    if (std::none_of(machs.begin(), machs.end(),
+                     [&](double m) { return std::abs(m - h.mach) <= 1e-3; })) {
+      machs.push_back(h.mach);
     }
   }
-  const fs::path curve = dir / "plots" / "frequency_indicial.dat";
-  bool have_curve = false;
+  std::sort(machs.begin(), machs.end());
+  std::optional<rom::IndicialModel> model;
+  double b_min = 1.0;
   if (set.indicial) {
     std::vector<rom::IndicialParameters> p;
-    for (const auto& m : set.indicial->per_mach) p.push_back(m.parameters);
-    const rom::IndicialModel model(set.quasi_steady, p);
-    const double mach = set.harmonics.front().mach;
-    std::ofstream out(curve);
-    double k_max = 0.0;
-    for (const auto& h : set.harmonics) k_max = std::max(k_max, h.reduced_frequency);
-    for (int i = 1; i <= 40; ++i) {
-      const double k = 1.5 * k_max * i / 40.0;
-      rom::RunSignals r;
-      r.kind = "forced";
-      r.motion_kind = "sinusoid";
-      r.reduced_frequency = k;
-      const double ds = std::min(0.05, 0.1 / k);
-      // The slowest lag must die out: at least 10 cycles and s >= 10 / b_min.
-      double b_min = 1.0;
-      for (double b : p.front().normal.b) b_min = std::min(b_min, b);
-      const double length = std::max(10.0 * 2.0 * std::numbers::pi / k, 12.0 / b_min);
-      for (double s = 0.0; s <= length; s += ds) {
-        r.s.push_back(s);
-        r.theta.push_back(1.0 * kDeg * std::sin(k * s));
-        r.rate.push_back(1.0 * kDeg * k * std::cos(k * s));
+    for (const auto& m : set.indicial->per_mach) {
+      p.push_back(m.parameters);
+      for (double b : m.parameters.normal.b) b_min = std::min(b_min, b);
+    }
+    model.emplace(set.quasi_steady, p);
+  }
+  double k_max = 0.0;
+  for (const auto& h : set.harmonics) k_max = std::max(k_max, h.reduced_frequency);
+  std::string curves[2];  // in phase, out of phase
+  for (std::size_t i = 0; i < machs.size(); ++i) {
+    const double mach = machs[i];
+    const fs::path points = dir / "plots" / fmt::format("frequency_points_{}.dat", i);
+    {
+      std::ofstream out(points);
+      for (const auto& h : set.harmonics) {
+        if (std::abs(h.mach - mach) > 1e-3) continue;
+        fmt::print(out, "{:.6g} {:.6g} {:.6g}\n", h.reduced_frequency, h.in_phase_per_rad,
+                   h.out_of_phase_per_rad);
       }
-      r.alpha = r.theta;
-      const auto loads = model.predict(r.s, r.alpha, r.rate, mach);
-      r.c_n = loads.c_n;
-      r.c_a = loads.c_a;
-      const double cycles = length * k / (2.0 * std::numbers::pi);
-      const auto h = rom::harmonic_points({r}, cycles - 2.0);
-      if (!h.empty()) {
-        fmt::print(out, "{:.6g} {:.6g} {:.6g}\n", k, h[0].in_phase_per_rad,
-                   h[0].out_of_phase_per_rad);
-        have_curve = true;
+    }
+    for (int col : {2, 3}) {
+      curves[col - 2] +=
+          fmt::format("{}'{}' u 1:{} w p pt {} ps 1.5 lc rgb 'black' t 'RANS M {:.2f}'",
+                      curves[col - 2].empty() ? "" : ", ", points.string(), col,
+                      5 + 2 * static_cast<int>(i), mach);
+    }
+    if (!model) continue;
+    const fs::path curve = dir / "plots" / fmt::format("frequency_indicial_{}.dat", i);
+    bool have_curve = false;
+    {
+      std::ofstream out(curve);
+      for (int n = 1; n <= 40; ++n) {
+        const double k = 1.5 * k_max * n / 40.0;
+        rom::RunSignals r;
+        r.kind = "forced";
+        r.motion_kind = "sinusoid";
+        r.reduced_frequency = k;
+        const double ds = std::min(0.05, 0.1 / k);
+        // The slowest lag must die out: at least 10 cycles and s >= 12 / b_min.
+        const double length = std::max(10.0 * 2.0 * std::numbers::pi / k, 12.0 / b_min);
+        for (double s = 0.0; s <= length; s += ds) {
+          r.s.push_back(s);
+          r.theta.push_back(1.0 * kDeg * std::sin(k * s));
+          r.rate.push_back(1.0 * kDeg * k * std::cos(k * s));
+        }
+        r.alpha = r.theta;
+        const auto loads = model->predict(r.s, r.alpha, r.rate, mach);
+        r.c_n = loads.c_n;
+        r.c_a = loads.c_a;
+        const double cycles = length * k / (2.0 * std::numbers::pi);
+        const auto h = rom::harmonic_points({r}, cycles - 2.0);
+        if (!h.empty()) {
+          fmt::print(out, "{:.6g} {:.6g} {:.6g}\n", k, h[0].in_phase_per_rad,
+                     h[0].out_of_phase_per_rad);
+          have_curve = true;
+        }
       }
+    }
+    if (!have_curve) continue;
+    for (int col : {2, 3}) {
+      curves[col - 2] +=
+          fmt::format(", '{}' u 1:{} w l lw 2 dt {} lc rgb '{}' t 'indicial M {:.2f}'",
+                      curve.string(), col, 1 + static_cast<int>(i), model_colour("indicial"), mach);
     }
   }
   const fs::path png = dir / "plots" / "frequency_response.png";
   const fs::path script = dir / "plots" / "frequency_response.gp";
   {
     std::ofstream g(script);
-    fmt::print(g, "set terminal pngcairo size 1000,420 font 'sans,10'\nset output '{}'\n",
+    fmt::print(g,
+               "set terminal pngcairo noenhanced size 1000,420 font 'sans,10'\nset output '{}'\n",
                png.string());
     fmt::print(g, "set multiplot layout 1,2 title 'c_n first harmonic per rad of theta'\n");
     fmt::print(g, "set grid\nset xlabel 'k = omega D / U'\nset key bottom right\n");
     for (int col : {2, 3}) {
       fmt::print(g, "set ylabel '{}'\n", col == 2 ? "in phase" : "out of phase");
-      fmt::print(g, "plot '{}' u 1:{} w p pt 7 ps 1.5 lc rgb 'black' t 'training sinusoids'{}\n",
-                 points.string(), col,
-                 have_curve
-                     ? fmt::format(", '{}' u 1:{} w l lw 2 t 'indicial ROM'", curve.string(), col)
-                     : "");
+      fmt::print(g, "plot {}\n", curves[col - 2]);
     }
     fmt::print(g, "unset multiplot\n");
   }
   if (!gnuplot(script, png)) return std::nullopt;
-  return Plot{"frequency response: training sinusoids and the indicial model",
-              "plots/frequency_response.png"};
+  return Plot{
+      "frequency response per training Mach number: training sinusoids and the indicial "
+      "model",
+      "plots/frequency_response.png"};
 }
 
 // The indicial fit's RMS residual per training run (c_n and c_a).
@@ -166,7 +198,8 @@ std::optional<Plot> residual_plot(const fs::path& dir, const rom::ModelSet& set)
   const fs::path script = dir / "plots" / "fit_residuals.gp";
   {
     std::ofstream g(script);
-    fmt::print(g, "set terminal pngcairo size 1000,420 font 'sans,10'\nset output '{}'\n",
+    fmt::print(g,
+               "set terminal pngcairo noenhanced size 1000,420 font 'sans,10'\nset output '{}'\n",
                png.string());
     fmt::print(g,
                "set title 'indicial fit: RMS residual per training run'\nset style data "
