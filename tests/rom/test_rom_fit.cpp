@@ -265,11 +265,12 @@ TEST_CASE("Parameters fitted per Mach number and interpolated predict a held-out
   std::vector<rom::IndicialParameters> per_mach;
   for (const auto& m : set.indicial->per_mach) per_mach.push_back(m.parameters);
   const rom::IndicialModel model(set.quasi_steady, per_mach);
-  const auto mid = model.at_mach(0.5), truth = rom::synthetic_truth(options, 0.5);
-  REQUIRE(mid.normal.terms() == 2);
-  for (int i = 0; i < 2; ++i) {
-    CHECK(mid.normal.a[i] == Approx(truth.normal.a[i]).margin(0.03));
-    CHECK(mid.normal.b[i] == Approx(truth.normal.b[i]).epsilon(0.15));
+  // Between the training Mach numbers the outputs are blended: the step response at M 0.5 is
+  // close to the truth's there (b 1.2 times M 0.3's).
+  const auto truth = rom::synthetic_truth(options, 0.5);
+  for (double s : {0.5, 2.0, 5.0, 10.0, 20.0, 50.0}) {
+    INFO("s " << s);
+    CHECK(model.normal_step_response(s, 0.5) == Approx(truth.normal.value(s)).margin(0.02));
   }
   // Flown against the held-out M 0.5 runs: the indicial model passes the default thresholds.
   const auto report = rom::validate_models(set, dataset, {});

@@ -385,3 +385,47 @@ TEST_CASE(
   CHECK_THAT(sab / n - ma * mb, WithinRel(1e-4, 0.08));
   CHECK_THAT(sdd / n - md * md, WithinRel(2.5e-3, 0.05));
 }
+
+TEST_CASE("Between training Mach numbers the indicial model blends outputs, not unrelated lags") {
+  // Two Mach numbers whose single lags are unrelated (time constants 10 and 0.1): halfway the
+  // step response is the mean of the two, 1 - 0.25 exp(-0.1 s) - 0.25 exp(-10 s), where a blend
+  // of the parameters would make one lag of b 5.05 that neither Mach number has.
+  const rom::QuasiSteadyTable table({{"a", 0.3, -0.5, 1.7, -0.5, 0.0},
+                                     {"b", 0.3, 0.5, 1.7, 0.5, 0.0},
+                                     {"c", 0.7, -0.5, 1.7, -0.5, 0.0},
+                                     {"d", 0.7, 0.5, 1.7, 0.5, 0.0}},
+                                    {.mirror_one_sided = false});
+  rom::IndicialParameters slow{0.3, {{0.5}, {0.1}}, 0.2, -0.3, {}, {{0.5}, {0.2}}};
+  rom::IndicialParameters fast{0.7, {{0.5}, {10.0}}, 0.4, -0.1, {}, {{0.5}, {0.2}}};
+  const rom::IndicialModel model(table, {slow, fast});
+  CHECK(model.internal_state_count() == 4);  // each Mach number's own lags
+  const auto b = model.bracket(0.5);
+  CHECK(b.lo == 0);
+  CHECK(b.hi == 1);
+  CHECK(b.w == Approx(0.5));
+  CHECK(model.bracket(0.2).w == 0.0);
+  CHECK(model.bracket(0.9).lo == 1);
+  CHECK(model.c_n_per_acceleration(0.5) == Approx(-0.2));
+  // A 0.01 rad step of alpha at s = 0 (c_n = alpha on the table): c_n / 0.01 is phi.
+  std::vector<double> s, alpha, rate;
+  for (int k = 0; k <= 4000; ++k) {
+    s.push_back(0.01 * k);
+    alpha.push_back(k == 0 ? 0.0 : 0.01);
+    rate.push_back(0.0);
+  }
+  const auto c = model.predict(s, alpha, rate, 0.5);
+  for (const std::size_t k : {50u, 200u, 1000u, 4000u}) {
+    const double expected = 1.0 - 0.25 * std::exp(-0.1 * s[k]) - 0.25 * std::exp(-10.0 * s[k]);
+    // The lag states see the step as a ramp over the first sample (first-order hold), which
+    // delays each lag by h / 2: a b h / 2 exp(-b s), 1.25e-4 for b 0.1 and 1.25e-2 exp(-10 s)
+    // for b 10, 2.1e-4 together at s 0.5.
+    CHECK(c.c_n[k] / 0.01 == Approx(expected).margin(3e-4));
+    CHECK(model.normal_step_response(s[k], 0.5) == Approx(expected).margin(1e-12));
+  }
+  // Flown through the AeroModel interface the same: outputs blended, each Mach's states its own.
+  const auto flown = rom::open_loop(model, s, alpha, rate, 0.5, {});
+  double worst = 0.0;
+  for (std::size_t k = 0; k < s.size(); ++k)
+    worst = std::max(worst, std::abs(c.c_n[k] - flown.c_n[k]));
+  CHECK(worst < 1e-6);
+}

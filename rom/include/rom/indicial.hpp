@@ -8,9 +8,13 @@
 // them). The loads are then
 //   c_n = C_N,qs(alpha_e, M) + C_Nq(M) q_e + C_Nqdot(M) q',
 //   c_a = C_A,qs(alpha_e^A, M),   c_m = C_m,qs(alpha_e, M)
-// with the quasi-steady curves giving the amplitude nonlinearity and the parameters interpolated
-// linearly in Mach between the training Mach numbers.
+// with the quasi-steady curves giving the amplitude nonlinearity. Between two training Mach
+// numbers the model's output is the linear blend in Mach of the two Mach numbers' own outputs,
+// each with its own lag states (every set's lags run all the time, so the states are ready
+// when the Mach number moves): the i-th lag of one Mach number and the i-th of the next are in
+// general unrelated terms, and blending their parameters would make a lag neither has.
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,7 +57,8 @@ struct OpenLoopPrediction {
 
 class IndicialModel final : public dynamics::AeroModel {
  public:
-  /// All parameter sets need the same numbers of terms (std::invalid_argument otherwise).
+  /// Parameter sets in increasing Mach, each with its own numbers of terms
+  /// (std::invalid_argument otherwise).
   IndicialModel(QuasiSteadyTable quasi_steady, std::vector<IndicialParameters> parameters);
   std::string name() const override { return "indicial"; }
   int internal_state_count() const override;
@@ -63,23 +68,35 @@ class IndicialModel final : public dynamics::AeroModel {
                                       std::span<const double> states,
                                       std::span<double> state_rates) const override;
 
-  /// The parameters at a Mach number (linear between training Machs, held outside).
-  IndicialParameters at_mach(double mach) const;
+  /// The two parameter sets whose outputs make the model's at a Mach number and the weight of
+  /// the second: (lo, hi, w) with the output (1 - w) lo + w hi; outside the training range the
+  /// end set alone (w = 0, lo = hi).
+  struct Bracket {
+    std::size_t lo = 0, hi = 0;
+    double w = 0.0;
+  };
+  Bracket bracket(double mach) const;
+  /// The response of c_n to a unit step of alpha at a Mach number, phi(s) blended as the output
+  /// is (the linear part of the model).
+  double normal_step_response(double s, double mach) const;
   /// Open loop on sampled s, alpha, q = d theta / d s, q' = d2 theta / ds2 (empty: 0) and Mach
   /// (constant over the run).
   OpenLoopPrediction predict(const std::vector<double>& s, const std::vector<double>& alpha,
                              const std::vector<double>& rate, double mach,
                              const std::vector<double>& acceleration = {}) const;
-  double c_n_per_acceleration(double mach) const override {
-    return at_mach(mach).acceleration_derivative;
-  }
+  double c_n_per_acceleration(double mach) const override;
 
   const QuasiSteadyTable& quasi_steady() const { return quasi_steady_; }
   const std::vector<IndicialParameters>& parameters() const { return parameters_; }
 
  private:
+  /// One set's loads for its own lag states `w` (and their rates into `w_rate`).
+  dynamics::AeroCoefficients set_loads(const IndicialParameters& p, const dynamics::AeroInput& in,
+                                       double s_per_t, const double* w, double* w_rate) const;
+
   QuasiSteadyTable quasi_steady_;
   std::vector<IndicialParameters> parameters_;
+  std::vector<int> offsets_;  ///< each set's first state; back() the state count
 };
 
 }  // namespace rom
