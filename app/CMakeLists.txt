@@ -17,6 +17,7 @@ add_library(pararom_app
   src/commands.cpp
   src/demo_command.cpp
   src/flow_picture.cpp
+  src/import_command.cpp
   src/mesh_command.cpp
   src/rom_commands.cpp
   src/montecarlo_command.cpp

@@ -5,6 +5,7 @@ add_library(rom
   src/arx.cpp
   src/frequency_domain.cpp
   src/indicial.cpp
+  src/imported_run.cpp
   src/indicial_fit.cpp
   src/metrics.cpp
   src/model_file.cpp

@@ -6,6 +6,7 @@ target_link_libraries(test_main PUBLIC Catch2::Catch2)
 
 add_executable(pararom_tests
   app/test_case_file.cpp
+  app/test_import.cpp
   coupling/test_body_flow.cpp
   dynamics/test_montecarlo.cpp
   dynamics/test_motion_and_analysis.cpp

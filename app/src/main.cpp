@@ -249,6 +249,15 @@ int main(int argc, char** argv) {
                       "a statically stable canopy (c_n = -0.45 sin alpha + 0.6 alpha^3, Eq. 5's "
                       "A2 0.1), whose ROM flies full descents (pararom montecarlo)");
 
+  std::string import_campaign, import_output = "dataset.h5";
+  auto* import = cli.add_subcommand(
+      "import",
+      "Turn another solver's force histories (a CSV per run, named in a TOML) into a dataset");
+  import->add_option("campaign", import_campaign, "TOML naming the runs (docs/import.md)")
+      ->required();
+  import->add_option("-o,--output", import_output, "dataset file to write (must not exist)")
+      ->capture_default_str();
+
   std::string fit_dataset, fit_model = "model.h5";
   auto* fit = cli.add_subcommand(
       "fit",
@@ -391,6 +400,7 @@ int main(int argc, char** argv) {
       }
       return app::run_synthetic(synthetic_output, synthetic_options, command_line, std::cout);
     }
+    if (*import) return app::run_import(import_campaign, import_output, command_line, std::cout);
     if (*fit)
       return app::run_fit(fit_dataset, fit_model, fit_motions, command_line, std::cout,
                           fit_wake_lock_in);

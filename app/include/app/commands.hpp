@@ -49,6 +49,13 @@ int run_merge(const std::filesystem::path& output, const std::vector<std::filesy
 int run_synthetic(const std::filesystem::path& output, const rom::SyntheticOptions& options,
                   const std::string& command_line, std::ostream& out);
 
+/// `pararom import CAMPAIGN.toml -o DATASET.h5`: another solver's runs (a CSV of t, theta or
+/// theta_deg [, theta_dot, theta_ddot], c_n, c_a [, c_m] per run, named with its role, kind,
+/// motion and flight condition in the TOML) into a new dataset for `fit` and `validate`. Every
+/// file is read and checked before the dataset is written; an existing output is refused.
+int run_import(const std::filesystem::path& campaign, const std::filesystem::path& output,
+               const std::string& command_line, std::ostream& out);
+
 /// `pararom fit DATASET.h5 -o MODEL.h5`: every model family the training runs allow (the indicial
 /// model from the forced runs of `indicial_motions` only, when given); prints the
 /// parameters with their uncertainties. Bad datasets (no held-out runs, nothing to fit) throw
