@@ -11,6 +11,7 @@ add_library(rom
   src/model_file.cpp
   src/noise_model.cpp
   src/simulation.cpp
+  src/swing_analysis.cpp
   src/quasi_steady.cpp
   src/synthetic.cpp
   src/training_data.cpp

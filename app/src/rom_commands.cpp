@@ -120,8 +120,15 @@ int run_fit(const fs::path& dataset_file, const fs::path& model_file,
   if (set.indicial) {
     for (const auto& c : set.indicial->normal_candidates) {
       fmt::print(out,
-                 "  indicial c_n candidate {} exp + {} rate lag: {} parameters, BIC {:.1f}{}\n",
-                 c.terms, c.rate_terms, c.parameters, c.bic, c.chosen ? "  <- chosen" : "");
+                 "  indicial c_n candidate {} exp + {} rate lag{}: {} parameters, BIC {:.1f}{}\n",
+                 c.terms, c.rate_terms,
+                 c.damping_terms == 0   ? ""
+                 : c.damping_terms == 1 ? " + C_Nq(alpha) in alpha^2"
+                                        : " + C_Nq(alpha) in alpha^2, alpha^4",
+                 c.parameters, c.bic,
+                 c.chosen       ? "  <- chosen"
+                 : c.admissible ? ""
+                                : "  (a damping term not determined: not kept)");
     }
     for (const auto& m : set.indicial->per_mach) {
       std::string params;

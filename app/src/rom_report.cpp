@@ -385,19 +385,24 @@ fs::path write_rom_report(const fs::path& dir, const rom::ModelSet& set,
   if (set.indicial) {
     fmt::print(h,
                "<h3>indicial</h3><p>phi(s) = 1 - sum a_i exp(-b_i s), s = t U / D; c_n = "
-               "C_N,qs(alpha_e) + C_Nq q_e, c_a = C_A,qs(alpha_e^A). Parameters with one "
-               "standard deviation from the Ceres covariance (scaled by the residual "
-               "variance; the samples of a run are correlated, so these are lower bounds).</p>"
+               "C_N,qs(alpha_e) + C_Nq(alpha) q_e + C_Nqdot q', C_Nq(alpha) = C_Nq + C_Nq2 "
+               "alpha^2 + C_Nq4 alpha^4 where the BIC keeps those terms, c_a = "
+               "C_A,qs(alpha_e^A). Parameters with one standard deviation from the fit on the "
+               "residuals whitened by their AR noise model (docs/rom.md); a parameter whose "
+               "95 % interval holds zero is not determined.</p>"
                "<table><tr><th>coefficient</th><th>structure</th><th>parameters</th><th>BIC"
                "</th></tr>\n");
     for (const auto* list : {&set.indicial->normal_candidates, &set.indicial->axial_candidates}) {
       for (const auto& c : *list) {
         fmt::print(h,
-                   "<tr class='{}'><td>{}</td><td>{} exp{}</td><td>{}</td><td>{:.1f}{}</td>"
+                   "<tr class='{}'><td>{}</td><td>{} exp{}{}</td><td>{}</td><td>{:.1f}{}</td>"
                    "</tr>\n",
                    c.chosen ? "pass" : "", list == &set.indicial->normal_candidates ? "c_n" : "c_a",
-                   c.terms, c.rate_terms ? " + 1 rate lag" : "", c.parameters, c.bic,
-                   c.chosen ? " (chosen)" : "");
+                   c.terms, c.rate_terms ? " + 1 rate lag" : "",
+                   c.damping_terms == 0   ? ""
+                   : c.damping_terms == 1 ? " + C_Nq(alpha) in alpha^2"
+                                          : " + C_Nq(alpha) in alpha^2, alpha^4",
+                   c.parameters, c.bic, c.chosen ? " (chosen)" : "");
       }
     }
     fmt::print(h,

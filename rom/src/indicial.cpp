@@ -129,7 +129,8 @@ dynamics::AeroCoefficients IndicialModel::set_loads(const IndicialParameters& p,
   const auto normal = quasi_steady_.at(alpha_e, input.mach);
   const double acceleration = s_per_t > 0.0 ? input.theta_accel_rad_s2 / (s_per_t * s_per_t) : 0.0;
   return {quasi_steady_.at(alpha_a, input.mach).c_a,
-          normal.c_n + p.rate_derivative * rate_e + p.acceleration_derivative * acceleration,
+          normal.c_n + p.rate_derivative_at(input.angle_of_attack_rad) * rate_e +
+              p.acceleration_derivative * acceleration,
           normal.c_m};
 }
 
@@ -170,7 +171,7 @@ OpenLoopPrediction IndicialModel::predict(const std::vector<double>& s,
     for (std::size_t k = 0; k < s.size(); ++k) {
       const auto normal = quasi_steady_.at(alpha_e[k], mach);
       out.c_n[k] +=
-          weight * (normal.c_n + p.rate_derivative * rate_e[k] +
+          weight * (normal.c_n + p.rate_derivative_at(alpha[k]) * rate_e[k] +
                     (acceleration.empty() ? 0.0 : p.acceleration_derivative * acceleration[k]));
       out.c_m[k] += weight * normal.c_m;
       out.c_a[k] += weight * quasi_steady_.at(alpha_a[k], mach).c_a;

@@ -32,11 +32,15 @@ struct Structure {
   bool normal = true;
   int terms = 1;
   int rate_terms = 0;
-  int parameter_count() const { return normal ? 2 * terms + 2 + 2 * rate_terms : 2 * terms; }
+  int damping_terms = 0;  ///< C_Nq's even terms in alpha: 0 (constant), 1 (alpha^2), 2 (+ alpha^4)
+  int parameter_count() const {
+    return normal ? 2 * terms + 2 + 2 * rate_terms + damping_terms : 2 * terms;
+  }
 };
 
 // The parameter vector: a_1..a_n, g_1..g_n (b_i = b_{i-1} + exp(g_i)), then for c_n C_Nq, the
-// apparent-mass derivative C_Nqdot (c_n per unit d2 theta / ds2) and the rate lags c_j, h_j.
+// apparent-mass derivative C_Nqdot (c_n per unit d2 theta / ds2), the rate lags c_j, h_j and
+// C_Nq's alpha^2 and alpha^4 coefficients.
 struct LoadResidual {
   std::vector<const RunSignals*> runs;
   const QuasiSteadyTable* table = nullptr;
@@ -86,7 +90,7 @@ struct LoadResidual {
       b[i] = (i == 0 ? T(0.0) : b[i - 1]) + exp(p[n + i]);
       a_sum += a[i];
     }
-    T rate_derivative(0.0), acceleration_derivative(0.0);
+    T rate_derivative(0.0), acceleration_derivative(0.0), damping2(0.0), damping4(0.0);
     if (structure.normal) {
       rate_derivative = p[2 * n];
       acceleration_derivative = p[2 * n + 1];
@@ -95,6 +99,8 @@ struct LoadResidual {
         d[j] = (j == 0 ? T(0.0) : d[j - 1]) + exp(p[2 * n + 2 + m + j]);
         c_sum += c[j];
       }
+      if (structure.damping_terms >= 1) damping2 = p[2 * n + 2 + 2 * m];
+      if (structure.damping_terms >= 2) damping4 = p[2 * n + 3 + 2 * m];
     }
     int r = 0;
     for (const RunSignals* run : runs) {
@@ -133,7 +139,10 @@ struct LoadResidual {
         if (structure.normal) {
           T rate_e = (T(1.0) - c_sum) * run->rate[k];
           for (int j = 0; j < m; ++j) rate_e += c[j] * v[j];
-          load += rate_derivative * rate_e + acceleration_derivative * run->acceleration[k];
+          // C_Nq(alpha) = C_Nq + C_Nq2 alpha^2 + C_Nq4 alpha^4 (indicial.hpp)
+          const double alpha2 = run->alpha[k] * run->alpha[k];
+          const T damping = rate_derivative + alpha2 * (damping2 + alpha2 * damping4);
+          load += damping * rate_e + acceleration_derivative * run->acceleration[k];
         }
         const T raw = (load - target[k]) * (robust ? scale * (*robust)[k] : scale);
         if (p_ar == 0) {
@@ -221,6 +230,10 @@ ceres::CostFunction* cost_function(const LoadResidual& one, int parameters, int 
       return fixed_size_cost<6>(one, residuals);
     case 8:
       return fixed_size_cost<8>(one, residuals);
+    case 7:
+      return fixed_size_cost<7>(one, residuals);
+    case 9:
+      return fixed_size_cost<9>(one, residuals);
     case 10:
       return fixed_size_cost<10>(one, residuals);
     default:
@@ -352,6 +365,8 @@ std::vector<std::string> parameter_names(const Structure& st) {
     names.emplace_back("C_Nqdot");
     numbered('c', st.rate_terms);
     numbered('d', st.rate_terms);
+    if (st.damping_terms >= 1) names.emplace_back("C_Nq2");
+    if (st.damping_terms >= 2) names.emplace_back("C_Nq4");
   }
   return names;
 }
@@ -505,6 +520,7 @@ std::optional<std::string> IndicialFitOptions::validate() const {
   }
   if (!(mach_tolerance > 0.0)) return "mach_tolerance must be positive";
   if (max_iterations < 1) return "max_iterations must be at least 1";
+  if (max_damping_terms < 0 || max_damping_terms > 2) return "max_damping_terms must be 0 to 2";
   if (max_noise_order < 0 || max_noise_order > static_cast<int>(kMaxNoiseOrder)) {
     return "max_noise_order must be 0 to " + std::to_string(kMaxNoiseOrder);
   }
@@ -552,20 +568,19 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
     machs.push_back(m);
   }
 
-  // Each structure fitted at every Mach; the one with the least summed BIC is kept.
-  const auto choose = [&](bool normal, int max_terms, bool rate_lag,
+  // Each structure fitted at every Mach; the one with the least summed BIC is kept. For c_n the
+  // lag structures are compared with a constant C_Nq first; the best one is then tried with
+  // C_Nq's even terms in alpha (amplitude-dependent damping), kept where the BIC says so.
+  const auto choose = [&](bool normal, int max_terms, bool rate_lag, int max_damping_terms,
                           std::vector<TermCandidate>& candidates) {
     std::vector<Structure> structures;
-    for (int n = 1; n <= max_terms; ++n) {
-      structures.push_back({normal, n, 0});
-      if (normal && rate_lag) structures.push_back({normal, n, 1});
-    }
     std::vector<std::vector<GroupResult>> results;
     int best = -1;
-    for (const auto& st : structures) {
+    const auto try_structure = [&](const Structure& st) -> bool {
       TermCandidate c;
       c.terms = st.terms;
       c.rate_terms = st.rate_terms;
+      c.damping_terms = st.damping_terms;
       c.parameters = st.parameter_count();
       std::vector<GroupResult> per_group;
       for (std::size_t g = 0; g < groups.size(); ++g) {
@@ -577,9 +592,32 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
         c.bic += n_samples * std::log(std::max(per_group.back().rss, 1e-300) / n_samples) +
                  (c.parameters + per_group.back().noise_order) * std::log(n_samples);
       }
+      // A damping term the data cannot tell from zero (its 95 % interval holds 0 at some Mach
+      // number) is not kept, whatever the BIC says.
+      bool determined = true;
+      for (const auto& g : per_group) {
+        for (std::size_t i = 0; i < g.fit.parameter_names.size(); ++i) {
+          const auto& name = g.fit.parameter_names[i];
+          if ((name == "C_Nq2" || name == "C_Nq4") && !g.fit.is_determined(i)) determined = false;
+        }
+      }
+      c.admissible = determined;
       candidates.push_back(c);
+      structures.push_back(st);
       results.push_back(std::move(per_group));
-      if (best < 0 || c.bic < candidates[best].bic) best = static_cast<int>(candidates.size()) - 1;
+      if (determined && (best < 0 || c.bic < candidates[best].bic)) {
+        best = static_cast<int>(candidates.size()) - 1;
+      }
+      return determined;
+    };
+    for (int n = 1; n <= max_terms; ++n) {
+      try_structure({normal, n, 0, 0});
+      if (normal && rate_lag) try_structure({normal, n, 1, 0});
+    }
+    if (normal) {
+      const Structure lags = structures[best];
+      for (int d = 1; d <= max_damping_terms; ++d)
+        try_structure({true, lags.terms, lags.rate_terms, d});
     }
     candidates[best].chosen = true;
     return std::make_pair(structures[best], results[best]);
@@ -587,9 +625,10 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
 
   IndicialFit fit;
   const auto [normal_st, normal_results] =
-      choose(true, options.max_normal_terms, options.try_rate_lag, fit.normal_candidates);
+      choose(true, options.max_normal_terms, options.try_rate_lag, options.max_damping_terms,
+             fit.normal_candidates);
   const auto [axial_st, axial_results] =
-      choose(false, options.max_axial_terms, false, fit.axial_candidates);
+      choose(false, options.max_axial_terms, false, 0, fit.axial_candidates);
   for (std::size_t g = 0; g < groups.size(); ++g) {
     MachFit m;
     m.mach = machs[g];
@@ -603,6 +642,8 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
     m.parameters.rate_derivative = pn[2 * n];
     m.parameters.acceleration_derivative = pn[2 * n + 1];
     m.parameters.rate = exponential_sum(pn, 2 * n + 2, 2 * n + 2 + k, k);
+    if (normal_st.damping_terms >= 1) m.parameters.rate_derivative_alpha2 = pn[2 * n + 2 + 2 * k];
+    if (normal_st.damping_terms >= 2) m.parameters.rate_derivative_alpha4 = pn[2 * n + 3 + 2 * k];
     const auto& pa = axial_results[g].p_physical;
     m.parameters.axial = exponential_sum(pa, 0, axial_st.terms, axial_st.terms);
     fit.per_mach.push_back(std::move(m));
@@ -624,6 +665,10 @@ void assign(const std::vector<std::string>& names, const Eigen::VectorXd& x, boo
     const auto index = [&] { return static_cast<size_t>(std::stoi(n.substr(1)) - 1); };
     if (n == "C_Nq") {
       p.rate_derivative = v;
+    } else if (n == "C_Nq2") {
+      p.rate_derivative_alpha2 = v;
+    } else if (n == "C_Nq4") {
+      p.rate_derivative_alpha4 = v;
     } else if (n == "C_Nqdot") {
       p.acceleration_derivative = v;
     } else if (n[0] == 'a' && index() < sum.a.size()) {

@@ -129,6 +129,8 @@ datasets::Document candidates_document(const std::vector<TermCandidate>& c) {
   for (const auto& x : c) {
     d.arrays["terms"].push_back(x.terms);
     d.arrays["rate_terms"].push_back(x.rate_terms);
+    d.arrays["damping_terms"].push_back(x.damping_terms);
+    d.arrays["admissible"].push_back(x.admissible ? 1.0 : 0.0);
     d.arrays["parameters"].push_back(x.parameters);
     d.arrays["rss"].push_back(x.rss);
     d.arrays["bic"].push_back(x.bic);
@@ -144,6 +146,14 @@ std::vector<TermCandidate> candidates_from(const datasets::Document& d) {
     TermCandidate c;
     c.terms = static_cast<int>(d.arrays.at("terms")[i]);
     c.rate_terms = static_cast<int>(d.arrays.at("rate_terms")[i]);
+    if (const auto it = d.arrays.find("damping_terms");
+        it != d.arrays.end() && i < it->second.size()) {
+      c.damping_terms = static_cast<int>(it->second[i]);
+    }
+    if (const auto it = d.arrays.find("admissible");
+        it != d.arrays.end() && i < it->second.size()) {
+      c.admissible = it->second[i] != 0.0;
+    }
     c.parameters = static_cast<int>(d.arrays.at("parameters")[i]);
     c.rss = d.arrays.at("rss")[i];
     c.bic = d.arrays.at("bic")[i];
@@ -209,6 +219,8 @@ datasets::Document indicial_document(const IndicialFit& fit) {
     put_sum(g, "rate", mf.parameters.rate);
     put_sum(g, "axial", mf.parameters.axial);
     g.numbers["rate_derivative"] = mf.parameters.rate_derivative;
+    g.numbers["rate_derivative_alpha2"] = mf.parameters.rate_derivative_alpha2;
+    g.numbers["rate_derivative_alpha4"] = mf.parameters.rate_derivative_alpha4;
     g.numbers["acceleration_derivative"] = mf.parameters.acceleration_derivative;
     g.groups["normal_fit"] = coefficient_document(mf.normal);
     g.groups["axial_fit"] = coefficient_document(mf.axial);
@@ -231,6 +243,8 @@ IndicialFit indicial_from(const datasets::Document& group) {
     mf.parameters.rate = get_sum(g, "rate");
     mf.parameters.axial = get_sum(g, "axial");
     mf.parameters.rate_derivative = g.number_or("rate_derivative", 0);
+    mf.parameters.rate_derivative_alpha2 = g.number_or("rate_derivative_alpha2", 0);
+    mf.parameters.rate_derivative_alpha4 = g.number_or("rate_derivative_alpha4", 0);
     mf.parameters.acceleration_derivative = g.number_or("acceleration_derivative", 0);
     mf.normal = coefficient_from(g.groups.at("normal_fit"));
     mf.axial = coefficient_from(g.groups.at("axial_fit"));

@@ -121,6 +121,7 @@ IndicialParameters synthetic_truth(const SyntheticOptions& o, double mach) {
   for (double& b : p.normal.b) b *= scale;
   for (double& b : p.axial.b) b *= scale;
   p.rate_derivative = o.rate_derivative;
+  p.rate_derivative_alpha2 = o.rate_derivative_alpha2;
   p.acceleration_derivative = o.acceleration_derivative;
   return p;
 }
@@ -270,6 +271,15 @@ void write_synthetic_dataset(const std::filesystem::path& file, const SyntheticO
             .kind = MotionKind::sinusoid, .amplitude_rad = deg * kDeg, .reduced_frequency = k};
         forced(tag + "-lock-in-" + std::to_string(static_cast<int>(deg)) + "deg", role_of("train"),
                sine, 4.0 * 2.0 * std::numbers::pi / k);
+      }
+    }
+    if (o.rate_derivative_alpha2 != 0.0) {
+      // The damping at three amplitudes (5 deg above), and a larger held-out swing.
+      for (double deg : {2.0, 10.0, 12.0}) {
+        dynamics::MotionProfile sine{
+            .kind = MotionKind::sinusoid, .amplitude_rad = deg * kDeg, .reduced_frequency = 0.2};
+        forced(tag + "-sine-k20-" + std::to_string(static_cast<int>(deg)) + "deg",
+               role_of(deg > 11.0 ? "heldout" : "train"), sine, 3.0 * 2.0 * std::numbers::pi / 0.2);
       }
     }
     dynamics::MotionProfile held_sine{

@@ -9,6 +9,7 @@
 
 #include "dynamics/harmonic_analysis.hpp"
 #include "rom/simulation.hpp"
+#include "rom/swing_analysis.hpp"
 #include "rom/training_data.hpp"
 #include "rom/wake_oscillator.hpp"
 
@@ -85,6 +86,32 @@ void envelope_warnings(const TrainingEnvelope& e, const RunSignals& r, Compariso
                          fixed(e.reduced_frequency_min, 3) + ".." +
                          fixed(e.reduced_frequency_max, 3));
   }
+}
+
+// The RANS swing against the model's swing analysis (rom/swing_analysis.hpp): the swing's
+// amplitude and growth per cycle at the end of the run, the model's growth at that amplitude,
+// and where the model's swings settle. Reported, not judged.
+void swing_metrics(const dynamics::AeroModel& model, const RunSignals& r, Comparison& c) {
+  const auto rans = swing_amplitudes(r.theta);
+  if (rans.empty()) return;
+  double largest = 0.0;
+  for (double a : rans) largest = std::max(largest, a);
+  const double top = std::max(30.0 * kDeg, 1.5 * largest);
+  std::vector<double> amplitudes;
+  for (int i = 0; i < 16; ++i) amplitudes.push_back(0.5 * kDeg + (top - 0.5 * kDeg) * i / 15.0);
+  const auto swings = analyse_swings(model, r.structure, r.mach, amplitudes);
+  const double last = rans.back();
+  add(c, "swing amplitude at the end (RANS) deg", last / kDeg, 0.0);
+  if (rans.size() >= 3) {
+    add(c, "growth per cycle at the end (RANS)", last / rans[rans.size() - 3], 0.0);
+  }
+  add(c, "growth per cycle there (model's swing analysis)", swings.growth_at(last), 0.0);
+  for (const auto& cycle : swings.limit_cycles) {
+    if (!cycle.stable) continue;
+    add(c, "limit cycle (model) deg", cycle.amplitude_rad / kDeg, 0.0);
+    break;
+  }
+  c.warnings.push_back("swing analysis (model): " + swings.describe());
 }
 
 }  // namespace
@@ -316,6 +343,7 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
           }
         }
         add_cost(c, model_ms, r.wall_time_s);
+        if (!r.translating && !wake) swing_metrics(flown, r, c);
         c.quantity = "theta";
         c.reference = r.theta;
         c.prediction = theta;

@@ -568,6 +568,7 @@ TEST_CASE(
       {"a1", 0.165}, {"a2", 0.335}, {"b1", 0.0455}, {"b2", 0.3}, {"C_Nq", 0.35}, {"C_Nqdot", -0.5}};
   const std::vector<std::pair<std::string, double>> truth_a = {{"a1", 0.5}, {"b1", 0.2}};
   int covered = 0, covered_white = 0, intervals = 0, within_5 = 0, determined = 0;
+  int spurious = 0, spurious_white = 0;
   const auto count = [&](const rom::CoefficientFit& f,
                          const std::vector<std::pair<std::string, double>>& truth, int& hits,
                          bool score_accuracy) {
@@ -595,6 +596,12 @@ TEST_CASE(
     o.max_axial_terms = 1;
     const auto fit = rom::fit_indicial(data.train, table, o);
     o.max_noise_order = 0;
+    // Taken as white, the noise makes the BIC keep terms the truth does not have (C_Nq(alpha)).
+    const auto white_free = rom::fit_indicial(data.train, table, o);
+    for (const auto& c : white_free.normal_candidates)
+      spurious_white += c.chosen && c.damping_terms > 0;
+    for (const auto& c : fit.normal_candidates) spurious += c.chosen && c.damping_terms > 0;
+    o.max_damping_terms = 0;  // the same structure as the truth's, for the coverage
     const auto white = rom::fit_indicial(data.train, table, o);
     const auto& m = fit.per_mach.at(0);
     REQUIRE(m.normal.noise_ar.size() == 1);
@@ -617,4 +624,8 @@ TEST_CASE(
   CHECK(coverage >= 0.85);
   CHECK(coverage <= 0.99);
   CHECK(coverage_white < 0.75);  // the plain covariance is overconfident by about sqrt(39)
+  INFO("a spurious damping term chosen in " << spurious << " campaigns (" << spurious_white
+                                            << " with the noise taken as white)");
+  CHECK(spurious == 0);
+  CHECK(spurious_white >= 3);
 }

@@ -6,7 +6,7 @@
 //   u_e(s) = (1 - sum a_i) u(s) + sum a_i w_i(s),   w_i' = b_i (u - w_i),
 // i.e. the convolution realised as first-order aerodynamic lag states w_i (so CVODE can carry
 // them). The loads are then
-//   c_n = C_N,qs(alpha_e, M) + C_Nq(M) q_e + C_Nqdot(M) q',
+//   c_n = C_N,qs(alpha_e, M) + C_Nq(alpha, M) q_e + C_Nqdot(M) q',
 //   c_a = C_A,qs(alpha_e^A, M),   c_m = C_m,qs(alpha_e, M)
 // with the quasi-steady curves giving the amplitude nonlinearity. Between two training Mach
 // numbers the model's output is the linear blend in Mach of the two Mach numbers' own outputs,
@@ -48,6 +48,14 @@ struct IndicialParameters {
   double acceleration_derivative = 0.0;
   ExponentialSum rate;   ///< the lag of q (often empty)
   ExponentialSum axial;  ///< c_a's response to alpha
+  /// The pitch damping's change with the incidence, C_Nq(alpha) = C_Nq + C_Nq2 alpha^2 +
+  /// C_Nq4 alpha^4: the amplitude-dependent damping of blunt bodies and canopies, whose swings
+  /// grow or decay with their size and settle on limit cycles (0, 0: a constant C_Nq).
+  double rate_derivative_alpha2 = 0.0, rate_derivative_alpha4 = 0.0;
+  double rate_derivative_at(double alpha) const {
+    const double a2 = alpha * alpha;
+    return rate_derivative + a2 * (rate_derivative_alpha2 + a2 * rate_derivative_alpha4);
+  }
 };
 
 /// Sampled inputs and the predicted loads of an open-loop run.

@@ -22,7 +22,11 @@ struct IndicialFitOptions {
   int max_normal_terms = 3;  ///< c_n: 1..max exponentials in alpha are tried
   int max_axial_terms = 2;   ///< c_a: 1..max
   bool try_rate_lag = true;  ///< also try one lag term on the rate input
-  bool robust = true;        ///< Huber loss after a plain least-squares pass
+  /// C_Nq's even terms in alpha tried on the best lag structure (amplitude-dependent damping,
+  /// C_Nq(alpha) = C_Nq + C_Nq2 alpha^2 + C_Nq4 alpha^4): 0 keeps C_Nq constant, 1 tries
+  /// alpha^2, 2 also alpha^4; each kept only where the BIC falls.
+  int max_damping_terms = 2;
+  bool robust = true;  ///< Huber loss after a plain least-squares pass
   /// Every training run counts equally in the fit, however long (otherwise every sample does,
   /// and a long chirp outweighs a short step).
   bool equal_run_weights = false;
@@ -40,8 +44,11 @@ struct IndicialFitOptions {
 
 /// One structure tried for one coefficient (summed over the Mach numbers).
 struct TermCandidate {
-  int terms = 0;       ///< exponentials in alpha
-  int rate_terms = 0;  ///< exponentials in q (c_n only)
+  int terms = 0;          ///< exponentials in alpha
+  int rate_terms = 0;     ///< exponentials in q (c_n only)
+  int damping_terms = 0;  ///< C_Nq's even terms in alpha (c_n only): 0, 1 (alpha^2), 2 (+ alpha^4)
+  /// false: a damping term not determined by the data (its 95 % interval holds 0): never chosen.
+  bool admissible = true;
   int parameters = 0;
   double rss = 0.0;  ///< sum of squared residuals
   double bic = 0.0;  ///< N ln(RSS / N) + P ln N

@@ -27,7 +27,11 @@ struct SyntheticOptions {
   /// c_n's indicial function: R. T. Jones' two-exponential approximation of Wagner's function
   /// (s in half-chords there; here in D / U).
   ExponentialSum normal{{0.165, 0.335}, {0.0455, 0.3}};
-  double rate_derivative = 0.35;          ///< C_Nq
+  double rate_derivative = 0.35;  ///< C_Nq
+  /// Amplitude-dependent damping: C_Nq(alpha) = C_Nq + C_Nq2 alpha^2. With C_Nq2 != 0 the
+  /// training adds sinusoids of 2 and 10 deg at k 0.2 (the damping at three amplitudes) and the
+  /// held-out runs a 12-deg sinusoid at k 0.2.
+  double rate_derivative_alpha2 = 0.0;
   double acceleration_derivative = -0.5;  ///< C_Nqdot (apparent mass)
   ExponentialSum axial{{0.5}, {0.2}};
   /// Per unit Mach above the first: the parameters drift (b scaled by 1 + mach_drift dM).
