@@ -32,6 +32,7 @@ add_executable(pararom_tests
   rom/test_rom_fit.cpp
   rom/test_rom_models.cpp
   rom/test_swing_analysis.cpp
+  rom/study_recovery.cpp
   rom/test_rom_wake.cpp)
 # The dynamics module's private vector kernels are tested against SUNDIALS' own serial ones.
 target_include_directories(pararom_tests PRIVATE . ${PROJECT_SOURCE_DIR}/dynamics/src)

@@ -144,11 +144,12 @@ struct LoadResidual {
           const T damping = rate_derivative + alpha2 * (damping2 + alpha2 * damping4);
           load += damping * rate_e + acceleration_derivative * run->acceleration[k];
         }
-        const T raw = (load - target[k]) * (robust ? scale * (*robust)[k] : scale);
         if (p_ar == 0) {
-          residuals[r++] = raw;
+          residuals[r++] = (load - target[k]) * (robust ? scale * (*robust)[k] : scale);
           continue;
         }
+        // With a noise model the robust weights act on the innovations (whitened residuals).
+        const T raw = (load - target[k]) * scale;
         // e_k - sum_j phi_j e_(k-j), e the raw residuals of this run (history[0] the last).
         T white = k < p_ar ? raw * noise_start_scale : raw;
         if (k >= p_ar) {
@@ -156,7 +157,7 @@ struct LoadResidual {
         }
         for (std::size_t j = p_ar - 1; j > 0; --j) history[j] = history[j - 1];
         history[0] = raw;
-        residuals[r++] = white;
+        residuals[r++] = robust ? white * (*robust)[k] : white;
       }
     }
     return true;
@@ -404,14 +405,15 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
   }
   LoadResidual unweighted = functor;  // the residuals reported and scored are the plain ones
   unweighted.weights.clear();
-  if (options.robust && std::isfinite(best.cost)) {
-    // Huber's loss per sample by iteratively reweighted least squares (Ceres' loss functions act
-    // on a whole residual block, here a whole run): weight min(1, delta / |r|) with delta =
-    // 1.345 sigma, sigma = 1.4826 x the median absolute residual of the plain fit.
-    const double sigma = 1.4826 * median_abs(residuals_at(unweighted, count, best.p));
+  // Huber's loss per sample by iteratively reweighted least squares (Ceres' loss functions act
+  // on a whole residual block, here a whole run): weight min(1, delta / |r|) with delta =
+  // 1.345 sigma, sigma = 1.4826 x the median absolute residual of `reference` (the plain fit's,
+  // or with a noise model the whitened residuals', which the weights then multiply).
+  const auto robust_passes = [&](const LoadResidual& reference) {
+    const double sigma = 1.4826 * median_abs(residuals_at(reference, count, best.p));
     const double delta = 1.345 * sigma;
     for (int iteration = 0; sigma > 0.0 && iteration < 4; ++iteration) {
-      const auto raw = residuals_at(unweighted, count, best.p);
+      const auto raw = residuals_at(reference, count, best.p);
       functor.sample_weights.clear();
       std::size_t k = 0;
       for (const auto* run : runs) {
@@ -426,7 +428,8 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
       if (!std::isfinite(next.cost)) break;
       best = next;
     }
-  }
+  };
+  if (options.robust && std::isfinite(best.cost)) robust_passes(unweighted);
   // Coloured noise: an AR model of the residuals, and the fit repeated on the residuals it
   // whitens (feasible generalised least squares, twice, each from the fit before).
   const auto per_run = [&](const std::vector<double>& all) {
@@ -447,9 +450,16 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
     noise = next;
     functor.noise_ar = noise.ar;
     functor.noise_start_scale = noise.start_scale();
-    Solution whitened = solve(functor, best.p, 0.0, options.max_iterations);
-    if (!std::isfinite(whitened.cost)) break;
-    best = whitened;
+    if (options.robust) {
+      LoadResidual innovations = unweighted;
+      innovations.noise_ar = noise.ar;
+      innovations.noise_start_scale = noise.start_scale();
+      robust_passes(innovations);
+    } else {
+      Solution whitened = solve(functor, best.p, 0.0, options.max_iterations);
+      if (!std::isfinite(whitened.cost)) break;
+      best = whitened;
+    }
   }
   LoadResidual scored = unweighted;  // the plain residuals whitened by the noise model
   scored.noise_ar = noise.ar;

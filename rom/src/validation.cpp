@@ -225,8 +225,13 @@ ValidationReport validate_models(const ModelSet& set, const datasets::Dataset& d
         const auto ea = signal_error(r.c_a, loads.c_a);
         add(c, "c_n NRMSE %", en.nrmse_percent, t.c_n_nrmse_percent);
         add(c, "c_n max error %", en.max_error_percent, 0.0);
-        add(c, "c_a NRMSE %", ea.nrmse_percent, t.c_a_nrmse_percent);
-        add(c, "c_a max error %", ea.max_error_percent, 0.0);
+        if (arx != nullptr && !arx->models_axial()) {
+          // Its c_a comes from the quasi-steady curve, and there was none to fit: not compared.
+          c.warnings.push_back("c_a not modelled (no steady training runs for its curve)");
+        } else {
+          add(c, "c_a NRMSE %", ea.nrmse_percent, t.c_a_nrmse_percent);
+          add(c, "c_a max error %", ea.max_error_percent, 0.0);
+        }
         if (r.motion_kind == "sinusoid" && r.reduced_frequency > 0.0) {
           const double period = 2.0 * std::numbers::pi / r.reduced_frequency;
           const double s_end = r.s.back();

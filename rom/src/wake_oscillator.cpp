@@ -291,6 +291,9 @@ WakeState initial_wake_state(const WakeOscillatorModel& model, const RunSignals&
 std::optional<std::string> WakeFitOptions::validate() const {
   if (!(lock_in_fraction > 0.0)) return "the wake fit's lock_in_fraction must be positive";
   if (!(transient >= 0.0)) return "the wake fit's transient must be >= 0";
+  if (!(least_fluctuation >= 0.0 && least_fluctuation < 1.0)) {
+    return "the wake fit's least_fluctuation must be >= 0 and < 1";
+  }
   return std::nullopt;
 }
 
@@ -401,8 +404,9 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
     Left l{r};
     // Above the forcing of slow motions: a peak must have at least two periods in the window.
     if (const auto p = peak_after(*r, left_by(*r, reference), options.transient, 2.0)) {
+      const auto [lo, hi] = std::minmax_element(r->c_n.begin(), r->c_n.end());
       l.peak = p->peak.frequency;
-      l.usable = p->peak.prominent();
+      l.usable = p->peak.prominent() && p->rms >= options.least_fluctuation * (*hi - *lo);
     }
     left.push_back(l);
   }
@@ -417,8 +421,9 @@ WakeFit fit_wake_oscillator(const std::vector<RunSignals>& train, const QuasiSte
   if (first_peaks.empty()) {
     throw std::invalid_argument(
         "the training runs show no shedding: the c_n the indicial model leaves has no "
-        "prominent spectral peak away from the forcing in any forced run of 64 samples or more "
-        "after the transient");
+        "prominent spectral peak away from the forcing, with an rms of at least " +
+        std::to_string(static_cast<int>(std::lround(100.0 * options.least_fluctuation))) +
+        " % of the run's c_n range, in any forced run of 64 samples or more after the transient");
   }
   const double first_estimate = median(first_peaks);
   const auto lock_in = [&](const RunSignals& r, double w) {

@@ -173,3 +173,24 @@ TEST_CASE("An ARX model is not applied away from the Mach number it was fitted a
   CHECK(std::find(away.unchecked_required.begin(), away.unchecked_required.end(),
                   "arx: no held-out run it could be compared on") != away.unchecked_required.end());
 }
+
+TEST_CASE("An ARX model without a quasi-steady curve is not judged on a c_a it does not model") {
+  const auto dataset = synthetic_dataset("arx-axial");
+  const auto split = rom::split_dataset(dataset);
+  rom::ModelSet models;  // as a campaign without steady runs leaves it: no quasi-steady curve
+  models.arx = rom::fit_arx(split.train, {});
+  rom::ValidationThresholds thresholds;
+  thresholds.required_models = {"arx"};
+  const auto report = rom::validate_models(models, dataset, thresholds);
+  int forced = 0;
+  for (const auto& c : report.comparisons) {
+    if (c.run_kind != "forced") continue;
+    ++forced;
+    CHECK(std::none_of(c.metrics.begin(), c.metrics.end(),
+                       [](const auto& m) { return m.name.rfind("c_a", 0) == 0; }));
+    CHECK(std::find(c.warnings.begin(), c.warnings.end(),
+                    "c_a not modelled (no steady training runs for its curve)") !=
+          c.warnings.end());
+  }
+  CHECK(forced == 2);  // the held-out sine and 3211
+}

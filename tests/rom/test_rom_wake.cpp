@@ -200,3 +200,29 @@ TEST_CASE("The wake fit recovers a known wake's shedding and coupling from a syn
   CHECK(c1.c_n == c2.c_n);
   CHECK(dx == dy);
 }
+
+TEST_CASE("No wake model is fitted to the sub-percent ripple a fit leaves on noise-free data") {
+  // Noise-free synthetic runs without a wake: what the indicial model leaves is ripple of 1e-5
+  // of c_n's range, on which a wake of C 0.0002 was fitted ("shedding St 0.0318").
+  rom::SyntheticOptions options;
+  options.noise = 0.0;
+  const support::ScratchDirectory scratch("rom-ripple");
+  rom::write_synthetic_dataset(scratch / "ripple.h5", options, datasets::make_provenance({}));
+  const auto data = rom::split_dataset(datasets::read_file(scratch / "ripple.h5"));
+  const rom::QuasiSteadyTable table(data.steady_train, {});
+  rom::IndicialFitOptions indicial;
+  indicial.try_rate_lag = false;
+  indicial.max_normal_terms = 2;
+  indicial.max_axial_terms = 1;
+  indicial.max_damping_terms = 0;
+  const auto fit = rom::fit_indicial(data.train, table, indicial);
+  std::vector<rom::IndicialParameters> p;
+  for (const auto& m : fit.per_mach) p.push_back(m.parameters);
+  const rom::IndicialModel reference(table, p);
+  CHECK_THROWS_WITH(rom::fit_wake_oscillator(data.train, table, reference, indicial, {}),
+                    Catch::Contains("no shedding") &&
+                        Catch::Contains("with an rms of at least 1 % of the run's c_n range"));
+  rom::WakeFitOptions bad;
+  bad.least_fluctuation = 1.5;
+  CHECK(bad.validate().value_or("") == "the wake fit's least_fluctuation must be >= 0 and < 1");
+}

@@ -59,7 +59,7 @@ ArxFit fit_arx(const std::vector<RunSignals>& train, const ArxOptions& options);
 
 class ArxModel final : public dynamics::AeroModel {
  public:
-  /// `quasi_steady` gives c_a (may be empty: c_a = 0).
+  /// `quasi_steady` gives c_a (may be empty: c_a = 0, and `models_axial()` false).
   ArxModel(ArxFit fit, QuasiSteadyTable quasi_steady);
   std::string name() const override { return "arx"; }
   int internal_state_count() const override { return fit_.order; }
@@ -69,6 +69,8 @@ class ArxModel final : public dynamics::AeroModel {
                                       std::span<const double> states,
                                       std::span<double> state_rates) const override;
   const ArxFit& fit() const { return fit_; }
+  /// Whether c_a (and c_m) come from a quasi-steady curve; false: they are 0, not a model.
+  bool models_axial() const { return !quasi_steady_.empty(); }
 
  private:
   ArxFit fit_;

@@ -81,6 +81,9 @@ struct WakeFitOptions {
   /// Samples this long after a run's start are left out of the shedding's statistics (the
   /// forced motion's start transient).
   double transient = 5.0;
+  /// A shedding must leave an rms of at least this fraction of a run's c_n range: sub-percent
+  /// ripple of a model's misfit (noise-free data) is no wake.
+  double least_fluctuation = 0.01;
   std::optional<std::string> validate() const;
 };
 
