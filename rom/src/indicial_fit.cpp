@@ -431,7 +431,8 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
   };
   if (options.robust && std::isfinite(best.cost)) robust_passes(unweighted);
   // Coloured noise: an AR model of the residuals, and the fit repeated on the residuals it
-  // whitens (feasible generalised least squares, twice, each from the fit before).
+  // whitens (feasible generalised least squares, twice, each from the fit before; the second
+  // with the Huber weights of its innovations).
   const auto per_run = [&](const std::vector<double>& all) {
     std::vector<std::vector<double>> out;
     std::size_t k = 0;
@@ -450,7 +451,9 @@ GroupResult fit_group(const std::vector<const RunSignals*>& runs, const QuasiSte
     noise = next;
     functor.noise_ar = noise.ar;
     functor.noise_start_scale = noise.start_scale();
-    if (options.robust) {
+    functor.sample_weights.clear();  // the plain residuals' Huber weights mean nothing here
+    // The robust passes once, on the last noise model's innovations.
+    if (options.robust && pass == 1) {
       LoadResidual innovations = unweighted;
       innovations.noise_ar = noise.ar;
       innovations.noise_start_scale = noise.start_scale();
