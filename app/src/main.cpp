@@ -234,12 +234,14 @@ int main(int argc, char** argv) {
       ->add_option("--noise-correlation", synthetic_options.noise_correlation,
                    "AR(1) coefficient of the noise on each load series, 0 (white) to < 1")
       ->capture_default_str();
-  synthetic->add_option("--damping-alpha2", synthetic_options.rate_derivative_alpha2,
-                        "amplitude-dependent damping: C_Nq(alpha) = 0.35 + this alpha^2 (adds "
-                        "sines of 2, 10 deg to the training and one of 12 deg held out)")
+  synthetic
+      ->add_option("--damping-alpha2", synthetic_options.rate_derivative_alpha2,
+                   "amplitude-dependent damping: C_Nq(alpha) = 0.35 + this alpha^2 (adds "
+                   "sines of 2, 10 deg to the training and one of 12 deg held out)")
       ->capture_default_str();
-  synthetic->add_option("--free-a1", synthetic_options.a1,
-                        "the held-out free run's structural damping A1 of Eq. (5)")
+  synthetic
+      ->add_option("--free-a1", synthetic_options.a1,
+                   "the held-out free run's structural damping A1 of Eq. (5)")
       ->capture_default_str();
   synthetic->add_option("--seed", synthetic_options.seed, "random seed")
       ->capture_default_str()
