@@ -589,7 +589,7 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
     std::vector<Structure> structures;
     std::vector<std::vector<GroupResult>> results;
     int best = -1;
-    const auto try_structure = [&](const Structure& st) -> bool {
+    const auto try_structure = [&](const Structure& st) {
       TermCandidate c;
       c.terms = st.terms;
       c.rate_terms = st.rate_terms;
@@ -621,7 +621,6 @@ IndicialFit fit_indicial(const std::vector<RunSignals>& train, const QuasiSteady
       if (determined && (best < 0 || c.bic < candidates[best].bic)) {
         best = static_cast<int>(candidates.size()) - 1;
       }
-      return determined;
     };
     for (int n = 1; n <= max_terms; ++n) {
       try_structure({normal, n, 0, 0});
