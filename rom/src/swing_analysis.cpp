@@ -125,17 +125,4 @@ std::string SwingAnalysis::describe() const {
                                                        : " (small swings decay)");
 }
 
-std::vector<double> swing_amplitudes(const std::vector<double>& theta) {
-  std::vector<double> extrema;
-  for (std::size_t k = 1; k + 1 < theta.size(); ++k) {
-    const double d0 = theta[k] - theta[k - 1], d1 = theta[k + 1] - theta[k];
-    if ((d0 > 0.0 && d1 <= 0.0) || (d0 < 0.0 && d1 >= 0.0)) extrema.push_back(theta[k]);
-  }
-  std::vector<double> out;
-  for (std::size_t i = 1; i < extrema.size(); ++i) {
-    out.push_back(0.5 * std::abs(extrema[i] - extrema[i - 1]));
-  }
-  return out;
-}
-
 }  // namespace rom

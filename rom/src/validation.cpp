@@ -92,7 +92,13 @@ void envelope_warnings(const TrainingEnvelope& e, const RunSignals& r, Compariso
 // amplitude and growth per cycle at the end of the run, the model's growth at that amplitude,
 // and where the model's swings settle. Reported, not judged.
 void swing_metrics(const dynamics::AeroModel& model, const RunSignals& r, Comparison& c) {
-  const auto rans = swing_amplitudes(r.theta);
+  // The RANS swing per half cycle: each extremum's distance from the response's equilibrium.
+  std::vector<double> rans;
+  try {
+    rans = dynamics::analyse_free_response_about_equilibrium(r.s, r.theta).peaks;
+  } catch (const std::invalid_argument&) {
+    return;  // fewer than three crossings: no swing to compare
+  }
   if (rans.empty()) return;
   double largest = 0.0;
   for (double a : rans) largest = std::max(largest, a);

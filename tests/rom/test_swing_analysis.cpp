@@ -6,6 +6,7 @@
 #include <numbers>
 #include <vector>
 
+#include "dynamics/harmonic_analysis.hpp"
 #include "rom/indicial.hpp"
 #include "rom/indicial_fit.hpp"
 #include "rom/simulation.hpp"
@@ -103,7 +104,7 @@ TEST_CASE(
     eq.theta0_rad = start_deg * kDeg;
     const auto flown = rom::free_response(model, rom::StructuralEquation::from(eq), s, 0.3, 0.02);
     REQUIRE(flown.theta.size() == s.size());
-    const auto swing = rom::swing_amplitudes(flown.theta);
+    const auto swing = dynamics::analyse_free_response_about_equilibrium(s, flown.theta).peaks;
     REQUIRE(swing.size() > 20);
     INFO("from " << start_deg << " deg: settles at " << swing.back() / kDeg << " deg, predicted "
                  << predicted / kDeg);

@@ -48,8 +48,4 @@ struct SwingAnalysis {
 SwingAnalysis analyse_swings(const dynamics::AeroModel& model, const StructuralEquation& equation,
                              double mach, const std::vector<double>& amplitudes_rad);
 
-/// The amplitudes of a recorded swing per half cycle: half the rise or fall between successive
-/// extrema of theta (turning points of its samples), in order; empty with fewer than two.
-std::vector<double> swing_amplitudes(const std::vector<double>& theta);
-
 }  // namespace rom
